@@ -1,0 +1,1 @@
+"""AFV ride dynamics: the 14-dof vehicle-occupant model and its ROS 2 node."""

@@ -1,0 +1,1 @@
+"""Vehicle-occupant model core (plain numpy/scipy, no rclpy)."""

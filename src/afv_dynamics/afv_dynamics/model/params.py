@@ -1,0 +1,237 @@
+"""Model parameters: YAML presets loaded into typed, validated dataclasses.
+
+The YAML files under ``presets/`` are the single source of truth. ``paper`` is the
+seed paper's Tables 1 and 3 as printed; ``plausible`` swaps the Table 3 suspension
+stiffness and damping (ERRATA 8). All values are SI.
+
+Sign conventions: wheel and seat positions are signed distances ahead of the chassis
+c.g. (x forward, REP 103). The chassis pitch ``theta`` follows the paper: the chassis
+point at x moves by ``Y + x * theta`` (positive theta = nose up).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+N_WHEELS = 7
+PRESETS = ('paper', 'plausible')
+
+
+class ParameterFileError(ValueError):
+    """A parameter file is missing a key or holds a value outside its domain."""
+
+
+@dataclass(frozen=True)
+class SpringDamper:
+    """A linear spring (N/m) in parallel with a viscous damper (N s/m)."""
+
+    stiffness: float
+    damping: float
+
+
+@dataclass(frozen=True)
+class OccupantParams:
+    """4-dof seated human (paper Table 1, from Abbas et al.)."""
+
+    head_mass: float                    # mh
+    upper_torso_mass: float             # mut
+    lower_torso_mass: float             # mlt
+    thigh_pelvis_mass: float            # mth
+    head_neck: SpringDamper             # Kh, Ch: head - upper torso
+    upper_lower_torso: SpringDamper     # Kut, Cut: upper torso - lower torso
+    upper_torso_thigh: SpringDamper     # Ktth, Ctth: upper torso - thigh/pelvis
+    lower_torso_thigh: SpringDamper     # Klt, Clt: lower torso - thigh/pelvis
+    thigh_seat: SpringDamper            # Kth, Cth: thigh/pelvis - seat (cushion)
+
+    @property
+    def total_mass(self) -> float:
+        return (self.head_mass + self.upper_torso_mass + self.lower_torso_mass
+                + self.thigh_pelvis_mass)
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """10-dof in-plane tracked vehicle with crew seat (paper Table 3)."""
+
+    chassis_mass: float                        # M
+    pitch_inertia: float                       # Iy
+    seat_mass: float                           # mp
+    seat: SpringDamper                         # Kp, Cp
+    seat_x: float                              # Xp, ahead of the c.g. (m)
+    wheel_positions: tuple[float, ...]         # signed l1..l7, ahead of the c.g. (m)
+    wheel_masses: tuple[float, ...]            # mw1..mw7
+    suspension: tuple[SpringDamper, ...]       # K1..K7, C1..C7
+    track: tuple[SpringDamper, ...]            # Kw1..Kw7, Cw1..Cw7
+    gravity: float = 9.81                      # g
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Everything the 14-dof vehicle-occupant model needs."""
+
+    name: str
+    description: str
+    occupant: OccupantParams
+    vehicle: VehicleParams
+    source: str = '<memory>'
+
+    def with_seat(self, stiffness: float | None = None, damping: float | None = None,
+                  x: float | None = None) -> ModelParams:
+        """A copy with the seat suspension (Kp, Cp) and/or position (Xp) replaced."""
+        v = self.vehicle
+        seat = SpringDamper(v.seat.stiffness if stiffness is None else float(stiffness),
+                            v.seat.damping if damping is None else float(damping))
+        _check_positive(seat.stiffness, 'vehicle.seat.stiffness', self.source)
+        _check_positive(seat.damping, 'vehicle.seat.damping', self.source)
+        seat_x = v.seat_x if x is None else _check_finite(x, 'vehicle.seat.x', self.source)
+        return dataclasses.replace(
+            self, vehicle=dataclasses.replace(v, seat=seat, seat_x=seat_x))
+
+    def with_cushion(self, stiffness: float | None = None,
+                     damping: float | None = None) -> ModelParams:
+        """A copy with the thigh/pelvis-to-seat element (Kth, Cth) replaced."""
+        o = self.occupant
+        cushion = SpringDamper(o.thigh_seat.stiffness if stiffness is None else float(stiffness),
+                               o.thigh_seat.damping if damping is None else float(damping))
+        _check_positive(cushion.stiffness, 'occupant.thigh_seat.stiffness', self.source)
+        _check_positive(cushion.damping, 'occupant.thigh_seat.damping', self.source)
+        return dataclasses.replace(self, occupant=dataclasses.replace(o, thigh_seat=cushion))
+
+
+def _check_finite(value: Any, key: str, source: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterFileError(f'{source}: {key}: expected a number, got {value!r}')
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterFileError(f'{source}: {key}: expected a finite number, got {value!r}')
+    return value
+
+
+def _check_positive(value: Any, key: str, source: str) -> float:
+    value = _check_finite(value, key, source)
+    if value <= 0.0:
+        raise ParameterFileError(
+            f'{source}: {key}: expected a positive number, got {value!r}')
+    return value
+
+
+def _get(tree: Mapping[str, Any], path: str, source: str) -> Any:
+    node: Any = tree
+    walked = []
+    for part in path.split('.'):
+        walked.append(part)
+        if not isinstance(node, Mapping) or part not in node:
+            raise ParameterFileError(f'{source}: missing key {".".join(walked)!r}')
+        node = node[part]
+    return node
+
+
+def _positive(tree: Mapping[str, Any], path: str, source: str) -> float:
+    return _check_positive(_get(tree, path, source), path, source)
+
+
+def _element(tree: Mapping[str, Any], path: str, source: str) -> SpringDamper:
+    return SpringDamper(_positive(tree, f'{path}.stiffness', source),
+                        _positive(tree, f'{path}.damping', source))
+
+
+def _per_wheel(tree: Mapping[str, Any], path: str, source: str) -> tuple[Any, ...]:
+    """A value given once for all wheels or as a list of seven."""
+    value = _get(tree, path, source)
+    if isinstance(value, list):
+        if len(value) != N_WHEELS:
+            raise ParameterFileError(
+                f'{source}: {path}: expected {N_WHEELS} values (one per wheel), got {len(value)}')
+        return tuple(value)
+    return (value,) * N_WHEELS
+
+
+def _wheel_elements(tree: Mapping[str, Any], path: str, source: str) -> tuple[SpringDamper, ...]:
+    k = _per_wheel(tree, f'{path}.stiffness', source)
+    c = _per_wheel(tree, f'{path}.damping', source)
+    return tuple(SpringDamper(_check_positive(ki, f'{path}.stiffness[{i}]', source),
+                              _check_positive(ci, f'{path}.damping[{i}]', source))
+                 for i, (ki, ci) in enumerate(zip(k, c)))
+
+
+def params_from_dict(tree: Any, source: str = '<dict>') -> ModelParams:
+    """Build and validate :class:`ModelParams` from a parsed YAML tree."""
+    if not isinstance(tree, Mapping):
+        raise ParameterFileError(f'{source}: expected a mapping at the top level, '
+                                 f'got {type(tree).__name__}')
+    occupant = OccupantParams(
+        head_mass=_positive(tree, 'occupant.masses.head', source),
+        upper_torso_mass=_positive(tree, 'occupant.masses.upper_torso', source),
+        lower_torso_mass=_positive(tree, 'occupant.masses.lower_torso', source),
+        thigh_pelvis_mass=_positive(tree, 'occupant.masses.thigh_pelvis', source),
+        head_neck=_element(tree, 'occupant.head_neck', source),
+        upper_lower_torso=_element(tree, 'occupant.upper_lower_torso', source),
+        upper_torso_thigh=_element(tree, 'occupant.upper_torso_thigh', source),
+        lower_torso_thigh=_element(tree, 'occupant.lower_torso_thigh', source),
+        thigh_seat=_element(tree, 'occupant.thigh_seat', source),
+    )
+    positions_raw = _get(tree, 'vehicle.wheels.positions', source)
+    if not isinstance(positions_raw, list) or len(positions_raw) != N_WHEELS:
+        raise ParameterFileError(f'{source}: vehicle.wheels.positions: expected a list of '
+                                 f'{N_WHEELS} signed distances (m), got {positions_raw!r}')
+    positions = tuple(_check_finite(x, f'vehicle.wheels.positions[{i}]', source)
+                      for i, x in enumerate(positions_raw))
+    if any(a <= b for a, b in zip(positions, positions[1:])):
+        raise ParameterFileError(f'{source}: vehicle.wheels.positions: expected wheel 1 at the '
+                                 f'front and strictly decreasing positions, got {positions_raw!r}')
+    vehicle = VehicleParams(
+        chassis_mass=_positive(tree, 'vehicle.chassis_mass', source),
+        pitch_inertia=_positive(tree, 'vehicle.pitch_inertia', source),
+        seat_mass=_positive(tree, 'vehicle.seat.mass', source),
+        seat=SpringDamper(_positive(tree, 'vehicle.seat.stiffness', source),
+                          _positive(tree, 'vehicle.seat.damping', source)),
+        seat_x=_check_finite(_get(tree, 'vehicle.seat.x', source), 'vehicle.seat.x', source),
+        wheel_positions=positions,
+        wheel_masses=tuple(_check_positive(m, f'vehicle.wheels.mass[{i}]', source) for i, m in
+                           enumerate(_per_wheel(tree, 'vehicle.wheels.mass', source))),
+        suspension=_wheel_elements(tree, 'vehicle.wheels.suspension', source),
+        track=_wheel_elements(tree, 'vehicle.wheels.track', source),
+        gravity=_positive(tree, 'vehicle.gravity', source),
+    )
+    name = str(tree.get('name', Path(source).stem))
+    return ModelParams(name=name, description=str(tree.get('description', '')),
+                       occupant=occupant, vehicle=vehicle, source=source)
+
+
+def load_params(path: str | Path) -> ModelParams:
+    """Load a YAML parameter file; errors name the file and the key."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding='utf-8')
+    except OSError as exc:
+        raise ParameterFileError(f'{path}: cannot read parameter file: {exc.strerror}') from exc
+    try:
+        tree = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ParameterFileError(f'{path}: not valid YAML: {exc}') from exc
+    return params_from_dict(tree, source=str(path))
+
+
+def preset_path(name: str) -> Path:
+    """The packaged YAML file of a named preset."""
+    if name not in PRESETS:
+        raise ParameterFileError(f'unknown preset {name!r}: expected one of {", ".join(PRESETS)} '
+                                 'or a path to a YAML parameter file')
+    return Path(str(resources.files('afv_dynamics.model') / 'presets' / f'{name}.yaml'))
+
+
+def load_preset(name_or_path: str | Path = 'plausible') -> ModelParams:
+    """Load a named preset (``paper``, ``plausible``) or a YAML file path."""
+    text = str(name_or_path)
+    if text in PRESETS:
+        return load_params(preset_path(text))
+    if not Path(text).exists() and not text.endswith(('.yaml', '.yml')):
+        preset_path(text)  # raises the 'unknown preset' error
+    return load_params(text)

@@ -1,0 +1,34 @@
+# The seed paper's parameters with the Table 3 suspension values swapped (ERRATA 8):
+# K1..K7 = 298188 N/m and C1..C7 = 14483 N s/m give lightly damped chassis modes,
+# typical of a tracked vehicle. Everything else is as printed.
+# Ramamurthy, Vinayagam & Roopchand, "Ergonomic Level Improving of Armoured
+# Fighting Vehicle Crew", Def. Sci. J. 2017/2018. SI units.
+name: plausible
+description: Tables 1 and 3 of the seed paper with the suspension stiffness and damping swapped (ERRATA 8)
+occupant:                      # Table 1 (4-dof seated human, Abbas et al.)
+  masses:
+    head: 4.17                 # mh
+    upper_torso: 15.0          # mut
+    lower_torso: 5.5           # mlt
+    thigh_pelvis: 36.0         # mth
+  head_neck:         {stiffness: 166990.0, damping: 310.0}   # Kh, Ch
+  upper_lower_torso: {stiffness: 10000.0,  damping: 200.0}   # Kut, Cut
+  upper_torso_thigh: {stiffness: 144000.0, damping: 909.1}   # Ktth, Ctth
+  lower_torso_thigh: {stiffness: 20000.0,  damping: 330.0}   # Klt, Clt
+  thigh_seat:        {stiffness: 49340.0,  damping: 2475.0}  # Kth, Cth (cushion)
+vehicle:                       # Table 3 (in-plane half vehicle, 7 road-wheel stations)
+  chassis_mass: 10000.0        # M
+  pitch_inertia: 1.94e5        # Iy
+  seat:
+    mass: 10.0                 # mp
+    stiffness: 90000.0         # Kp
+    damping: 400.0             # Cp
+    x: 0.0                     # Xp, seat centre ahead of the chassis c.g. (m)
+  wheels:
+    # Signed distance of each wheel centre line ahead of the c.g. (m): the paper's
+    # l1..l7 with stations 5-7 behind the c.g. (they enter eqs 6-7 with -l).
+    positions: [2.5, 1.7, 0.8, 0.0, -0.8, -1.6, -2.7]
+    mass: 575.0                # mw1..mw7, each
+    suspension: {stiffness: 298188.0, damping: 14483.0}    # K1..K7, C1..C7 swapped
+    track:      {stiffness: 4500000.0, damping: 5793.0}    # Kw1..Kw7, Cw1..Cw7
+  gravity: 9.81                # g

@@ -1,0 +1,1 @@
+"""AFV Ride bring-up: CLI, composed graph, bags, DAQ, comparison."""

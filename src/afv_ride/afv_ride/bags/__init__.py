@@ -1,0 +1,1 @@
+"""rosbag2 MCAP bags written and read with rosbags (no rclpy)."""

@@ -1,0 +1,1 @@
+"""The ``afv-ride`` command-line tool: one module per subcommand."""

@@ -1,0 +1,48 @@
+"""Entry point of ``afv-ride``.
+
+Each subcommand lives in its own module of this package and exposes
+``register(subparsers)``, which adds its parser and sets ``func`` to a callable
+``run(args) -> int``. Heavy imports (rclpy, matplotlib) happen inside ``run`` so
+that ``afv-ride --help`` stays fast.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from afv_ride.cli.common import CliError
+
+#: Subcommand modules, in the order ``--help`` lists them.
+SUBCOMMAND_MODULES = (
+    'modes', 'freqresp', 'simulate', 'ride', 'daq', 'compare', 'seat_opt',
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog='afv-ride',
+        description='AFV Ride: ride dynamics of an armoured fighting vehicle and its crew '
+                    '(14-dof vehicle-occupant model, ROS 2 graph, DAQ replay, seat optimisation).',
+        epilog="Run 'afv-ride COMMAND --help' for the options of one command.")
+    sub = parser.add_subparsers(dest='command', metavar='COMMAND')
+    sub.required = True
+    for name in SUBCOMMAND_MODULES:
+        importlib.import_module(f'afv_ride.cli.{name}').register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (CliError, ValueError, OSError) as exc:
+        print(f'afv-ride {args.command}: error: {exc}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

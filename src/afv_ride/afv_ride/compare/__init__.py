@@ -1,0 +1,1 @@
+"""Comparison of two acceleration signals (no rclpy)."""

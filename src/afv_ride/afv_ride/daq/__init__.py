@@ -1,0 +1,1 @@
+"""Seat-accelerometer recordings: import, conditioning (no rclpy)."""

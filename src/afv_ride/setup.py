@@ -1,0 +1,33 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'afv_ride'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={'': ['*.yaml', '*.csv', '*.json']},
+    include_package_data=True,
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        (f'share/{package_name}/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='AFV Ride developers',
+    maintainer_email='afv-ride@example.com',
+    description='Bring-up of the AFV Ride graph: the afv-ride command-line tool, the composed graph, bag recorder, DAQ import/replay and comparison.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'afv-ride = afv_ride.cli.main:main',
+            'recorder_node = afv_ride.nodes.recorder_node:main',
+            'daq_replay_node = afv_ride.nodes.daq_replay_node:main',
+            'ride_graph = afv_ride.graph:main',
+        ],
+    },
+)

@@ -1,0 +1,1 @@
+"""Crew-seat suspension optimisation (core: plain numpy/scipy, no rclpy)."""

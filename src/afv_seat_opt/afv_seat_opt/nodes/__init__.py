@@ -1,0 +1,1 @@
+"""ROS 2 nodes of afv_seat_opt."""

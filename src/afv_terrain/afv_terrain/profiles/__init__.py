@@ -1,0 +1,1 @@
+"""Road profiles along the ground (plain numpy/scipy, no rclpy)."""

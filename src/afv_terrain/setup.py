@@ -1,0 +1,30 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'afv_terrain'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={'': ['*.yaml', '*.csv', '*.json']},
+    include_package_data=True,
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        (f'share/{package_name}/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='AFV Ride developers',
+    maintainer_email='afv-ride@example.com',
+    description='Road profiles (paper test track, sinusoid, bump, ISO 8608 random roads, CSV) sampled under the seven road wheels, and the terrain node.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'terrain_node = afv_terrain.nodes.terrain_node:main',
+        ],
+    },
+)
