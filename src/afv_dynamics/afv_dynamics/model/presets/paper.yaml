@@ -18,7 +18,7 @@ occupant:                      # Table 1 (4-dof seated human, Abbas et al.)
   thigh_seat:        {stiffness: 49340.0,  damping: 2475.0}  # Kth, Cth (cushion)
 vehicle:                       # Table 3 (in-plane half vehicle, 7 road-wheel stations)
   chassis_mass: 10000.0        # M
-  pitch_inertia: 1.94e5        # Iy
+  pitch_inertia: 194000.0      # Iy
   seat:
     mass: 10.0                 # mp
     stiffness: 90000.0         # Kp

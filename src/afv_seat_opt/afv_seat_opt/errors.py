@@ -1,0 +1,49 @@
+"""Errors of the seat-optimisation core."""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+
+class SeatOptError(ValueError):
+    """A seat-optimisation input is outside its domain; the message names the field and value."""
+
+
+def check_positive(value: Any, field: str) -> float:
+    """``value`` as a float, or :class:`SeatOptError` naming ``field`` if not finite and > 0."""
+    if isinstance(value, bool):
+        raise SeatOptError(f'{field}: expected a positive number, got {value!r}')
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise SeatOptError(f'{field}: expected a positive number, got {value!r}') from None
+    if not math.isfinite(number) or number <= 0.0:
+        raise SeatOptError(f'{field}: expected a positive finite number, got {value!r}')
+    return number
+
+
+def check_nonnegative(value: Any, field: str) -> float:
+    if isinstance(value, bool):
+        raise SeatOptError(f'{field}: expected a number >= 0, got {value!r}')
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise SeatOptError(f'{field}: expected a number >= 0, got {value!r}') from None
+    if not math.isfinite(number) or number < 0.0:
+        raise SeatOptError(f'{field}: expected a finite number >= 0, got {value!r}')
+    return number
+
+
+def check_bounds(bounds: Any, field: str, positive: bool = True) -> tuple[float, float]:
+    """A ``(low, high)`` pair with ``low <= high`` (and ``low > 0`` if ``positive``)."""
+    try:
+        low, high = (float(v) for v in bounds)
+    except (TypeError, ValueError):
+        raise SeatOptError(f'{field}: expected a pair (low, high), got {bounds!r}') from None
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise SeatOptError(f'{field}: expected finite bounds, got {bounds!r}')
+    if positive and low <= 0.0:
+        raise SeatOptError(f'{field}: expected a positive lower bound, got {low!r}')
+    if low > high:
+        raise SeatOptError(f'{field}: lower bound {low!r} is above upper bound {high!r}')
+    return low, high
