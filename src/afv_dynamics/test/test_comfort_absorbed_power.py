@@ -8,9 +8,8 @@ import pytest
 
 from afv_dynamics.comfort import absorbed_power_response, absorbed_power_vertical
 
-REFERENCE = Path(os.environ.get('AFV_ISO_REFERENCE', '/work/shared/reference/iso'))
+REFERENCE = Path(os.environ.get('AFV_ISO_REFERENCE', Path(__file__).parent / 'data' / 'iso'))
 TABLE = REFERENCE / 'absorbed_power_vertical_chrono.csv'
-pytestmark = pytest.mark.skipif(not TABLE.is_file(), reason=f'{TABLE} not found')
 
 
 def _table():

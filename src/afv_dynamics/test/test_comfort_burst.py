@@ -25,9 +25,8 @@ from scipy import signal
 
 from afv_dynamics.comfort import apply_weighting, mtvv, rms, vdv
 
-REFERENCE = Path(os.environ.get('AFV_ISO_REFERENCE', '/work/shared/reference/iso'))
+REFERENCE = Path(os.environ.get('AFV_ISO_REFERENCE', Path(__file__).parent / 'data' / 'iso'))
 ORACLE = REFERENCE / 'iso8041_table8_burst_oracle.csv'
-pytestmark = pytest.mark.skipif(not ORACLE.is_file(), reason=f'{ORACLE} not found')
 
 FS = 5000.0
 DURATION = 60.0

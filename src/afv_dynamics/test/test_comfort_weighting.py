@@ -13,7 +13,7 @@ from afv_dynamics.comfort import (SampleRateError, UnknownWeightingError, WEIGHT
                                   analog_zpk, apply_weighting, minimum_sample_rate,
                                   weighting_response, weighting_sos)
 
-REFERENCE = Path(os.environ.get('AFV_ISO_REFERENCE', '/work/shared/reference/iso'))
+REFERENCE = Path(os.environ.get('AFV_ISO_REFERENCE', Path(__file__).parent / 'data' / 'iso'))
 needs_reference = pytest.mark.skipif(not REFERENCE.is_dir(),
                                      reason=f'ISO reference data not found at {REFERENCE}')
 

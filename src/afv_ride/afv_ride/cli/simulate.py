@@ -1,7 +1,41 @@
-"""`afv-ride simulate` (not implemented yet)."""
+"""``afv-ride simulate``: offline batch run of the model core on a road."""
 from __future__ import annotations
+
+from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
+from afv_ride.runs import add_run_options, plot_run, run_figures, run_offline, spec_from_args
 
 
 def register(sub) -> None:
-    parser = sub.add_parser('simulate', help='(not implemented yet)')
-    parser.set_defaults(func=lambda args: (_ for _ in ()).throw(NotImplementedError('simulate')))
+    parser = sub.add_parser(
+        'simulate', help='offline batch run of the 14-dof model on a road (no ROS)',
+        description='Simulate the vehicle-occupant model on a road profile with the exact '
+                    '(matrix-exponential, first-order-hold) batch stepper and report the seat '
+                    'and head vertical acceleration: peak, r.m.s. and ISO 2631-1 Wk figures.')
+    add_preset_option(parser)
+    add_run_options(parser)
+    parser.add_argument('--png', help='save seat and head acceleration vs time to this PNG')
+    add_json_flag(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args) -> int:
+    spec = spec_from_args(args)
+    inputs, result = run_offline(spec)
+    series = {name: result.output(name) for name in ('seat.acceleration', 'head.acceleration')}
+    figures = run_figures(inputs.time, series, spec.sample_rate_hz)
+    if args.png:
+        plot_run(args.png, inputs.time, series,
+                 f'{spec.profile} at {spec.speed_kmh:g} km/h, preset {spec.preset} (offline)')
+    payload = {'run': spec.describe(), **figures, 'png': args.png}
+    if args.json:
+        emit_json(payload)
+        return 0
+    print(f'{spec.profile} at {spec.speed_kmh:g} km/h for {spec.duration_s:g} s, preset '
+          f'{spec.preset}, input mode {spec.input_mode}, {len(inputs)} samples')
+    rows = [[label, f"{f['peak_m_s2']:.4f}", f"{f['rms_m_s2']:.4f}",
+             f"{f['iso2631']['weighted_rms']:.4f}", f"{f['iso2631']['vdv']:.4f}"]
+            for label, f in figures.items()]
+    print_table(rows, ['where', 'peak m/s²', 'rms m/s²', 'Wk rms m/s²', 'VDV m/s^1.75'])
+    if args.png:
+        print(f'plot: {args.png}')
+    return 0

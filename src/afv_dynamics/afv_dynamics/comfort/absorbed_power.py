@@ -1,0 +1,43 @@
+"""Vertical absorbed power, *as implemented in Project Chrono* (not checked at the source).
+
+Chrono's ``ChAbsorbed_Power_Vertical`` (``src/chrono/utils/ChFilters.cpp``) is the bilinear
+transform of H(s) = 14.5 s (s + 44) / ((s + 63)(s^2 + 24 s + 750)) with the seat vertical
+acceleration in ft/s^2 as input; the absorbed power is the mean square of its output, W.
+The original Pradko & Lee coefficients were not available to check the absolute level.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import signal
+
+from . import metrics
+
+FOOT = 0.3048  # m
+ABSORBED_POWER_ZPK = (np.array([0.0, -44.0]),
+                      np.concatenate(([-63.0], np.roots([1.0, 24.0, 750.0]))),
+                      14.5)
+NRMM_RIDE_LIMIT_POWER = 6.0  # W, NRMM ride-limiting average absorbed power
+
+
+def absorbed_power_response(freq_hz) -> np.ndarray:
+    """H(j 2 pi f) per m/s^2 of input (the ft/s^2 conversion included), sqrt(W) s^2/m."""
+    freq = np.asarray(freq_hz, dtype=float)
+    omega = 2 * math.pi * np.atleast_1d(freq).ravel()
+    response = signal.freqs_zpk(*ABSORBED_POWER_ZPK, worN=omega)[1] / FOOT
+    return response.reshape(freq.shape)
+
+
+def absorbed_power_sos(fs: float) -> np.ndarray:
+    """Bilinear absorbed-power filter at ``fs`` Hz, input in m/s^2."""
+    fs = metrics.check_positive(fs, 'fs', 'Hz')
+    zeros, poles, gain = signal.bilinear_zpk(*ABSORBED_POWER_ZPK, fs)
+    return signal.zpk2sos(zeros, poles, gain / FOOT)
+
+
+def absorbed_power_vertical(accel, fs: float) -> float:
+    """Average vertical absorbed power (W) of a seat acceleration record (m/s^2), from rest."""
+    x = metrics.as_signal(accel)
+    output = signal.sosfilt(absorbed_power_sos(fs), x)
+    return float(np.mean(output * output))
