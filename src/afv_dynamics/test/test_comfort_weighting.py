@@ -14,8 +14,6 @@ from afv_dynamics.comfort import (SampleRateError, UnknownWeightingError, WEIGHT
                                   weighting_response, weighting_sos)
 
 REFERENCE = Path(os.environ.get('AFV_ISO_REFERENCE', Path(__file__).parent / 'data' / 'iso'))
-needs_reference = pytest.mark.skipif(not REFERENCE.is_dir(),
-                                     reason=f'ISO reference data not found at {REFERENCE}')
 
 # ISO 2631-1 Annex A table, transcribed again here (not imported) for the direct formula.
 ANNEX_A = {  # f1, f2, f3, f4, Q4, f5, Q5, f6, Q6
@@ -56,7 +54,6 @@ def test_response_equals_annex_a_formula(name):
                                rtol=1e-9)
 
 
-@needs_reference
 @pytest.mark.parametrize('name', ['Wk', 'Wd'])
 def test_magnitude_matches_iso8041_annex_b(name):
     rows = _reads('iso2631_weights_crosscheck.csv')
@@ -65,7 +62,6 @@ def test_magnitude_matches_iso8041_annex_b(name):
     np.testing.assert_allclose(np.abs(weighting_response(name, freq)), expected, rtol=1e-3)
 
 
-@needs_reference
 @pytest.mark.parametrize('name, tolerance', [('Wk', 3e-3), ('Wd', 7e-3)])
 def test_magnitude_matches_iso2631_table3_at_nominal_frequencies(name, tolerance):
     rows = _reads('iso2631_weights.csv')
@@ -76,7 +72,6 @@ def test_magnitude_matches_iso2631_table3_at_nominal_frequencies(name, tolerance
                                rtol=tolerance)
 
 
-@needs_reference
 def test_wd_at_10_hz_is_the_analogue_value_not_the_table3_misprint():
     (row,) = [r for r in _reads('iso2631_weights.csv') if float(r['freq_hz']) == 10.0]
     value = abs(weighting_response('Wd', 10.0))
@@ -91,7 +86,6 @@ def test_iso8041_table1_reference_factors(name, omega, expected):
                                                                                 abs=6e-5)
 
 
-@needs_reference
 @pytest.mark.parametrize('name', ['Wk', 'Wd', 'Wf'])
 def test_overall_zpk_matches_rational_form_in_json(name):
     reference = json.loads((REFERENCE / 'iso2631_analog_tf.json').read_text())[name]

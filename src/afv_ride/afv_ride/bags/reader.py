@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
+from ruamel.yaml import YAML, YAMLError
 
 from afv_ride.bags.errors import BagError, BagNotFoundError, BagTopicError, BagTruncatedError
 from afv_ride.bags.writer import jazzy_typestore
@@ -180,6 +181,21 @@ def read_imu_series(bag: str | Path, topic: str) -> tuple[np.ndarray, np.ndarray
     return read_series(bag, topic, 'linear_acceleration.z', msgtype=IMU_TYPE)
 
 
+def read_custom_data(bag: str | Path) -> dict[str, str]:
+    """The ``custom_data`` mapping of the bag's ``metadata.yaml`` (empty if none)."""
+    path = Path(bag)
+    meta = path / 'metadata.yaml'
+    if not meta.exists():
+        raise BagTruncatedError(f'bag {path} has no metadata.yaml (was the writer killed?); '
+                                f'repair it with afv_ride.bags.recover_bag({str(path)!r})')
+    try:
+        document = YAML(typ='safe').load(meta.read_text('utf8'))
+        custom = document['rosbag2_bagfile_information'].get('custom_data') or {}
+    except (YAMLError, KeyError, TypeError, AttributeError) as exc:
+        raise BagError(f'bag {path}: metadata.yaml is not rosbag2 metadata: {exc}') from None
+    return {str(k): str(v) for k, v in custom.items()}
+
+
 def bag_info(bag: str | Path) -> BagInfo:
     """Topics, message types, counts, time range and custom metadata of ``bag``."""
     path = Path(bag)
@@ -189,10 +205,7 @@ def bag_info(bag: str | Path) -> BagInfo:
             old = topics.get(conn.topic)
             count = conn.msgcount + (old.message_count if old else 0)
             topics[conn.topic] = TopicSummary(conn.msgtype, count)
-        custom: dict[str, str] = {}
-        for sub in reader.readers:
-            meta = getattr(sub, 'metadata', None)
-            custom.update(getattr(meta, 'custom', None) or {})
+        custom = read_custom_data(path)
         count = sum(t.message_count for t in topics.values())
         start = reader.start_time if count else None
         end = reader.end_time - 1 if count else None

@@ -16,7 +16,7 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-from mcap.exceptions import McapError
+from mcap.exceptions import EndOfFile, McapError
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.rosbag2.metadata import parse_qos  # type: ignore[attr-defined]
@@ -76,6 +76,36 @@ def _qos_profiles(channel: Channel) -> list:
         return []
 
 
+def _complete_end(f, size: int) -> int:
+    """Byte offset just after the last MCAP record that is in the file whole."""
+    f.seek(0)
+    if f.read(8) != b'\x89MCAP0\r\n':
+        raise BagError(f'{getattr(f, "name", "file")}: not an MCAP file (bad magic)')
+    end = 8
+    while True:
+        head = f.read(9)
+        if len(head) < 9:
+            return end
+        length = int.from_bytes(head[1:], 'little')
+        if end + 9 + length > size:
+            return end
+        end += 9 + length
+        f.seek(end)
+
+
+class _Limited:
+    """A read-only view of a binary file that ends at byte ``limit``."""
+
+    def __init__(self, f, limit: int) -> None:
+        self._f, self._limit = f, limit
+
+    def read(self, n: int = -1) -> bytes:
+        left = self._limit - self._f.tell()
+        if left <= 0:
+            return b''
+        return self._f.read(left if n is None or n < 0 else min(n, left))
+
+
 def recover_bag(bag: str | Path) -> RecoveryReport:
     """Make the killed bag ``bag`` readable again (idempotent: a complete bag is left alone)."""
     path = Path(bag)
@@ -106,14 +136,15 @@ def recover_bag(bag: str | Path) -> RecoveryReport:
     chunks = 0
     bytes_total = mcap.stat().st_size
     with mcap.open('rb') as f:
-        used = 0
+        used = _complete_end(f, bytes_total)
+        f.seek(0)
         writer = BagWriter(staging, custom_data=custom)
         try:
-            reader = StreamReader(f, emit_chunks=True, record_size_limit=bytes_total)
+            reader = StreamReader(_Limited(f, used), emit_chunks=True,
+                                  record_size_limit=max(bytes_total, 1))
             try:
                 for record in reader.records:
                     if isinstance(record, (DataEnd, Footer)):
-                        used = f.tell()
                         break
                     inner = breakup_chunk(record) if isinstance(record, Chunk) else [record]
                     for rec in inner:
@@ -137,11 +168,10 @@ def recover_bag(bag: str | Path) -> RecoveryReport:
                             counts[channel.topic] += 1
                     if isinstance(record, Chunk):
                         chunks += 1
-                    used = f.tell()
-            except (McapError, EOFError, ValueError) as exc:
-                if isinstance(exc, BagError):
-                    raise
-                # the incomplete record at the end: stop here (reported as bytes_lost)
+            except EndOfFile:
+                pass  # end of the complete records; the rest is reported as bytes_lost
+            except McapError as exc:
+                raise BagError(f'bag {path}: {mcap.name} is damaged before its end: {exc}') from None
         finally:
             writer.close()
     mcap.replace(original)
