@@ -1,0 +1,247 @@
+"""dynamics_node: steps the 28-state vehicle-occupant model on the terrain's wheel inputs.
+
+Subscribes  /terrain/wheel_inputs   sensor_msgs/JointState (wheel_1..7: position = road
+                                    displacement m, velocity = road velocity m/s)
+            /seat_optimiser/result  std_msgs/String JSON (latched; used when
+                                    ``use_optimiser_result`` is true)
+Publishes   /dynamics/seat/imu      sensor_msgs/Imu, seat vertical acceleration, every sample
+            /dynamics/head/imu      sensor_msgs/Imu, head vertical acceleration, every sample
+            /dynamics/body_accelerations  sensor_msgs/JointState, head, torsos, thigh/pelvis,
+                                    chassis bounce and pitch; *effort* = acceleration
+                                    (m/s², rad/s²), position/velocity = displacement/velocity
+            /dynamics/state         sensor_msgs/JointState, all 14 dof (same field use)
+            /dynamics/comfort       diagnostic_msgs/DiagnosticArray, ISO 2631-1 Wk figures
+            /diagnostics            diagnostic_msgs/DiagnosticArray, counters (gaps, ...)
+Service     /dynamics/reset         std_srvs/Trigger: end the run; pending parameters apply
+
+Each sample advances the model exactly from the previous input stamp to its own, so
+outputs depend only on the input sequence. Model parameters (preset, input mode, seat
+Kp/Cp/Xp) are validated when set and take effect at the next run: after a reset call,
+or when the input has been idle for ``idle_reset_s``.
+"""
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+from afv_dynamics import topics
+from afv_dynamics.model import DOF_NAMES, ModelParams, build_model, load_preset
+from afv_dynamics.model.params import ParameterFileError
+from afv_dynamics.nodes.runner import run_node
+from afv_dynamics.nodes.messages import (WheelInputError, diagnostic_array, diagnostic_status,
+                                         joint_state, stamp_to_ns, vertical_imu,
+                                         wheel_inputs_from_joint_state)
+from afv_dynamics.stream import RideStream, StampError
+
+BODIES = ('head', 'upper_torso', 'lower_torso', 'thigh_pelvis', 'chassis_bounce', 'chassis_pitch')
+MODEL_PARAMETERS = ('model_preset', 'input_mode', 'seat_x', 'seat_stiffness', 'seat_damping')
+RESET_SERVICE = '/dynamics/reset'
+
+
+def _double(description: str, low: float, high: float, **extra) -> ParameterDescriptor:
+    return ParameterDescriptor(description=description, floating_point_range=[
+        FloatingPointRange(from_value=low, to_value=high, step=0.0)], **extra)
+
+
+class DynamicsNode(Node):
+    """Thin ROS wrapper around :class:`afv_dynamics.stream.RideStream`."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('dynamics', **kwargs)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._after_parameters)
+        self._declare_parameters()
+        self._pending_model = False
+        self.stream = RideStream(self._build_model(), gap_factor=self._p('gap_factor'))
+        self._last_input_wall = time.monotonic()
+        self._samples_since_state = 0
+        self._comfort_next_ns: int | None = None
+        rows = self.stream.model.output_index
+        self._seat_row, self._head_row = rows('seat.acceleration'), rows('head.acceleration')
+
+        q = topics.SIMULATION_CHAIN
+        self.seat_pub = self.create_publisher(Imu, topics.SEAT_IMU, q)
+        self.head_pub = self.create_publisher(Imu, topics.HEAD_IMU, q)
+        self.body_pub = self.create_publisher(JointState, topics.BODY_ACCELERATIONS, q)
+        self.state_pub = self.create_publisher(JointState, topics.STATE, q)
+        self.comfort_pub = self.create_publisher(DiagnosticArray, topics.COMFORT, topics.STATUS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS,
+                                              topics.STATUS)
+        self.create_subscription(JointState, topics.WHEEL_INPUTS, self._on_wheel_inputs, q)
+        self.create_subscription(String, topics.SEAT_PARAMETERS, self._on_optimiser_result,
+                                 topics.LATCHED)
+        self.create_service(Trigger, RESET_SERVICE, self._on_reset)
+        self._idle_timer = self.create_timer(0.5, self._check_idle)
+
+    # --- parameters ---------------------------------------------------------
+    def _declare_parameters(self) -> None:
+        self.declare_parameter('model_preset', 'plausible', ParameterDescriptor(
+            description="model parameters: 'paper', 'plausible' or a YAML file path"))
+        self.declare_parameter('input_mode', 'full', ParameterDescriptor(
+            description="'full' (road displacement and velocity) or 'paper' (printed B)"))
+        self.declare_parameter('seat_x', float('nan'), ParameterDescriptor(
+            description='seat position Xp ahead of the chassis c.g. (m); NaN = preset value'))
+        self.declare_parameter('seat_stiffness', 0.0, _double(
+            'seat suspension Kp (N/m); 0 = preset value', 0.0, 1e8))
+        self.declare_parameter('seat_damping', 0.0, _double(
+            'seat suspension Cp (N s/m); 0 = preset value', 0.0, 1e7))
+        self.declare_parameter('gap_factor', 1.5, _double(
+            'a step longer than this many nominal periods is reported as a gap', 1.01, 1000.0))
+        self.declare_parameter('state_divisor', 10, ParameterDescriptor(
+            description='publish state and body accelerations every N samples',
+            integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)]))
+        self.declare_parameter('comfort_period_s', 1.0, _double(
+            'period of the comfort and diagnostics messages (s of input time)', 0.01, 3600.0))
+        self.declare_parameter('idle_reset_s', 2.0, _double(
+            'wall time without input after which the next input starts a new run (0 = never)',
+            0.0, 3600.0))
+        self.declare_parameter('use_optimiser_result', False, ParameterDescriptor(
+            description='take seat_stiffness/seat_damping from /seat_optimiser/result'))
+
+    def _p(self, name: str):
+        return self.get_parameter(name).value
+
+    def _params_with(self, overrides: dict) -> ModelParams:
+        values = {n: overrides.get(n, self._p(n)) for n in MODEL_PARAMETERS}
+        params = load_preset(values['model_preset'])
+        seat_x = values['seat_x']
+        return params.with_seat(
+            stiffness=values['seat_stiffness'] or None, damping=values['seat_damping'] or None,
+            x=None if seat_x is None or np.isnan(seat_x) else seat_x)
+
+    def _build_model(self):
+        return build_model(self._params_with({}), input_mode=self._p('input_mode'))
+
+    def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        overrides = {p.name: p.value for p in params if p.name in MODEL_PARAMETERS}
+        if not overrides:
+            return SetParametersResult(successful=True)
+        if overrides.get('input_mode', 'full') not in ('full', 'paper'):
+            return SetParametersResult(successful=False, reason=(
+                f"input_mode: expected 'full' or 'paper', got {overrides['input_mode']!r}"))
+        try:
+            if not self.has_parameter('seat_damping'):   # still declaring: check alone
+                if 'model_preset' in overrides:
+                    load_preset(overrides['model_preset'])
+                return SetParametersResult(successful=True)
+            self._params_with(overrides)
+        except (ParameterFileError, ValueError) as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _after_parameters(self, params: list[Parameter]) -> None:
+        if any(p.name in MODEL_PARAMETERS for p in params) and hasattr(self, 'stream'):
+            self._pending_model = True
+            self.get_logger().info('model parameters changed: they apply at the next run')
+        if hasattr(self, 'stream'):
+            self.stream.gap_factor = self._p('gap_factor')
+
+    # --- runs ---------------------------------------------------------------
+    def _start_new_run(self) -> None:
+        self._publish_status(final=True)
+        model = None
+        if self._pending_model:
+            model = self._build_model()
+            self._pending_model = False
+            rows = model.output_index
+            self._seat_row, self._head_row = rows('seat.acceleration'), rows('head.acceleration')
+        self.stream.reset(model)
+        self._comfort_next_ns = None
+
+    def _on_reset(self, request, response):
+        self._start_new_run()
+        response.success = True
+        response.message = 'run ended; the next wheel input starts a new run from rest'
+        return response
+
+    def _check_idle(self) -> None:
+        idle = self._p('idle_reset_s')
+        if idle > 0 and self.stream.running and time.monotonic() - self._last_input_wall > idle:
+            self.get_logger().info(f'no input for {idle} s: the run has ended')
+            self._start_new_run()
+
+    def _on_optimiser_result(self, msg: String) -> None:
+        if not self._p('use_optimiser_result'):
+            return
+        try:
+            result = json.loads(msg.data)
+            updates = [Parameter(k, value=float(result[k]))
+                       for k in ('seat_stiffness', 'seat_damping') if k in result]
+        except (ValueError, TypeError) as exc:
+            self.get_logger().warning(f'/seat_optimiser/result: not usable JSON ({exc})')
+            return
+        if updates:
+            for outcome in self.set_parameters(updates):
+                if not outcome.successful:
+                    self.get_logger().warning(f'optimiser result rejected: {outcome.reason}')
+
+    # --- the sample path ----------------------------------------------------
+    def _on_wheel_inputs(self, msg: JointState) -> None:
+        self._last_input_wall = time.monotonic()
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        try:
+            u = wheel_inputs_from_joint_state(msg)
+            step = self.stream.feed(stamp_ns, u)
+        except (WheelInputError, StampError) as exc:
+            if isinstance(exc, WheelInputError):
+                self.stream.counters.rejected_messages += 1
+            self.get_logger().warning(str(exc), throttle_duration_sec=1.0)
+            self._publish_status(event=str(exc))
+            return
+        if step.gap_s is not None:
+            message = (f'input gap of {step.gap_s:.6f} s at stamp {stamp_ns} ns '
+                       f'(nominal {self.stream.nominal_period_s:.6f} s): integrated across it')
+            self.get_logger().warning(message, throttle_duration_sec=1.0)
+            self._publish_status(event=message)
+        y = step.outputs
+        self.seat_pub.publish(vertical_imu(stamp_ns, topics.FRAME_SEAT, y[self._seat_row]))
+        self.head_pub.publish(vertical_imu(stamp_ns, topics.FRAME_HEAD, y[self._head_row]))
+        self._samples_since_state += 1
+        if self._samples_since_state >= self._p('state_divisor'):
+            self._samples_since_state = 0
+            self._publish_state(stamp_ns, y)
+        if self._comfort_next_ns is None:
+            self._comfort_next_ns = stamp_ns + int(self._p('comfort_period_s') * 1e9)
+        elif stamp_ns >= self._comfort_next_ns:
+            self._comfort_next_ns += int(self._p('comfort_period_s') * 1e9)
+            self._publish_status()
+
+    def _publish_state(self, stamp_ns: int, y: np.ndarray) -> None:
+        idx = self.stream.model.output_index
+
+        def values(dofs, quantity):
+            return [y[idx(f'{d}.{quantity}')] for d in dofs]
+
+        for pub, dofs in ((self.body_pub, BODIES), (self.state_pub, DOF_NAMES)):
+            pub.publish(joint_state(stamp_ns, topics.FRAME_CHASSIS, dofs,
+                                    values(dofs, 'displacement'), values(dofs, 'velocity'),
+                                    values(dofs, 'acceleration')))
+
+    def _publish_status(self, event: str | None = None, final: bool = False) -> None:
+        stamp_ns = self.stream.last_stamp_ns or self.get_clock().now().nanoseconds
+        counters = self.stream.counters.as_dict()
+        problems = counters['gaps'] + counters['backwards_stamps'] + counters['rejected_messages']
+        level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
+        message = event or ('run ended' if final else 'running')
+        self.diag_pub.publish(diagnostic_array(stamp_ns, [diagnostic_status(
+            'dynamics: input stream', 'dynamics_node', level, message, counters)]))
+        comfort = self.stream.comfort()
+        if comfort:
+            statuses = [diagnostic_status(f'dynamics: ISO 2631-1 Wk {where}', 'dynamics_node',
+                                          DiagnosticStatus.OK, 'final' if final else 'running',
+                                          figures) for where, figures in comfort.items()]
+            self.comfort_pub.publish(diagnostic_array(stamp_ns, statuses))
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(DynamicsNode, args)

@@ -1,0 +1,122 @@
+"""dynamics_node in-process: outputs equal the batch model; bad input is reported, not used."""
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
+
+from afv_dynamics import topics
+from afv_dynamics.model import build_model, load_preset, simulate
+from afv_dynamics.nodes.dynamics_node import RESET_SERVICE, DynamicsNode
+from afv_dynamics.nodes.messages import diagnostic_values, joint_state, stamp_to_ns
+from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+
+RATE = 1000.0
+LAGS = (2.5 - np.array([2.5, 1.7, 0.8, 0.0, -0.8, -1.6, -2.7])) / 11.11
+
+
+def _road(n, t0_ns=5_000_000_000):
+    t = np.arange(n) / RATE
+    arg = 17.45 * (t[:, None] - LAGS)
+    return t0_ns + np.arange(n) * 1_000_000, 0.05 * np.sin(arg), 0.05 * 17.45 * np.cos(arg)
+
+
+class Probe:
+    """A test node: publishes wheel inputs, collects what the dynamics node says."""
+
+    def __init__(self, ctx):
+        import rclpy
+        self.node = rclpy.create_node('probe', context=ctx)
+        self.pub = self.node.create_publisher(JointState, topics.WHEEL_INPUTS,
+                                              topics.SIMULATION_CHAIN)
+        self.seat, self.diag = [], []
+        self.node.create_subscription(Imu, topics.SEAT_IMU, self.seat.append,
+                                      topics.SIMULATION_CHAIN)
+        self.node.create_subscription(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS,
+                                      self.diag.append, topics.STATUS)
+
+    def send(self, stamp_ns, disp, vel, names=topics.WHEEL_NAMES):
+        self.pub.publish(joint_state(stamp_ns, 'base_link', names, disp, vel))
+
+
+@pytest.fixture
+def graph():
+    with ros_context() as ctx:
+        dyn = DynamicsNode(context=ctx, parameter_overrides=[
+            Parameter('model_preset', value='paper'), Parameter('idle_reset_s', value=0.0)])
+        probe = Probe(ctx)
+        with executor_with(ctx, dyn, probe.node) as ex:
+            assert spin_until(ex, lambda: probe.pub.get_subscription_count() > 0, 5.0)
+            yield ex, dyn, probe
+
+
+def test_seat_acceleration_equals_the_offline_batch(graph):
+    ex, dyn, probe = graph
+    stamps, disp, vel = _road(400)
+    for k in range(len(stamps)):
+        probe.send(int(stamps[k]), disp[k], vel[k])
+        if k % 50 == 0:
+            ex.spin_once(timeout_sec=0.0)
+    assert spin_until(ex, lambda: len(probe.seat) == len(stamps), 10.0)
+    got = np.array([m.linear_acceleration.z for m in probe.seat])
+    got_stamps = np.array([stamp_to_ns(m.header.stamp) for m in probe.seat])
+    np.testing.assert_array_equal(got_stamps, stamps)
+    ref = simulate(build_model(load_preset('paper')), (stamps - stamps[0]) * 1e-9, disp, vel)
+    expected = ref.output('seat.acceleration')
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    assert probe.seat[0].orientation_covariance[0] == -1.0
+
+
+def test_backwards_stamp_and_gap_are_reported_not_integrated(graph):
+    ex, dyn, probe = graph
+    stamps, disp, vel = _road(20)
+    for k in range(10):
+        probe.send(int(stamps[k]), disp[k], vel[k])
+    probe.send(int(stamps[5]), disp[5], vel[5])          # goes backwards
+    probe.send(int(stamps[19]), disp[19], vel[19])       # skips 9 samples: a gap
+    probe.send(int(stamps[19]), disp[19], [np.nan] * 7, names=topics.WHEEL_NAMES)  # NaN
+    probe.send(int(stamps[19]) + 10**6, disp[19], vel[19], names=['a'] * 7)        # bad names
+    assert spin_until(ex, lambda: dyn.stream.counters.rejected_messages == 2, 10.0)
+    counters = dyn.stream.counters
+    assert counters.backwards_stamps == 1 and counters.gaps == 1
+    assert counters.samples == 11                          # 10 + the one after the gap
+    assert len(probe.seat) == 11
+    assert spin_until(ex, lambda: any(
+        diagnostic_values(d.status[0]).get('gaps') == '1' for d in probe.diag), 5.0)
+
+
+def test_bad_parameter_updates_are_rejected_and_the_node_keeps_running(graph):
+    ex, dyn, probe = graph
+    for name, value in (('model_preset', 'no-such-preset'), ('seat_damping', -3.0),
+                        ('input_mode', 'sideways'), ('gap_factor', 0.5)):
+        result = dyn.set_parameters([Parameter(name, value=value)])[0]
+        assert not result.successful and result.reason, name
+    assert dyn.get_parameter('model_preset').value == 'paper'
+    stamps, disp, vel = _road(5)
+    for k in range(5):
+        probe.send(int(stamps[k]), disp[k], vel[k])
+    assert spin_until(ex, lambda: len(probe.seat) == 5, 10.0)
+
+
+def test_seat_parameters_apply_at_the_next_run(graph):
+    ex, dyn, probe = graph
+    stamps, disp, vel = _road(60)
+    assert dyn.set_parameters([Parameter('seat_stiffness', value=40000.0)])[0].successful
+    for k in range(30):
+        probe.send(int(stamps[k]), disp[k], vel[k])
+    assert spin_until(ex, lambda: len(probe.seat) == 30, 10.0)
+    client = probe.node.create_client(Trigger, RESET_SERVICE)
+    assert client.wait_for_service(timeout_sec=5.0)
+    future = client.call_async(Trigger.Request())
+    assert spin_until(ex, future.done, 5.0) and future.result().success
+    for k in range(30, 60):
+        probe.send(int(stamps[k]), disp[k], vel[k])
+    assert spin_until(ex, lambda: len(probe.seat) == 60, 10.0)
+    model_a = build_model(load_preset('paper'))
+    model_b = build_model(load_preset('paper').with_seat(stiffness=40000.0))
+    t = (stamps - stamps[0]) * 1e-9
+    first = simulate(model_a, t[:30], disp[:30], vel[:30]).output('seat.acceleration')
+    second = simulate(model_b, t[30:] - t[30], disp[30:], vel[30:]).output('seat.acceleration')
+    got = np.array([m.linear_acceleration.z for m in probe.seat])
+    np.testing.assert_allclose(got, np.r_[first, second], atol=1e-9 * np.abs(got).max())
