@@ -27,7 +27,6 @@ setup(
             'afv-ride = afv_ride.cli.main:main',
             'recorder_node = afv_ride.nodes.recorder_node:main',
             'daq_replay_node = afv_ride.nodes.daq_replay_node:main',
-            'ride_graph = afv_ride.graph:main',
         ],
     },
 )

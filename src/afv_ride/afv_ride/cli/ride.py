@@ -1,7 +1,86 @@
-"""`afv-ride ride` (not implemented yet)."""
+"""``afv-ride ride``: the live ride graph (terrain -> dynamics -> recorder) in one process."""
 from __future__ import annotations
+
+import json
+from datetime import datetime, timezone
+from pathlib import Path
+
+from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
+from afv_ride.runs import add_run_options, plot_run, run_figures, spec_from_args
+
+DEFAULT_BAG_DIR = Path('bags') / 'runs'
 
 
 def register(sub) -> None:
-    parser = sub.add_parser('ride', help='(not implemented yet)')
-    parser.set_defaults(func=lambda args: (_ for _ in ()).throw(NotImplementedError('ride')))
+    parser = sub.add_parser(
+        'ride', help='run the live ROS 2 ride graph and record it to a bag (the main job)',
+        description='Compose the terrain, dynamics and recorder nodes in one process and '
+                    'ride a road: the terrain node publishes the seven phase-lagged wheel '
+                    'inputs, the dynamics node steps the 28-state model and publishes seat '
+                    'and body accelerations, the recorder writes every topic to a rosbag2 '
+                    'MCAP bag. Prints the seat and head comfort figures and saves a PNG of '
+                    'seat and head acceleration vs time. DDS stays on the loopback.')
+    add_preset_option(parser)
+    add_run_options(parser)
+    parser.add_argument('--record', metavar='bags/NAME',
+                        help='bag directory to write (default bags/runs/ride_<UTC time>)')
+    parser.add_argument('--no-record', action='store_true', help='do not write a bag')
+    parser.add_argument('--realtime', action='store_true',
+                        help='pace the terrain on the wall clock (default: as fast as '
+                             'possible on simulation time, /clock from the terrain node)')
+    parser.add_argument('--executor', default='events', choices=('events', 'single'),
+                        help="rclpy executor of the composed graph: 'events' (EventsExecutor, "
+                             "default, fastest) or 'single' (SingleThreadedExecutor)")
+    parser.add_argument('--png', help='plot file (default: ride.png inside the bag directory)')
+    add_json_flag(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from afv_ride.graph import run_graph
+
+    spec = spec_from_args(args)
+    bag = None
+    if not args.no_record:
+        stamp = datetime.now(timezone.utc).strftime('%Y%m%d_%H%M%S')
+        bag = Path(args.record) if args.record else DEFAULT_BAG_DIR / f'ride_{stamp}'
+        bag.parent.mkdir(parents=True, exist_ok=True)
+    metadata = json.dumps({'command': 'afv-ride ride', **spec.describe()})
+    result = run_graph(spec, bag_path=None if bag is None else str(bag),
+                       mode='realtime' if args.realtime else 'fast', run_metadata=metadata,
+                       executor=args.executor)
+    series = {}
+    for where in ('seat', 'head'):
+        stamps, values = result.collector.series(where)
+        series[f'{where}.acceleration'] = values
+    time_s = (stamps - stamps[0]) * 1e-9
+    figures = run_figures(time_s, series, spec.sample_rate_hz)
+    png = args.png or (str(bag / 'ride.png') if bag is not None else None)
+    if png:
+        plot_run(png, time_s, series, f'{spec.profile} at {spec.speed_kmh:g} km/h, preset '
+                 f'{spec.preset} (live graph)')
+    payload = {'run': spec.describe(), **figures, 'bag': result.bag_path, 'png': png,
+               'samples': result.samples, 'real_time_factor': result.real_time_factor,
+               'wall_s': result.wall_s, 'stream': result.counters,
+               'recorded_messages': result.recorded, 'live_comfort': result.comfort}
+    if args.json:
+        emit_json(payload)
+        return 0
+    print(f'rode {spec.profile} at {spec.speed_kmh:g} km/h for {result.sim_duration_s:.3f} s '
+          f'of simulation time ({result.samples} samples) in {result.wall_s:.2f} s wall '
+          f'(real-time factor {result.real_time_factor:.2f}), preset {spec.preset}')
+    rows = [[where, f"{f['peak_m_s2']:.4f}", f"{f['rms_m_s2']:.4f}",
+             f"{f['iso2631']['weighted_rms']:.4f}", f"{f['iso2631']['vdv']:.4f}",
+             f"{f['iso2631']['mtvv']:.4f}"] for where, f in figures.items()]
+    print_table(rows, ['where', 'peak m/s²', 'rms m/s²', 'Wk rms m/s²', 'VDV m/s^1.75',
+                       'MTVV m/s²'])
+    problems = {k: v for k, v in result.counters.items()
+                if k in ('gaps', 'backwards_stamps', 'rejected_messages') and v}
+    if problems:
+        print(f'input stream problems: {problems}')
+    if result.bag_path:
+        print(f'bag: {result.bag_path} ({sum(result.recorded.values())} messages on '
+              f'{len(result.recorded)} topics)')
+    if png:
+        print(f'plot: {png}')
+    return 0

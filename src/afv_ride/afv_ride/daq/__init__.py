@@ -1,1 +1,15 @@
-"""Seat-accelerometer recordings: import, conditioning (no rclpy)."""
+"""Seat-accelerometer recordings: import, validation, conditioning (no rclpy).
+
+* :mod:`.ascii_file` reads and validates ASCII/CSV files in blocks.
+* :mod:`.units` converts g and volts (with a sensitivity in mV/g) to m/s^2.
+* :mod:`.conditioning` removes the offset, low-passes (zero phase) and resamples.
+* :mod:`.importer` writes the result as a rosbag2 MCAP bag.
+"""
+from afv_ride.daq.conditioning import Conditioning, condition, condition_blocks
+from afv_ride.daq.errors import DaqError, DaqFileError, DaqWarning
+from afv_ride.daq.importer import DAQ_IMU_TOPIC, ImportOptions, ImportReport, import_recording
+from afv_ride.daq.units import STANDARD_GRAVITY, scale_to_si, to_si
+
+__all__ = ['Conditioning', 'condition', 'condition_blocks', 'DaqError', 'DaqFileError',
+           'DaqWarning', 'DAQ_IMU_TOPIC', 'ImportOptions', 'ImportReport', 'import_recording',
+           'STANDARD_GRAVITY', 'scale_to_si', 'to_si']

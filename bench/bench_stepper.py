@@ -1,0 +1,236 @@
+"""Batch stepper speed: 60 s of the paper's test track at 1 kHz (issue 2).
+
+    /work/main/.venv/bin/python bench/bench_stepper.py [--preset plausible|paper|both]
+        [--repeats 5] [--tune] [--blas-threads 1]
+
+Runs, on the same record (7 wheels, 60001 samples, 14 inputs):
+  * propagate_fast      afv_dynamics.model.batch (lifted FOH), states then y = C x + D u
+  * outputs_fast        afv_dynamics.model.batch.simulate_outputs_fast (seat output only)
+  * reference loop      afv_dynamics.model.stepper.propagate (the naive numpy loop)
+  * lsim                scipy.signal.lsim(interp=True): the same FOH discretisation
+  * solve_ivp           RK45, LSODA, Radau at rtol 1e-6 and 1e-9 (atol = 1e-2 rtol),
+                        continuous closed-form u(t), Jacobian A for LSODA/Radau, t_eval =
+                        the 1 kHz samples
+Every FOH run includes its matrix exponential. Wall times are the min of --repeats runs
+(the machine is shared: noisy). Errors are on 'seat.acceleration' against a tight
+reference: the same FOH recursion at a 10x finer step (0.1 ms), read at the 1 kHz
+instants; its own distance to Radau (rtol 1e-11) is printed as a check.
+
+Targets (issue 2), printed as PASS/MISS for information: propagate_fast >= 10x faster
+than lsim, >= 5x faster than the fastest solve_ivp run, and within 3x of 0.1 us per
+step (a compiled C loop measured by the issue author; not compiled here).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+# BLAS threads: the GEMMs here are small and the 2 cores are shared, so one thread is
+# both faster and less noisy. Respect an explicit setting from the environment.
+if '--blas-threads' in sys.argv:
+    os.environ['OPENBLAS_NUM_THREADS'] = sys.argv[sys.argv.index('--blas-threads') + 1]
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+import numpy as np  # noqa: E402
+from scipy import integrate, signal  # noqa: E402
+
+from afv_dynamics.model import build_model, load_preset  # noqa: E402
+from afv_dynamics.model.batch import (LiftedPropagator, propagate_fast,  # noqa: E402
+                                      simulate_outputs_fast)
+from afv_dynamics.model.stepper import discretise_foh, propagate  # noqa: E402
+
+# Paper track (paper-values.yaml road_input): A' = 0.15 m, lambda = 4 m, two cycles of
+# A'/2 (1 - cos), 40 km/h.
+AMPLITUDE = 0.15
+WAVELENGTH = 4.0
+CYCLES = 2
+SPEED = 40.0 / 3.6
+DURATION = 60.0
+DT = 1e-3
+C_LOOP_US_PER_STEP = 0.1      # external baseline: compiled C loop, measured by the issue author
+OUTPUT = 'seat.acceleration'
+
+
+def track(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Elevation z(x) (m) and slope dz/dx of the two-cycle cosine track."""
+    x = np.asarray(x, dtype=float)
+    inside = (x >= 0.0) & (x <= CYCLES * WAVELENGTH)
+    k = 2.0 * np.pi / WAVELENGTH
+    z = np.where(inside, 0.5 * AMPLITUDE * (1.0 - np.cos(k * x)), 0.0)
+    dz = np.where(inside, 0.5 * AMPLITUDE * k * np.sin(k * x), 0.0)
+    return z, dz
+
+
+def wheel_inputs(t: np.ndarray, positions: tuple[float, ...]) -> np.ndarray:
+    """u (len(t), 14): a_i(t) = z(V t - (x_1 - x_i)), da_i/dt = V dz/dx."""
+    offsets = positions[0] - np.asarray(positions)          # x_1 - x_i >= 0
+    z, dz = track(SPEED * np.asarray(t, dtype=float)[..., None] - offsets)
+    return np.concatenate([z, SPEED * dz], axis=-1)
+
+
+def best_time(fn, repeats: int, budget: float = 2.0):
+    """Min wall time over ``repeats`` runs (fewer, at least one, once ``budget`` s is spent)."""
+    best, out, spent = np.inf, None, 0.0
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        elapsed = time.perf_counter() - t0
+        best, spent = min(best, elapsed), spent + elapsed
+        if spent > budget:
+            break
+    return best, out
+
+
+def run_preset(preset: str, repeats: int) -> None:
+    model = build_model(load_preset(preset))
+    a, b = model.A, model.B
+    n = a.shape[0]
+    iy = model.output_index(OUTPUT)
+    c_row, d_row = model.C[iy], model.D[iy]
+    c_sel, d_sel = model.C[[iy]], model.D[[iy]]
+    positions = model.params.vehicle.wheel_positions
+    t = np.linspace(0.0, DURATION, int(round(DURATION / DT)) + 1)
+    u = wheel_inputs(t, positions)
+    x0 = np.zeros(n)
+    steps = t.size - 1
+
+    # Tight reference: FOH at a 10x finer step, read every 10th sample.
+    fine = 10
+    t_fine = np.linspace(0.0, DURATION, fine * steps + 1)
+    u_fine = wheel_inputs(t_fine, positions)
+    y_fine = simulate_outputs_fast(discretise_foh(a, b, DT / fine), u_fine, x0, c_sel,
+                                   d_sel)[::fine, 0]
+    del u_fine, t_fine
+    y_ref = y_fine
+
+    def u_of_t(time_s: float) -> np.ndarray:
+        return wheel_inputs(np.array(time_s), positions)
+
+    def rhs(time_s, x):
+        return a @ x + b @ u_of_t(time_s)
+
+    def jac(time_s, x):   # a callable: LSODA in scipy 1.17 rejects a constant array
+        return a
+
+    def ivp(method: str, rtol: float):
+        kw = {'jac': jac} if method in ('LSODA', 'Radau') else {}
+        sol = integrate.solve_ivp(rhs, (0.0, DURATION), x0, method=method, t_eval=t,
+                                  rtol=rtol, atol=1e-2 * rtol, **kw)
+        if not sol.success:
+            raise RuntimeError(f'solve_ivp {method} rtol {rtol}: {sol.message}')
+        return sol.y.T @ c_row + u @ d_row, sol.nfev
+
+    rows = []   # (name, seconds, y, note)
+
+    def fast():
+        x = propagate_fast(discretise_foh(a, b, DT), u, x0)
+        return x @ c_row + u @ d_row
+
+    def outputs_fast():
+        return simulate_outputs_fast(discretise_foh(a, b, DT), u, x0, c_sel, d_sel)[:, 0]
+
+    def loop():
+        x = propagate(discretise_foh(a, b, DT), u, x0)
+        return x @ c_row + u @ d_row
+
+    def lsim():
+        _, y, _ = signal.lsim((a, b, c_sel, d_sel), u, t, X0=x0, interp=True)
+        return y
+
+    sec, y_fast = best_time(fast, max(repeats, 5))
+    rows.append(('propagate_fast (lifted FOH)', sec, y_fast, ''))
+    sec, y = best_time(outputs_fast, max(repeats, 5))
+    rows.append(('simulate_outputs_fast', sec, y, 'seat row only'))
+    sec, y_loop = best_time(loop, repeats)
+    rows.append(('reference loop (propagate)', sec, y_loop, 'naive numpy loop'))
+    sec, y_lsim = best_time(lsim, repeats)
+    rows.append(('scipy.signal.lsim interp=True', sec, y_lsim, 'same FOH'))
+    ivp_rows = []
+    for method in ('RK45', 'LSODA', 'Radau'):
+        for rtol in (1e-6, 1e-9):
+            sec, (y, nfev) = best_time(lambda: ivp(method, rtol), repeats)
+            ivp_rows.append((f'solve_ivp {method} rtol {rtol:.0e}', sec, y, f'nfev {nfev}'))
+    rows += ivp_rows
+    t_lsim = rows[3][1]
+    t_ivp_best = min(r[1] for r in ivp_rows)
+    ivp_best = min(ivp_rows, key=lambda r: r[1])[0]
+
+    # Check of the tight reference against an independent integrator.
+    y_radau = integrate.solve_ivp(rhs, (0.0, DURATION), x0, method='Radau', t_eval=t,
+                                  rtol=1e-11, atol=1e-13, jac=jac).y.T @ c_row + u @ d_row
+
+    peak = np.max(np.abs(y_ref))
+    print(f'\n=== preset {preset!r}: {steps} steps of {DT * 1e3:g} ms ({DURATION:g} s, '
+          f'{SPEED:.2f} m/s, A\' = {AMPLITUDE} m, lambda = {WAVELENGTH} m), '
+          f'OPENBLAS_NUM_THREADS={os.environ.get("OPENBLAS_NUM_THREADS")}')
+    print(f'peak |{OUTPUT}| = {peak:.4f} m/s^2; tight reference = FOH at {DT / fine * 1e3:g} ms; '
+          f'its max distance to Radau rtol 1e-11: {np.max(np.abs(y_ref - y_radau)):.1e} m/s^2')
+    head = (f'{"method":32s} {"wall ms":>9s} {"x lsim":>8s} {"x best ivp":>10s} '
+            f'{"us/step":>8s} {"max err m/s^2":>13s}  note')
+    print(head)
+    print('-' * len(head))
+    for name, sec, y, note in rows:
+        err = np.max(np.abs(y - y_ref))
+        print(f'{name:32s} {sec * 1e3:9.2f} {t_lsim / sec:8.2f} {t_ivp_best / sec:10.2f} '
+              f'{sec / steps * 1e6:8.3f} {err:13.2e}  {note}')
+    print(f'{"compiled C loop (external)":32s} {C_LOOP_US_PER_STEP * steps * 1e-3:9.2f} '
+          f'{"":8s} {"":10s} {C_LOOP_US_PER_STEP:8.3f} {"":13s}  issue author\'s figure, '
+          'not run here')
+    print('Note: the FOH runs at 1 kHz sit ~1e-4..1e-3 m/s^2 from the tight reference: the '
+          'input is sampled at 1 kHz and\n      taken linear between samples (a sampling '
+          'effect of the curved track, O(dt^2)), not a bug.')
+    print(f'Agreement, same discretisation: propagate_fast vs reference loop '
+          f'{np.max(np.abs(y_fast - y_loop)) / peak:.1e}, vs lsim '
+          f'{np.max(np.abs(y_fast - y_lsim)) / peak:.1e} (relative to the peak)')
+
+    t_fast = rows[0][1]
+    us = t_fast / steps * 1e6
+    targets = [
+        (f'>= 10x faster than lsim', t_lsim / t_fast >= 10.0, f'{t_lsim / t_fast:.1f}x'),
+        (f'>= 5x faster than the fastest solve_ivp ({ivp_best})', t_ivp_best / t_fast >= 5.0,
+         f'{t_ivp_best / t_fast:.1f}x'),
+        (f'within 3x of {C_LOOP_US_PER_STEP} us/step (compiled C, external baseline)',
+         us <= 3.0 * C_LOOP_US_PER_STEP, f'{us:.3f} us/step = {us / C_LOOP_US_PER_STEP:.2f}x'),
+    ]
+    for text, ok, value in targets:
+        print(f'  {"PASS" if ok else "MISS"}  {text}: {value}')
+
+
+def tune(repeats: int) -> None:
+    """Wall time of propagate_fast over block length x chunk (paper preset, 60 s record)."""
+    model = build_model(load_preset('paper'))
+    disc = discretise_foh(model.A, model.B, DT)
+    t = np.linspace(0.0, DURATION, int(round(DURATION / DT)) + 1)
+    u = wheel_inputs(t, model.params.vehicle.wheel_positions)
+    x0 = np.zeros(28)
+    blocks, chunks = (4, 8, 12, 16, 24, 32, 64), (1024, 2048, 4096, 8192, 16384, 65536)
+    print('\npropagate_fast wall ms (min of repeats), rows: block length, columns: chunk')
+    print(f'{"block":>6s} ' + ' '.join(f'{c:>7d}' for c in chunks))
+    for blk in blocks:
+        cells = []
+        for ch in chunks:
+            prop = LiftedPropagator(disc, blk, ch)
+            sec, _ = best_time(lambda: prop.propagate(u, x0), max(repeats, 5))
+            cells.append(f'{sec * 1e3:7.2f}')
+        print(f'{blk:6d} ' + ' '.join(cells))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--preset', choices=('plausible', 'paper', 'both'), default='both')
+    parser.add_argument('--repeats', type=int, default=5)
+    parser.add_argument('--tune', action='store_true', help='also sweep block length x chunk')
+    parser.add_argument('--blas-threads', default=None,
+                        help='OPENBLAS_NUM_THREADS (default 1 unless set in the environment)')
+    args = parser.parse_args()
+    presets = ('plausible', 'paper') if args.preset == 'both' else (args.preset,)
+    for preset in presets:
+        run_preset(preset, args.repeats)
+    if args.tune:
+        tune(args.repeats)
+
+
+if __name__ == '__main__':
+    main()

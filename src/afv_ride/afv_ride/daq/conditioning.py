@@ -1,0 +1,152 @@
+"""Signal conditioning of a recording: offset removal, zero-phase low-pass, resampling.
+
+Order: (1) offset removal, subtracting the mean of the whole record (a piezo
+accelerometer carries no static gravity component; what a mean shows is the
+amplifier/DAQ offset); (2) zero-phase Butterworth low-pass (``scipy.signal.butter``
+as second-order sections, ``sosfiltfilt``: the magnitude response is |H|^2 of the
+order-``order`` filter, -6 dB at ``cutoff_hz``, no phase shift), as in the paper
+(100 Hz, section 3.2); (3) ``scipy.signal.resample_poly`` to the publication rate
+(polyphase FIR with its own anti-aliasing filter).
+
+Streaming: both operations act locally, so :func:`overlapped` applies them to
+blocks of a long recording with enough overlap on each side and keeps only the
+middle of each block. For the FIR resampler the result is the in-memory one (up
+to rounding); for the IIR filter the difference is the filter's transient after
+``filter_padding`` samples, well below 1e-9 of the signal with the default pad.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+from scipy import signal
+
+from afv_ride.daq.errors import DaqError
+
+MAX_RATIO_DENOMINATOR = 10_000
+
+
+@dataclass(frozen=True)
+class Conditioning:
+    """Parameters of the conditioning chain."""
+    sample_rate_hz: float
+    cutoff_hz: float = 100.0
+    order: int = 4
+    publish_rate_hz: float = 1000.0
+    offset: float = 0.0            # subtracted first (m/s^2)
+
+    def __post_init__(self) -> None:
+        for name in ('sample_rate_hz', 'cutoff_hz', 'publish_rate_hz'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise DaqError(f'{name} must be a positive number of Hz, got {value!r}')
+        if not 1 <= self.order <= 12:
+            raise DaqError(f'order must be an integer in [1, 12], got {self.order!r}')
+        if self.cutoff_hz >= 0.5 * self.sample_rate_hz:
+            raise DaqError(f'cutoff_hz {self.cutoff_hz:g} must be below the Nyquist frequency '
+                           f'{0.5 * self.sample_rate_hz:g} Hz of the {self.sample_rate_hz:g} Hz '
+                           'recording')
+        if not math.isfinite(self.offset):
+            raise DaqError(f'offset must be finite, got {self.offset!r}')
+
+    @property
+    def sos(self) -> np.ndarray:
+        return signal.butter(self.order, self.cutoff_hz, btype='lowpass', output='sos',
+                             fs=self.sample_rate_hz)
+
+    @property
+    def ratio(self) -> tuple[int, int]:
+        """(up, down) with publish_rate ~= sample_rate * up / down."""
+        fraction = Fraction(self.publish_rate_hz / self.sample_rate_hz).limit_denominator(
+            MAX_RATIO_DENOMINATOR)
+        if fraction == 0 or abs(float(fraction) * self.sample_rate_hz - self.publish_rate_hz) > \
+                1e-6 * self.publish_rate_hz:
+            raise DaqError(f'publish_rate_hz {self.publish_rate_hz:g} / sample rate '
+                           f'{self.sample_rate_hz:g} Hz is not a ratio of integers up to '
+                           f'{MAX_RATIO_DENOMINATOR}')
+        return fraction.numerator, fraction.denominator
+
+    @property
+    def filter_padding(self) -> int:
+        """Samples of overlap for the block-wise zero-phase filter (30 cutoff periods x order)."""
+        return int(math.ceil(self.sample_rate_hz / self.cutoff_hz * 30 * max(1, self.order / 4)))
+
+    @property
+    def resample_padding(self) -> int:
+        """Input samples of overlap for block-wise resample_poly (its FIR half length, x2)."""
+        up, down = self.ratio
+        half_length = 10 * max(up, down)            # scipy's default (window kaiser 5.0)
+        pad = 2 * (half_length // up + 2)
+        return int(math.ceil(pad / down) * down)
+
+
+def lowpass(x: np.ndarray, conditioning: Conditioning) -> np.ndarray:
+    """Zero-phase Butterworth low-pass (sosfiltfilt)."""
+    x = np.asarray(x, dtype=float)
+    if len(x) <= 3 * (2 * len(conditioning.sos) + 1):
+        raise DaqError(f'{len(x)} samples are too few for the order-{conditioning.order} '
+                       'zero-phase filter')
+    return signal.sosfiltfilt(conditioning.sos, x)
+
+
+def resample(x: np.ndarray, conditioning: Conditioning) -> np.ndarray:
+    up, down = conditioning.ratio
+    return signal.resample_poly(np.asarray(x, dtype=float), up, down)
+
+
+def condition(x: np.ndarray, conditioning: Conditioning) -> np.ndarray:
+    """The whole chain in memory: offset, low-pass, resample."""
+    return resample(lowpass(np.asarray(x, dtype=float) - conditioning.offset, conditioning),
+                    conditioning)
+
+
+def output_length(n: int, conditioning: Conditioning) -> int:
+    up, down = conditioning.ratio
+    return -(-n * up // down)
+
+
+def overlapped(blocks: Iterable[np.ndarray], func: Callable[[np.ndarray], np.ndarray], *,
+               pad: int, step: int, up: int = 1, down: int = 1) -> Iterator[np.ndarray]:
+    """Apply a local operation ``func`` (``len(out) = ceil(len(in) * up / down)``) block-wise.
+
+    Windows start on multiples of ``down`` (so output samples line up), cover
+    ``step`` new input samples plus ``pad`` on each side (less at the ends),
+    and yield the part of ``func(window)`` that belongs to the ``step`` samples.
+    """
+    if step % down or pad % down or step <= 0 or pad < 0:
+        raise DaqError(f'step {step} and pad {pad} must be multiples of down={down}, step > 0')
+    buffer = np.empty(0)
+    buffer_start = 0           # global index of buffer[0]
+    position = 0               # next global input index to emit output for
+    for block in blocks:
+        buffer = np.concatenate((buffer, np.asarray(block, dtype=float)))
+        while buffer_start + len(buffer) >= position + step + pad:
+            window_start = max(0, position - pad)
+            window = buffer[window_start - buffer_start:position + step + pad - buffer_start]
+            out = func(window)
+            offset = (position - window_start) * up // down
+            yield out[offset:offset + step * up // down]
+            position += step
+            drop = max(0, position - pad) - buffer_start
+            buffer = buffer[drop:]
+            buffer_start += drop
+    if buffer_start + len(buffer) > position:
+        window_start = max(0, position - pad)
+        out = func(buffer[window_start - buffer_start:])
+        yield out[(position - window_start) * up // down:]
+
+
+def condition_blocks(blocks: Iterable[np.ndarray], conditioning: Conditioning,
+                     step: int = 1 << 20) -> Iterator[np.ndarray]:
+    """The chain on a stream of blocks (bounded memory); same result as :func:`condition`."""
+    up, down = conditioning.ratio
+    step = max(down, step // down * down)
+    centred = (np.asarray(b, dtype=float) - conditioning.offset for b in blocks)
+    pad = conditioning.filter_padding
+    filtered = overlapped(centred, lambda w: lowpass(w, conditioning), pad=pad, step=step)
+    rpad = conditioning.resample_padding
+    yield from overlapped(filtered, lambda w: resample(w, conditioning), pad=rpad, step=step,
+                          up=up, down=down)

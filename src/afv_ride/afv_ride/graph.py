@@ -1,0 +1,205 @@
+"""The ride graph composed in one process: terrain -> dynamics -> recorder.
+
+All nodes share one rclpy context and one executor. In ``fast`` mode the terrain
+node owns /clock and the other nodes run on simulation time; in-process flow control
+keeps the terrain at most ``max_backlog`` samples ahead of the dynamics node, so the
+reliable queues never overflow and no sample is lost. In ``realtime`` mode the
+terrain paces itself on the steady clock.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Imu
+
+from afv_dynamics import topics
+from afv_dynamics.nodes.dynamics_node import DynamicsNode
+from afv_dynamics.nodes.messages import stamp_to_ns
+from afv_dynamics.nodes.runner import localhost_only
+from afv_ride.runs import RunSpec
+from afv_terrain.nodes.terrain_node import TerrainNode
+
+RECORDED_TOPICS = (topics.WHEEL_INPUTS, topics.SEAT_IMU, topics.HEAD_IMU,
+                   topics.BODY_ACCELERATIONS, topics.STATE, topics.COMFORT,
+                   topics.DYNAMICS_DIAGNOSTICS, topics.TERRAIN_STATUS, topics.CLOCK)
+
+
+#: 'events': rclpy's EventsExecutor (C++ event queue, several times the throughput of the
+#: wait-set executors here); 'single': the classic SingleThreadedExecutor.
+EXECUTORS = {'events': EventsExecutor, 'single': SingleThreadedExecutor}
+
+
+class GraphError(RuntimeError):
+    """The graph did not complete its run."""
+
+
+@dataclass
+class Collector:
+    """Seat and head accelerations as the dynamics node publishes them."""
+
+    stamps_ns: dict[str, list[int]] = field(default_factory=lambda: {'seat': [], 'head': []})
+    values: dict[str, list[float]] = field(default_factory=lambda: {'seat': [], 'head': []})
+    latency_s: list[float] = field(default_factory=list)
+
+    def callback(self, where: str):
+        def on_imu(msg: Imu) -> None:
+            self.stamps_ns[where].append(stamp_to_ns(msg.header.stamp))
+            self.values[where].append(msg.linear_acceleration.z)
+        return on_imu
+
+    def series(self, where: str) -> tuple[np.ndarray, np.ndarray]:
+        return (np.array(self.stamps_ns[where], dtype=np.int64),
+                np.array(self.values[where], dtype=float))
+
+
+@dataclass
+class GraphRun:
+    """What a completed graph run reports."""
+
+    samples: int
+    sim_duration_s: float
+    wall_s: float
+    bag_path: str | None
+    collector: Collector
+    counters: dict[str, Any]
+    comfort: dict[str, Any]
+    recorded: dict[str, int]
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_duration_s / self.wall_s if self.wall_s > 0 else float('inf')
+
+
+def _terrain_overrides(spec: RunSpec, mode: str) -> list[Parameter]:
+    overrides = [Parameter('profile', value=spec.profile),
+                 Parameter('speed_kmh', value=float(spec.speed_kmh)),
+                 Parameter('duration_s', value=float(spec.duration_s)),
+                 Parameter('sample_rate_hz', value=float(spec.sample_rate_hz)),
+                 Parameter('model_preset', value=spec.preset),
+                 Parameter('mode', value=mode), Parameter('start_delay_s', value=0.3)]
+    names = {'amplitude': 'amplitude', 'wavelength': 'wavelength', 'road_class': 'iso_class',
+             'seed': 'seed', 'path': 'csv_path'}
+    for key, value in spec.profile_options.items():
+        overrides.append(Parameter(names[key], value=value))
+    if mode == 'fast':
+        # Ticks as often as the executor allows; flow control sets the pace.
+        overrides += [Parameter('fast_period_s', value=0.0), Parameter('fast_batch', value=100)]
+    return overrides
+
+
+def _dynamics_overrides(spec: RunSpec, sim_time: bool) -> list[Parameter]:
+    overrides = [Parameter('model_preset', value=spec.preset),
+                 Parameter('input_mode', value=spec.input_mode),
+                 Parameter('idle_reset_s', value=0.0),
+                 Parameter('use_sim_time', value=sim_time)]
+    for name in ('seat_x', 'seat_stiffness', 'seat_damping'):
+        value = getattr(spec, name)
+        if value is not None:
+            overrides.append(Parameter(name, value=float(value)))
+    return overrides
+
+
+def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
+              timeout_s: float | None = None, max_backlog: int = 200,
+              run_metadata: str = '{}', executor: str = 'events') -> GraphRun:
+    """Ride ``spec`` through the composed graph; record every topic to ``bag_path``."""
+    if mode not in ('fast', 'realtime'):
+        raise ValueError(f"mode: expected 'fast' or 'realtime', got {mode!r}")
+    if executor not in EXECUTORS:
+        raise ValueError(f'executor: expected one of {", ".join(EXECUTORS)}, got {executor!r}')
+    localhost_only()
+    ctx = Context()
+    rclpy.init(args=[], context=ctx, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '0')))
+    nodes: list = []
+    try:
+        sim_time = mode == 'fast'
+        dynamics = DynamicsNode(context=ctx, parameter_overrides=_dynamics_overrides(
+            spec, sim_time))
+        nodes.append(dynamics)
+        recorder = None
+        if bag_path is not None:
+            from afv_ride.nodes.recorder_node import RecorderNode
+            recorder = RecorderNode(context=ctx, parameter_overrides=[
+                Parameter('bag_path', value=str(bag_path)),
+                Parameter('topics', value=list(RECORDED_TOPICS)),
+                Parameter('use_sim_time', value=sim_time),
+                Parameter('run_metadata', value=run_metadata)])
+            nodes.append(recorder)
+        collector = Collector()
+        probe = rclpy.create_node('ride_collector', context=ctx)
+        nodes.append(probe)
+        probe.create_subscription(Imu, topics.SEAT_IMU, collector.callback('seat'),
+                                  topics.SIMULATION_CHAIN)
+        probe.create_subscription(Imu, topics.HEAD_IMU, collector.callback('head'),
+                                  topics.SIMULATION_CHAIN)
+        terrain = TerrainNode(context=ctx, parameter_overrides=_terrain_overrides(spec, mode))
+        nodes.append(terrain)
+        expected = terrain.run.sample_count
+        if expected is None:
+            raise ValueError('duration: an endless road needs a duration > 0 s for a ride run')
+        if mode == 'fast':
+            # Keep the terrain a bounded number of samples ahead of every consumer.
+            def credit() -> int:
+                consumed = len(collector.values['seat'])
+                if recorder is not None:
+                    consumed = min(consumed, recorder.message_counts.get(topics.SEAT_IMU, 0))
+                return max_backlog - (terrain.samples_published - consumed)
+            terrain.flow_control = credit
+        ex = EXECUTORS[executor](context=ctx)
+        for node in nodes:
+            ex.add_node(node)
+        if recorder is not None:   # discover every publisher before the first sample
+            recorder._discover()
+        limit = timeout_s if timeout_s is not None else 60.0 + 20.0 * spec.duration_s
+        start = time.monotonic()
+        first_sample = None        # wall time when the terrain started streaming
+
+        def complete() -> bool:
+            if not terrain.done or len(collector.values['head']) < expected:
+                return False
+            if recorder is None:
+                return True
+            counts = recorder.message_counts
+            return all(counts.get(t, 0) >= expected for t in (
+                topics.WHEEL_INPUTS, topics.SEAT_IMU, topics.HEAD_IMU))
+
+        while not complete():
+            if time.monotonic() - start > limit:
+                raise GraphError(
+                    f'ride graph: run not complete after {limit:.0f} s: terrain published '
+                    f'{terrain.samples_published}/{expected}, dynamics stepped '
+                    f'{dynamics.stream.counters.samples}, seat accelerations received '
+                    f'{len(collector.values["seat"])}')
+            ex.spin_once(timeout_sec=0.05)
+            if first_sample is None and terrain.samples_published:
+                first_sample = time.monotonic()
+        wall = time.monotonic() - (first_sample or start)
+        dynamics._publish_status(final=True)
+        settle = time.monotonic() + 0.2          # let the final status reach the recorder
+        while time.monotonic() < settle:
+            ex.spin_once(timeout_sec=0.02)
+        counters = dynamics.stream.counters.as_dict()
+        comfort = dynamics.stream.comfort()
+        recorded = {}
+        if recorder is not None:
+            recorder.close()
+            recorded = recorder.message_counts
+        ex.shutdown()
+        return GraphRun(samples=expected, sim_duration_s=(expected - 1) / spec.sample_rate_hz,
+                        wall_s=max(wall, 1e-9),
+                        bag_path=None if recorder is None else str(recorder.bag_path),
+                        collector=collector, counters=counters, comfort=comfort,
+                        recorded=recorded)
+    finally:
+        for node in nodes:
+            node.destroy_node()
+        ctx.try_shutdown()

@@ -1,0 +1,245 @@
+"""Bag recorder: subscribes raw (serialized) to topics and writes them into a rosbag2 MCAP bag.
+
+Like rosbag2's recorder, each topic is subscribed with a QoS compatible with what
+its publishers offer (RELIABLE only if every publisher is reliable, TRANSIENT_LOCAL
+only if every publisher is), the message class is imported from its type name, and
+each message is written as received (CDR bytes) with the receive time of the node
+clock (simulation time when ``use_sim_time``).
+
+Parameters: ``bag_path`` (output directory, default ``bags/ride_<UTC>``), ``topics``
+(names; empty = every topic discovered, except ``/rosout`` and ``/parameter_events``),
+``discovery_period_s`` (graph polling and chunk flush period), ``run_metadata`` (a
+JSON object, stored in the bag's custom data under ``run_metadata``).
+
+Ctrl-C and SIGTERM: rclpy's signal handlers shut the context down, ``main`` closes
+the writer in ``finally``, so the bag is complete. After a SIGKILL, see
+``afv_ride.bags.recover_bag`` (at most the last ``discovery_period_s`` is lost).
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import sys
+from datetime import datetime, timezone
+
+from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
+                                SetParametersResult)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
+                                QosTime)
+
+from afv_ride.bags import BagError, BagWriter
+
+IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
+SUBSCRIPTION_DEPTH = 5000     # as topics.SIMULATION_CHAIN: absorbs bursts of fast replays
+
+
+def default_bag_path() -> str:
+    return os.path.join('bags', 'ride_' + datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%SZ'))
+
+
+def message_class(type_name: str):
+    """Import the message class of ``'pkg/msg/Name'``; ``ValueError`` if that is impossible."""
+    parts = type_name.split('/')
+    if len(parts) != 3 or parts[1] != 'msg':
+        raise ValueError(f'message type {type_name!r} is not of the form pkg/msg/Name')
+    try:
+        return getattr(importlib.import_module(f'{parts[0]}.msg'), parts[2])
+    except (ImportError, AttributeError):
+        raise ValueError(f'message type {type_name!r} cannot be imported') from None
+
+
+def compatible_qos(offered: list[QoSProfile]) -> QoSProfile:
+    """A subscription QoS that matches every offered profile (rosbag2's rule)."""
+    reliable = bool(offered) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+    latched = bool(offered) and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                                    for q in offered)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+def _qos_time(duration) -> QosTime:
+    ns = min(int(duration.nanoseconds), 2**63 - 1)
+    return QosTime(ns // 1_000_000_000, ns % 1_000_000_000)
+
+
+def to_bag_qos(profile: QoSProfile) -> Qos:
+    """rclpy QoS -> rosbags QoS (same enumeration values)."""
+    return Qos(QosHistory(int(profile.history)), int(profile.depth),
+               QosReliability(int(profile.reliability)), QosDurability(int(profile.durability)),
+               _qos_time(profile.deadline), _qos_time(profile.lifespan),
+               QosLiveliness(int(profile.liveliness)),
+               _qos_time(profile.liveliness_lease_duration),
+               bool(profile.avoid_ros_namespace_conventions))
+
+
+class RecorderNode(Node):
+    """Records topics into a bag; ``close()`` finishes the bag (also on ``destroy_node``)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('recorder', **kwargs)
+        self.add_on_set_parameters_callback(self._validate)
+        self.declare_parameter('bag_path', default_bag_path(), ParameterDescriptor(
+            description='Output bag directory (must not exist; never overwritten)',
+            read_only=True))
+        self.declare_parameter('topics', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING_ARRAY,
+            description='Topics to record; empty = every topic discovered. New names are '
+                        'picked up at the next discovery.'))
+        self.declare_parameter('discovery_period_s', 0.5, ParameterDescriptor(
+            description='Period of graph discovery and of flushing the open bag chunk [s]',
+            read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
+        self.declare_parameter('run_metadata', '{}', ParameterDescriptor(
+            description='Run metadata as a JSON object, stored in the bag custom data',
+            read_only=True))
+        self._wanted = self._topic_list(self.get_parameter_or(
+            'topics', Parameter('topics', Parameter.Type.STRING_ARRAY, [])).value)
+        self.add_post_set_parameters_callback(self._apply)
+        path = self.get_parameter('bag_path').value
+        metadata = self.get_parameter('run_metadata').value
+        self._writer: BagWriter | None = BagWriter(path, custom_data={'run_metadata': metadata,
+                                                                      'recorder': 'afv_ride'})
+        self.bag_path = self._writer.path
+        self._recording: dict[str, object] = {}
+        self._failed: set[str] = set()
+        self._counts: dict[str, int] = {}
+        period = self.get_parameter('discovery_period_s').value
+        self._discovery_timer = self.create_timer(period, self._discover)
+        self.get_logger().info(f'recording into {self.bag_path} '
+                               f'({", ".join(self._wanted) if self._wanted else "all topics"})')
+        self._discover()
+
+    # --- parameters -------------------------------------------------------
+    @staticmethod
+    def _topic_list(value) -> list[str]:
+        return list(value or [])
+
+    def _validate(self, params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            if p.name == 'topics':
+                for name in self._topic_list(p.value):
+                    if not name or not name.startswith('/') or ' ' in name:
+                        return SetParametersResult(successful=False, reason=(
+                            f'topics: {name!r} is not an absolute topic name (expected /a/b)'))
+            elif p.name == 'run_metadata':
+                try:
+                    ok = isinstance(json.loads(p.value), dict)
+                except (TypeError, ValueError):
+                    ok = False
+                if not ok:
+                    return SetParametersResult(successful=False, reason=(
+                        f'run_metadata: {p.value!r} is not a JSON object'))
+            elif p.name == 'bag_path' and not str(p.value).strip():
+                return SetParametersResult(successful=False, reason='bag_path is empty')
+        return SetParametersResult(successful=True)
+
+    def _apply(self, params: list[Parameter]) -> None:
+        for p in params:
+            if p.name == 'topics':
+                self._wanted = self._topic_list(p.value)
+
+    # --- discovery and recording -----------------------------------------
+    def _discover(self) -> None:
+        if self._writer is None:
+            return
+        self._writer.flush()
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._recording or topic in self._failed:
+                continue
+            if self._wanted and topic not in self._wanted:
+                continue
+            if not self._wanted and topic in IGNORED_TOPICS:
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue        # only subscribers so far: no offered QoS to match yet
+            self._subscribe(topic, types, publishers)
+
+    def _subscribe(self, topic: str, types: list[str], publishers) -> None:
+        if len(types) != 1:
+            self._failed.add(topic)
+            self.get_logger().error(f'not recording {topic}: several types {types}')
+            return
+        try:
+            msg_class = message_class(types[0])
+            offered = [p.qos_profile for p in publishers]
+            try:
+                bag_qos = [to_bag_qos(q) for q in offered]
+            except (ValueError, TypeError, OverflowError):
+                bag_qos = []
+            self._writer.add_topic(topic, types[0], offered_qos_profiles=bag_qos)
+        except (ValueError, BagError) as exc:
+            self._failed.add(topic)
+            self.get_logger().error(f'not recording {topic}: {exc}')
+            return
+        self._counts[topic] = 0
+        self._recording[topic] = self.create_subscription(
+            msg_class, topic, lambda data, t=topic: self._on_message(t, data),
+            compatible_qos(offered), raw=True)
+        self.get_logger().info(f'recording {topic} ({types[0]})')
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        if self._writer is None:
+            return
+        try:
+            self._writer.write(topic, self.get_clock().now().nanoseconds, data)
+        except (BagError, OSError) as exc:
+            self.get_logger().error(f'{topic}: message not written: {exc}')
+            return
+        self._counts[topic] += 1
+
+    # --- results and shutdown ---------------------------------------------
+    @property
+    def message_counts(self) -> dict[str, int]:
+        """Messages written so far, per topic."""
+        return dict(self._counts)
+
+    @property
+    def recorded_topics(self) -> list[str]:
+        return sorted(self._recording)
+
+    def close(self) -> None:
+        """Stop recording and finish the bag (idempotent)."""
+        writer, self._writer = self._writer, None
+        if writer is None:
+            return
+        self._discovery_timer.cancel()
+        for sub in self._recording.values():
+            self.destroy_subscription(sub)
+        self._recording.clear()
+        writer.close()
+        self.get_logger().info(f'bag {self.bag_path} closed: {self._counts}')
+
+    def destroy_node(self) -> None:
+        self.close()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> None:
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    rclpy.init(args=args)      # installs SIGINT and SIGTERM handlers: both end the spin
+    node = None
+    try:
+        node = RecorderNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except BagError as exc:
+        print(f'recorder_node: error: {exc}', file=sys.stderr)
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

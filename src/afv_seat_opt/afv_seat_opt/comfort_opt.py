@@ -1,0 +1,311 @@
+"""Comfort optimisation of the crew seat on the 14-dof composite model (beyond the paper).
+
+Design variables: seat suspension Kp (``seat_stiffness``, N/m) and Cp (``seat_damping``,
+N s/m), optionally the cushion Kth, Cth (``cushion_stiffness``, ``cushion_damping``),
+each within user bounds. Objective: the ISO 2631-1 Wk-weighted r.m.s. acceleration a_w
+(m/s^2) at the seat (``seat.acceleration``) or the head (``head.acceleration``).
+Constraint: the seat travel (relative seat-to-floor displacement Yp - floor) stays within
+``travel_limit`` (m).
+
+Roads:
+
+* ``paper-track``: the paper's two (1 - cos) waves (A' = 0.15 m, lambda = 4 m) at
+  ``speed_kmh``, every wheel meeting it lag_i = (x_1 - x_i)/V later. Time domain (exact FOH
+  stepping of the 28-state model, Wk filtered from rest); a_w is the r.m.s. over the record
+  (crossing + wheelbase + ``settle`` s); the travel is the peak |Yp - floor|.
+* ``iso8608``: a random road of class ``road_class`` over the speeds ``speeds_kmh``, in the
+  frequency domain: S_a(f) = Gd(f/V)/V over the class band, output PSD
+  |sum_i H_i(f) exp(-j 2 pi f lag_i)|^2 S_a(f); a_w^2 = integral |Wk|^2 S_y df. The
+  figure over the speed range is the r.m.s. over the speeds (``aggregate='rms'``) or the
+  worst speed (``'max'``); the travel is 3 sigma (a Gaussian response exceeds it 0.3 % of
+  the time) at the worst speed.
+
+The search runs on log10 of each variable (they span decades) with scipy's seeded
+differential_evolution (constraint by feasibility rules) and a COBYQA polish; the Pareto
+front of a_w against travel uses pymoo's NSGA-II. Every result states the road, speed,
+model preset and the improvement over the nominal seat in percent.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy import optimize
+
+from afv_seat_opt.errors import SeatOptError, check_bounds, check_positive
+
+ROADS = ('paper-track', 'iso8608')
+LOCATIONS = ('seat', 'head')
+AGGREGATES = ('rms', 'max')
+VARIABLE_NAMES = ('seat_stiffness', 'seat_damping', 'cushion_stiffness', 'cushion_damping')
+SYMBOLS = {'seat_stiffness': 'Kp', 'seat_damping': 'Cp', 'cushion_stiffness': 'Kth',
+           'cushion_damping': 'Cth'}
+DEFAULT_BOUNDS = {'seat_stiffness': (5000.0, 200000.0), 'seat_damping': (50.0, 5000.0),
+                  'cushion_stiffness': (10000.0, 150000.0), 'cushion_damping': (200.0, 5000.0)}
+
+
+@dataclass
+class ComfortProblem:
+    """What to optimise: model preset, road, speed(s), location, travel limit."""
+
+    preset: str = 'plausible'
+    road: str = 'paper-track'
+    speed_kmh: float = 40.0
+    speeds_kmh: tuple[float, ...] = (20.0, 30.0, 40.0, 50.0)
+    road_class: str = 'C'
+    location: str = 'seat'
+    travel_limit: float = 0.05
+    aggregate: str = 'rms'
+    fs: float = 500.0
+    settle: float = 3.0
+    n_freq: int = 400
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.road not in ROADS:
+            raise SeatOptError(f'road: expected one of {ROADS}, got {self.road!r}')
+        if self.location not in LOCATIONS:
+            raise SeatOptError(f'location: expected one of {LOCATIONS}, got {self.location!r}')
+        if self.aggregate not in AGGREGATES:
+            raise SeatOptError(f'aggregate: expected one of {AGGREGATES}, got {self.aggregate!r}')
+        self.speed_kmh = check_positive(self.speed_kmh, 'speed_kmh')
+        self.speeds_kmh = tuple(check_positive(v, 'speeds_kmh') for v in self.speeds_kmh)
+        if not self.speeds_kmh:
+            raise SeatOptError('speeds_kmh: expected at least one speed')
+        self.travel_limit = check_positive(self.travel_limit, 'travel_limit')
+        self.fs = check_positive(self.fs, 'fs')
+        from afv_dynamics.model import load_preset
+        self.params = load_preset(self.preset)
+        if self.road == 'iso8608':
+            from afv_terrain.profiles import road_class_by_letter
+            road_class_by_letter(self.road_class)   # validates the letter
+
+    # -- description -------------------------------------------------------------------
+    def describe(self) -> dict[str, Any]:
+        out: dict[str, Any] = {'preset': self.preset, 'road': self.road,
+                               'location': f'{self.location}.acceleration',
+                               'travel_limit_m': self.travel_limit}
+        if self.road == 'paper-track':
+            out.update(speed_kmh=self.speed_kmh, amplitude_m=0.15, wavelength_m=4.0, cycles=2,
+                       domain='time', travel='peak |Yp - floor|')
+        else:
+            out.update(road_class=self.road_class, speeds_kmh=list(self.speeds_kmh),
+                       aggregate=self.aggregate, domain='frequency',
+                       travel='3 sigma |Yp - floor| at the worst speed')
+        return out
+
+    def nominal(self) -> dict[str, float]:
+        v, o = self.params.vehicle, self.params.occupant
+        return {'seat_stiffness': v.seat.stiffness, 'seat_damping': v.seat.damping,
+                'cushion_stiffness': o.thigh_seat.stiffness,
+                'cushion_damping': o.thigh_seat.damping}
+
+    def lags(self, speed_kmh: float) -> np.ndarray:
+        x = np.asarray(self.params.vehicle.wheel_positions, dtype=float)
+        return (x[0] - x) / (speed_kmh / 3.6)
+
+    # -- evaluation --------------------------------------------------------------------
+    def model(self, values: dict[str, float]):
+        from afv_dynamics.model import build_model
+        p = self.params.with_seat(values.get('seat_stiffness'), values.get('seat_damping'))
+        p = p.with_cushion(values.get('cushion_stiffness'), values.get('cushion_damping'))
+        return build_model(p)
+
+    def _track_inputs(self):
+        if 'track' not in self._cache:
+            from afv_terrain.profiles import make_profile
+            profile = make_profile('paper-track')
+            speed = self.speed_kmh / 3.6
+            x = np.asarray(self.params.vehicle.wheel_positions, dtype=float)
+            duration = (profile.length + (x[0] - x[-1])) / speed + self.settle
+            t = np.arange(0.0, duration, 1.0 / self.fs)
+            lags = self.lags(self.speed_kmh)
+            disp = np.column_stack([profile.elevation(speed * (t - lag)) for lag in lags])
+            vel = np.column_stack([profile.slope(speed * (t - lag)) * speed for lag in lags])
+            self._cache['track'] = (t, disp, vel)
+        return self._cache['track']
+
+    def time_response(self, values: dict[str, float]) -> dict[str, np.ndarray]:
+        """Paper-track time histories (t, seat/head/floor acceleration, seat travel)."""
+        from afv_dynamics.model import simulate
+        t, disp, vel = self._track_inputs()
+        res = simulate(self.model(values), t, disp, vel)
+        return {'t': t, **{name: res.output(name) for name in (
+            'seat.acceleration', 'head.acceleration', 'floor.acceleration',
+            'floor.displacement', 'floor.velocity', 'seat_travel.displacement')}}
+
+    def evaluate(self, values: dict[str, float]) -> dict[str, float]:
+        """a_w at the location, the travel measure and (paper track) peak and r.m.s."""
+        self._cache['evaluations'] = self._cache.get('evaluations', 0) + 1
+        if self.road == 'paper-track':
+            from afv_dynamics.comfort import comfort_figures
+            r = self.time_response(values)
+            fig = comfort_figures(r[f'{self.location}.acceleration'], self.fs)
+            return {'weighted_rms': fig.weighted_rms, 'peak': fig.peak, 'rms': fig.rms,
+                    'vdv': fig.vdv, 'travel': float(np.abs(r['seat_travel.displacement']).max())}
+        return self._random_road(values)
+
+    def _random_road(self, values: dict[str, float]) -> dict[str, float]:
+        from afv_dynamics.comfort import weighted_rms_from_spectrum
+        from afv_terrain.profiles import displacement_psd, road_class_by_letter
+        from afv_terrain.profiles.iso8608 import DEFAULT_BAND
+        gd0 = road_class_by_letter(self.road_class).displacement_psd_n0
+        model = self.model(values)
+        names = [f'{self.location}.acceleration', 'seat_travel.displacement']
+        aw, rms, travel = [], [], []
+        for v_kmh in self.speeds_kmh:
+            speed = v_kmh / 3.6
+            freq = np.geomspace(DEFAULT_BAND[0] * speed, DEFAULT_BAND[1] * speed, self.n_freq)
+            h = road_response(model, freq, self.lags(v_kmh), names)
+            s_road = displacement_psd(freq / speed, gd0) / speed
+            psd = np.abs(h) ** 2 * s_road[:, None]
+            aw.append(weighted_rms_from_spectrum(freq, psd[:, 0], 'Wk'))
+            rms.append(math.sqrt(np.trapezoid(psd[:, 0], freq)))
+            travel.append(3.0 * math.sqrt(np.trapezoid(psd[:, 1], freq)))
+        agg = (lambda a: float(np.sqrt(np.mean(np.square(a))))) if self.aggregate == 'rms' \
+            else (lambda a: float(np.max(a)))
+        return {'weighted_rms': agg(aw), 'rms': agg(rms), 'travel': float(max(travel)),
+                'weighted_rms_per_speed': [float(a) for a in aw]}
+
+
+def road_response(model, freq_hz, lags_s, outputs) -> np.ndarray:
+    """H (n_freq, n_out) to one road profile, by modal decomposition of A.
+
+    Equal to ``afv_dynamics.model.freqresp.road_frequency_response`` (tested) but one
+    eigen-decomposition per model instead of one solve per frequency.
+    """
+    rows = model.output_indices(outputs)
+    c, d = model.C[rows], model.D[rows]
+    n_w = len(lags_s)
+    lam, vec = np.linalg.eig(model.A)
+    vinv = np.linalg.inv(vec)
+    s = 2j * np.pi * np.asarray(freq_hz, dtype=float)
+    delay = np.exp(-s[:, None] * np.asarray(lags_s, float)[None, :])          # (F, 7)
+    g_d = vinv @ model.B[:, :n_w]
+    g_v = vinv @ model.B[:, n_w:]
+    u_d = delay @ g_d.T                                                       # (F, n)
+    u_v = delay @ g_v.T
+    modal = (u_d + s[:, None] * u_v) / (s[:, None] - lam[None, :])
+    direct = delay @ d[:, :n_w].T + s[:, None] * (delay @ d[:, n_w:].T)
+    return modal @ (c @ vec).T + direct
+
+
+# -- optimisation ---------------------------------------------------------------------
+
+def _check_variable_bounds(bounds: dict[str, Any] | None, variables) -> dict[str, tuple]:
+    out = {}
+    for name in variables:
+        if name not in VARIABLE_NAMES:
+            raise SeatOptError(f'variables: unknown {name!r}, expected some of {VARIABLE_NAMES}')
+        out[name] = check_bounds((bounds or {}).get(name, DEFAULT_BOUNDS[name]),
+                                 f'bounds.{name}')
+    for name in (bounds or {}):
+        if name not in VARIABLE_NAMES:
+            raise SeatOptError(f'bounds: unknown variable {name!r}, expected {VARIABLE_NAMES}')
+    return out
+
+
+def _figures_dict(ev: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in ev.items()}
+
+
+def _recorder(history: list):
+    def callback(intermediate_result):
+        history.append((len(history) + 1, float(intermediate_result.fun)))
+    return callback
+
+
+def optimise_comfort(problem: ComfortProblem, bounds: dict[str, Any] | None = None,
+                     variables=('seat_stiffness', 'seat_damping'), seed: int = 1,
+                     population: int = 10, generations: int = 25,
+                     polish: bool = True) -> dict[str, Any]:
+    """Minimise a_w subject to travel <= limit; returns a JSON-ready result dict."""
+    variables = tuple(variables)
+    box = _check_variable_bounds(bounds, variables)
+    low = np.log10([box[v][0] for v in variables])
+    high = np.log10([box[v][1] for v in variables])
+    nominal = problem.nominal()
+    cache: dict[tuple, dict] = {}
+
+    def values_of(z) -> dict[str, float]:
+        z = np.clip(np.asarray(z, float), low, high)
+        return {**nominal, **{v: float(10 ** zi) for v, zi in zip(variables, z)}}
+
+    def ev(z) -> dict:
+        key = tuple(np.round(np.asarray(z, float), 12))
+        if key not in cache:
+            cache[key] = problem.evaluate(values_of(z))
+        return cache[key]
+
+    history: list[tuple[int, float]] = []
+    limit = problem.travel_limit
+    constraint = optimize.NonlinearConstraint(lambda z: ev(z)['travel'], -np.inf, limit)
+    de = optimize.differential_evolution(
+        lambda z: ev(z)['weighted_rms'], list(zip(low, high)), constraints=[constraint],
+        seed=seed, popsize=population, maxiter=generations, tol=1e-6, polish=False,
+        init='latinhypercube',
+        callback=_recorder(history))
+    z_best = np.asarray(de.x, float)
+    if polish:
+        res = optimize.minimize(lambda z: ev(z)['weighted_rms'], z_best, method='COBYQA',
+                                bounds=optimize.Bounds(low, high),
+                                constraints=[optimize.NonlinearConstraint(
+                                    lambda z: ev(z)['travel'], -np.inf, limit)],
+                                options={'maxfev': 60 * len(variables)})
+        if ev(res.x)['travel'] <= limit and ev(res.x)['weighted_rms'] <= ev(z_best)['weighted_rms']:
+            z_best = np.asarray(res.x, float)
+    best_values = values_of(z_best)
+    best, base = problem.evaluate(best_values), problem.evaluate(nominal)
+    improvement = 100.0 * (base['weighted_rms'] - best['weighted_rms']) / base['weighted_rms']
+    out: dict[str, Any] = {
+        'method': 'comfort', **problem.describe(),
+        'variables': list(variables),
+        'seat_stiffness': best_values['seat_stiffness'], 'seat_damping': best_values['seat_damping'],
+        'cushion_stiffness': best_values['cushion_stiffness'],
+        'cushion_damping': best_values['cushion_damping'],
+        **{SYMBOLS[k]: best_values[k] for k in VARIABLE_NAMES},
+        'objective': best['weighted_rms'], 'objective_name': 'Wk-weighted r.m.s. (m/s^2)',
+        'feasible': bool(best['travel'] <= limit * (1 + 1e-9)),
+        'figures': _figures_dict(best), 'nominal': {**nominal, 'figures': _figures_dict(base),
+                                                    'feasible': base['travel'] <= limit},
+        'improvement_percent': improvement,
+        'bounds': {k: list(v) for k, v in box.items()}, 'seed': seed,
+        'n_evaluations': len(cache), 'history': [{'generation': g, 'best': b}
+                                                 for g, b in history],
+    }
+    return out
+
+
+def pareto_front(problem: ComfortProblem, bounds: dict[str, Any] | None = None,
+                 variables=('seat_stiffness', 'seat_damping'), seed: int = 1,
+                 population: int = 24, generations: int = 20) -> dict[str, Any]:
+    """a_w against seat travel, pymoo NSGA-II (log10 variables); points sorted by travel."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.problem import ElementwiseProblem
+    from pymoo.optimize import minimize
+
+    variables = tuple(variables)
+    box = _check_variable_bounds(bounds, variables)
+    low = np.log10([box[v][0] for v in variables])
+    high = np.log10([box[v][1] for v in variables])
+    nominal = problem.nominal()
+
+    class _Front(ElementwiseProblem):
+        def __init__(self) -> None:
+            super().__init__(n_var=len(variables), n_obj=2, xl=low, xu=high)
+
+        def _evaluate(self, z, out, *args, **kwargs):
+            e = problem.evaluate({**nominal, **{v: 10 ** zi for v, zi in zip(variables, z)}})
+            out['F'] = [e['weighted_rms'], e['travel']]
+
+    res = minimize(_Front(), NSGA2(pop_size=population), ('n_gen', generations), seed=seed,
+                   verbose=False)
+    order = np.argsort(res.F[:, 1])
+    points = [{**{v: float(10 ** res.X[i, j]) for j, v in enumerate(variables)},
+               'weighted_rms': float(res.F[i, 0]), 'travel': float(res.F[i, 1])}
+              for i in order]
+    return {'method': 'comfort-pareto', **problem.describe(), 'variables': list(variables),
+            'points': points, 'seed': seed, 'population': population,
+            'generations': generations}

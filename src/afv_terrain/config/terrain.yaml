@@ -1,0 +1,23 @@
+# Defaults of the terrain node (afv_terrain.nodes.terrain_node); load with
+#   terrain_node --ros-args --params-file config/terrain.yaml
+# Units: SI except speed_kmh. See the node's module docstring for the modes and for what a
+# parameter change does while running (it restarts the stream).
+terrain_node:
+  ros__parameters:
+    profile: paper-track        # paper-track | sinusoid | bump | iso8608 | csv
+    speed_kmh: 40.0             # V = 11.11 m/s (paper section 2.2)
+    amplitude: 0.15             # A' (m): paper-track swings 0..A', sinusoid +/-A; bump height
+    wavelength: 4.0             # lambda (m); bump length
+    iso_class: C                # ISO 8608 class A..H (geometric-mean Gd(n0))
+    seed: 0                     # ISO 8608 random phases: same seed, same road
+    road_length: 1000.0         # ISO 8608 road length (m), periodic beyond
+    csv_path: ''                # CSV profile: distance (m), elevation (m), optional header
+    sample_rate_hz: 1000.0
+    duration_s: 6.0             # 0 = whole pass of a bounded profile, endless for sinusoid
+    mode: realtime              # realtime | fast (throttled, publishes /clock)
+    model_preset: plausible     # afv_dynamics preset (wheel positions)
+    start_delay_s: 0.5          # steady-clock wait so subscribers can match
+    realtime_batch: 10          # samples per timer tick in realtime mode (10 ms at 1 kHz)
+    fast_batch: 50              # samples per tick in fast mode
+    fast_period_s: 0.02         # fast-mode tick: 50 / 0.02 s = 2500 samples/s
+    exit_when_done: false

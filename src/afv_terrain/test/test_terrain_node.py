@@ -1,0 +1,143 @@
+"""Terrain node in-process: messages, stamps and values against the core; /clock; parameters."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from afv_dynamics import topics
+from afv_dynamics.model.params import load_preset
+from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+from afv_terrain.nodes import terrain_node
+from afv_terrain.nodes.terrain_node import TerrainNode
+from afv_terrain.profiles import make_profile
+from afv_terrain.wheels import sample_wheel_inputs
+
+NAMES = [f'wheel_{i}' for i in range(1, 8)]
+
+
+def nanoseconds(stamp):
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+class Listener:
+    """Subscriptions on a separate node of the same context; keeps everything it gets."""
+
+    def __init__(self, ctx):
+        self.node = rclpy.create_node('terrain_listener', context=ctx)
+        self.wheels, self.clock, self.status = [], [], []
+        self.node.create_subscription(JointState, topics.WHEEL_INPUTS, self.wheels.append,
+                                      topics.SIMULATION_CHAIN)
+        self.node.create_subscription(Clock, topics.CLOCK, self.clock.append, topics.CLOCK_QOS)
+        self.node.create_subscription(DiagnosticArray, topics.TERRAIN_STATUS, self.status.append,
+                                      topics.STATUS)
+
+    def status_values(self, message):
+        return [{kv.key: kv.value for kv in s.status[0].values}
+                for s in self.status if s.status[0].message == message]
+
+
+def overrides(**values):
+    return [Parameter(name, value=value) for name, value in values.items()]
+
+
+def test_fast_run_matches_the_core_batch():
+    rate, duration = 500.0, 0.4
+    with ros_context() as ctx:
+        listener = Listener(ctx)
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(
+            profile='paper-track', mode='fast', sample_rate_hz=rate, duration_s=duration,
+            start_delay_s=0.3, fast_batch=20, fast_period_s=0.005))
+        with executor_with(ctx, node, listener.node) as ex:
+            assert spin_until(ex, lambda: node.done and len(listener.wheels) >= 200
+                              and listener.status_values('done'), timeout=20.0)
+            spin_until(ex, lambda: False, timeout=0.2)           # nothing more may arrive
+    wheels = listener.wheels
+    assert len(wheels) == 200
+    assert all(m.name == NAMES and m.header.frame_id == topics.FRAME_CHASSIS and not m.effort
+               for m in wheels)
+    stamps = np.array([nanoseconds(m.header.stamp) for m in wheels])
+    np.testing.assert_allclose(stamps - stamps[0], np.arange(200) * 1e9 / rate, atol=1.0)
+    assert stamps[0] == 0                                        # fast mode: sim time from 0
+    expected = sample_wheel_inputs(make_profile('paper-track'),
+                                   load_preset('plausible').vehicle.wheel_positions,
+                                   40.0 / 3.6, duration, rate)
+    np.testing.assert_allclose([m.position for m in wheels], expected.displacement, atol=1e-12)
+    np.testing.assert_allclose([m.velocity for m in wheels], expected.velocity, atol=1e-12)
+    # /clock advances with the samples and ends at the last stamp
+    clock = np.array([nanoseconds(c.clock) for c in listener.clock])
+    assert len(clock) >= 200 // 20 and np.all(np.diff(clock) > 0)
+    assert clock[-1] == stamps[-1]
+    started, = listener.status_values('started')
+    assert float(started['lag_wheel_2']) == pytest.approx(0.072, abs=5e-4)
+    assert float(started['lag_wheel_5']) == pytest.approx(0.297, abs=5e-4)
+    done, = listener.status_values('done')
+    assert done['samples'] == '200' and done['profile'] == 'paper-track'
+    assert float(done['duration']) == pytest.approx(duration)
+    assert float(done['speed']) == pytest.approx(40.0 / 3.6)
+    assert listener.status[-1].status[0].level == b'\x00'       # OK
+
+
+def test_bad_updates_are_rejected_and_streaming_goes_on():
+    with ros_context() as ctx:
+        listener = Listener(ctx)
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(
+            profile='sinusoid', duration_s=0.0, sample_rate_hz=200.0, realtime_batch=4,
+            start_delay_s=0.2))
+        with executor_with(ctx, node, listener.node) as ex:
+            assert spin_until(ex, lambda: len(listener.wheels) >= 10, timeout=10.0)
+            for name, value, words in (('speed_kmh', -5.0, ''), ('profile', 'cobbles', 'cobbles'),
+                                       ('iso_class', 'Z', 'road_class'),
+                                       ('mode', 'warp', 'mode'), ('speed_kmh', 0.0, 'speed')):
+                result, = node.set_parameters([Parameter(name, value=value)])
+                assert not result.successful and result.reason and words in result.reason
+            assert node.get_parameter('speed_kmh').value == 40.0
+            assert node.get_parameter('profile').value == 'sinusoid'
+            count = len(listener.wheels)
+            assert spin_until(ex, lambda: len(listener.wheels) >= count + 10, timeout=10.0)
+            assert not node.done
+            # a good update restarts the stream at the new speed; time keeps going forward
+            result, = node.set_parameters([Parameter('speed_kmh', value=20.0)])
+            assert result.successful
+            assert spin_until(ex, lambda: len(listener.status_values('started')) == 2, timeout=10.0)
+            count = len(listener.wheels)
+            assert spin_until(ex, lambda: len(listener.wheels) >= count + 5, timeout=10.0)
+    assert float(listener.status_values('started')[1]['speed']) == pytest.approx(20.0 / 3.6)
+    stamps = np.array([nanoseconds(m.header.stamp) for m in listener.wheels])
+    assert np.all(np.diff(stamps) > 0)
+
+
+def test_bad_start_configuration_raises():
+    with ros_context() as ctx:
+        with pytest.raises(ValueError, match='cobbles'):
+            TerrainNode(context=ctx, parameter_overrides=overrides(profile='cobbles'))
+
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'terrain.yaml'
+
+
+def test_config_file_holds_the_declared_defaults():
+    declared = {name: default for name, default, _, _ in terrain_node._PARAMETERS}
+    assert yaml.safe_load(CONFIG.read_text())['terrain_node']['ros__parameters'] == declared
+
+
+def test_main_runs_a_fast_pass_and_exits():
+    """The console entry point with the packaged parameter file; exits by itself when done."""
+    env = {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    command = [sys.executable, '-m', 'afv_terrain.nodes.terrain_node', '--ros-args',
+               '--params-file', str(CONFIG), '-p', 'mode:=fast', '-p', 'duration_s:=0.05',
+               '-p', 'start_delay_s:=0.0', '-p', 'exit_when_done:=true']
+    completed = subprocess.run(command, env=env, capture_output=True, text=True, timeout=60)
+    assert completed.returncode == 0, completed.stderr
+    assert 'run complete: 50 samples' in completed.stderr + completed.stdout
+    bad = subprocess.run(command + ['-p', 'profile:=cobbles'], env=env, capture_output=True,
+                         text=True, timeout=60)
+    assert bad.returncode == 1 and 'cobbles' in bad.stderr
