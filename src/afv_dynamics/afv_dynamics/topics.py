@@ -21,22 +21,8 @@ from __future__ import annotations
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
                        ReliabilityPolicy)
 
-# --- topics ---------------------------------------------------------------
-WHEEL_INPUTS = '/terrain/wheel_inputs'       # sensor_msgs/JointState, wheel_1..wheel_7
-TERRAIN_STATUS = '/terrain/status'           # diagnostic_msgs/DiagnosticArray
-SEAT_IMU = '/dynamics/seat/imu'              # sensor_msgs/Imu, seat (Yp) acceleration
-HEAD_IMU = '/dynamics/head/imu'              # sensor_msgs/Imu, head (Yh) acceleration
-BODY_ACCELERATIONS = '/dynamics/body_accelerations'  # sensor_msgs/JointState (see ARCHITECTURE)
-STATE = '/dynamics/state'                    # sensor_msgs/JointState, 14 dof pos/vel
-COMFORT = '/dynamics/comfort'                # diagnostic_msgs/DiagnosticArray
-DYNAMICS_DIAGNOSTICS = '/diagnostics'        # diagnostic_msgs/DiagnosticArray
-DAQ_IMU = '/daq/seat/imu'                    # sensor_msgs/Imu, measured seat acceleration
-DAQ_STATUS = '/daq/status'                   # diagnostic_msgs/DiagnosticArray
-SEAT_PARAMETERS = '/seat_optimiser/result'   # std_msgs/String (JSON), latched
-CLOCK = '/clock'                             # rosgraph_msgs/Clock
-
-# --- services -------------------------------------------------------------
-SEAT_OPTIMISE = '/seat_optimiser/optimise'   # see afv_seat_opt.nodes.seat_optimiser_node
+from afv_dynamics.names import *  # noqa: F401,F403  (names without rclpy)
+from afv_dynamics.names import WHEEL_NAMES  # noqa: F401
 
 # --- QoS ------------------------------------------------------------------
 SIMULATION_CHAIN = QoSProfile(
@@ -51,8 +37,3 @@ LATCHED = QoSProfile(
 CLOCK_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-
-WHEEL_NAMES = tuple(f'wheel_{i}' for i in range(1, 8))
-FRAME_CHASSIS = 'base_link'      # chassis frame at the c.g., x forward, z up (REP 103)
-FRAME_SEAT = 'crew_seat'         # seat frame, z up
-FRAME_HEAD = 'crew_head'

@@ -2,6 +2,10 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
 
 import pytest
 from mcap.reader import make_reader
@@ -95,3 +99,27 @@ def test_qos_rule_and_type_import():
     assert message_class('sensor_msgs/msg/Imu') is Imu
     with pytest.raises(ValueError, match='nope_msgs/msg/X'):
         message_class('nope_msgs/msg/X')
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT], ids=['SIGTERM', 'SIGINT'])
+def test_recorder_main_closes_the_bag_on_signal(tmp_path, sig):
+    bag = tmp_path / 'signalled'
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'afv_ride.nodes.recorder_node', '--ros-args',
+         '-p', f'bag_path:={bag}', '-p', 'run_metadata:=\'{"run": "signal"}\''],
+        stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        for line in proc.stderr:            # wait for the node to be up (bounded by the kill)
+            if 'recording into' in line:
+                break
+        proc.send_signal(sig)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert (bag / 'metadata.yaml').exists()
+    info = bag_info(bag)
+    assert info.message_count == 0 and json.loads(info.custom_data['run_metadata']) == {
+        'run': 'signal'}

@@ -20,7 +20,11 @@ comfort answer carries ``seat_stiffness``/``seat_damping`` (Kp, Cp), and Ks/Cs =
 """
 from __future__ import annotations
 
+import json
+import math
 from typing import Any
+
+import numpy as np
 
 from afv_seat_opt.errors import SeatOptError, check_positive
 
@@ -102,3 +106,25 @@ def _comfort(req: dict[str, Any]) -> dict[str, Any]:
         out['pareto'] = pareto_front(problem, req.get('bounds'), variables,
                                      seed=_int(req, 'seed', 1, 0))['points']
     return out
+
+
+def jsonable(obj: Any) -> Any:
+    """numpy scalars/arrays -> plain values; non-finite floats -> None."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(float(obj)) else None
+    return obj
+
+
+def to_json(result: dict[str, Any]) -> str:
+    """The result as one JSON document (strict: no NaN/Infinity)."""
+    return json.dumps(jsonable(result), allow_nan=False)

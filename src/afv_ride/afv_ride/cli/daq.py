@@ -1,7 +1,157 @@
-"""`afv-ride daq` (not implemented yet)."""
+"""`afv-ride daq`: import seat-accelerometer recordings into bags, replay them, repair bags.
+
+    afv-ride daq import FILE --out BAG [--rate HZ] [--time-column] [--units m/s2|g|V] ...
+    afv-ride daq replay BAG [--rate R] [--fast] [--start-offset S] [--loop] [--restamp]
+    afv-ride daq recover BAG       (a bag whose writer was killed)
+"""
 from __future__ import annotations
+
+import argparse
+import os
+import sys
+import warnings
+
+from afv_ride.cli.common import add_json_flag, emit_json
 
 
 def register(sub) -> None:
-    parser = sub.add_parser('daq', help='(not implemented yet)')
-    parser.set_defaults(func=lambda args: (_ for _ in ()).throw(NotImplementedError('daq')))
+    parser = sub.add_parser('daq', help='import DAQ recordings into bags and replay them',
+                            description='Seat-accelerometer recordings (paper section 3.2): '
+                                        'import ASCII/CSV files into rosbag2 MCAP bags, replay '
+                                        'bags into the graph, repair killed bags.')
+    daq_sub = parser.add_subparsers(dest='daq_command', metavar='ACTION')
+    daq_sub.required = True
+
+    imp = daq_sub.add_parser('import', help='ASCII/CSV accelerometer file -> bag (sensor_msgs/Imu)')
+    imp.add_argument('file', metavar='FILE', help='ASCII/CSV recording')
+    imp.add_argument('--out', required=True, metavar='BAG', help='output bag directory (new)')
+    imp.add_argument('--rate', type=float, metavar='HZ',
+                     help='sample rate of a one-column file [Hz] (paper: 100000)')
+    imp.add_argument('--time-column', action='store_true',
+                     help='the first column is time [s], the last the acceleration')
+    imp.add_argument('--value-column', type=int, metavar='N',
+                     help='0-based column of the acceleration (default: the last)')
+    imp.add_argument('--units', default='m/s2', choices=['m/s2', 'g', 'V'],
+                     help='units of the acceleration column (default m/s2)')
+    imp.add_argument('--sensitivity-mv-per-g', type=float, metavar='X',
+                     help='sensor sensitivity for --units V [mV/g]')
+    imp.add_argument('--cutoff-hz', type=float, default=100.0,
+                     help='zero-phase Butterworth low-pass cut-off [Hz] (default 100, as the paper)')
+    imp.add_argument('--order', type=int, default=4, help='Butterworth order (default 4)')
+    imp.add_argument('--publish-rate-hz', type=float, default=1000.0,
+                     help='rate of the Imu messages in the bag [Hz] (default 1000)')
+    imp.add_argument('--keep-offset', action='store_true',
+                     help='do not subtract the mean of the record')
+    imp.add_argument('--sensor', default='', help='sensor description (stored in the bag)')
+    imp.add_argument('--location', default='crew seat (under the seat, stud mounted)',
+                     help='mounting location (stored in the bag)')
+    imp.add_argument('--start-time-ns', type=int, metavar='NS',
+                     help='recording start, ns since the epoch (default: file modification time)')
+    imp.add_argument('--jitter-tolerance', type=float, default=0.01,
+                     help='allowed relative deviation of a time step (default 0.01)')
+    imp.add_argument('--clip-run-length', type=int, default=10,
+                     help='identical samples at max |value| that count as clipping (default 10)')
+    imp.add_argument('--no-progress', action='store_true', help='no progress bar on stderr')
+    add_json_flag(imp)
+    imp.set_defaults(func=run_import)
+
+    rep = daq_sub.add_parser('replay', help='play a recording bag into the ROS graph')
+    rep.add_argument('bag', metavar='BAG')
+    rep.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
+    rep.add_argument('--fast', action='store_true',
+                     help='as fast as possible on simulation time (publishes /clock)')
+    rep.add_argument('--start-offset', type=float, default=0.0, metavar='S',
+                     help='skip the first S seconds')
+    rep.add_argument('--loop', action='store_true', help='start again at the end')
+    rep.add_argument('--restamp', action='store_true',
+                     help='stamp headers with the current graph time')
+    rep.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
+                     help='start once every topic has N subscribers')
+    add_json_flag(rep)
+    rep.set_defaults(func=run_replay)
+
+    rec = daq_sub.add_parser('recover', help='repair a bag whose writer was killed')
+    rec.add_argument('bag', metavar='BAG')
+    add_json_flag(rec)
+    rec.set_defaults(func=run_recover)
+
+
+def run_import(args: argparse.Namespace) -> int:
+    from afv_ride.daq import DaqWarning, ImportOptions, import_recording
+    options = ImportOptions(
+        sample_rate_hz=args.rate, time_column=args.time_column, value_column=args.value_column,
+        units=args.units, sensitivity_mv_per_g=args.sensitivity_mv_per_g,
+        cutoff_hz=args.cutoff_hz, order=args.order, publish_rate_hz=args.publish_rate_hz,
+        remove_offset=not args.keep_offset, sensor=args.sensor, location=args.location,
+        recording_start_ns=args.start_time_ns, jitter_tolerance=args.jitter_tolerance,
+        clip_run_length=args.clip_run_length, progress=False if args.no_progress else None)
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', DaqWarning)     # reported below, once
+        report = import_recording(args.file, args.out, options)
+    for text in report.warnings:
+        print(f'afv-ride daq import: warning: {text}', file=sys.stderr)
+    if args.json:
+        emit_json(report.to_dict())
+    else:
+        print(f'{report.source}: {report.sample_count} samples at {report.sample_rate_hz:g} Hz '
+              f'({report.duration_s:g} s, {report.header_lines} header lines), offset '
+              f'{report.offset_removed:.6g} m/s^2 removed')
+        print(f'-> {report.bag}: {report.published_count} sensor_msgs/Imu on {report.topic} at '
+              f'{report.publish_rate_hz:g} Hz')
+    return 0
+
+
+def run_replay(args: argparse.Namespace) -> int:
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.parameter import Parameter
+
+    from afv_ride.nodes.daq_replay_node import DaqReplayNode
+    rclpy.init(args=[])
+    node = None
+    try:
+        node = DaqReplayNode(parameter_overrides=[
+            Parameter('bag_path', value=str(args.bag)), Parameter('rate', value=float(args.rate)),
+            Parameter('fast', value=bool(args.fast)),
+            Parameter('start_offset_s', value=float(args.start_offset)),
+            Parameter('loop', value=bool(args.loop)), Parameter('restamp', value=bool(args.restamp)),
+            Parameter('wait_for_subscribers', value=int(args.wait_for_subscribers))])
+        while rclpy.ok() and not node.done:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        for _ in range(3):
+            rclpy.spin_once(node, timeout_sec=0.05)   # let the final status go out
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        result = {'bag': str(args.bag), 'published': node.published if node else 0,
+                  'loops': node.loops if node else 0, 'done': bool(node and node.done),
+                  'error': node.error if node else 'node not created'}
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    if args.json:
+        emit_json(result)
+    elif result['error']:
+        print(f'afv-ride daq replay: error: {result["error"]}', file=sys.stderr)
+    else:
+        print(f'{args.bag}: {result["published"]} messages replayed')
+    return 1 if result['error'] else 0
+
+
+def run_recover(args: argparse.Namespace) -> int:
+    from afv_ride.bags import recover_bag
+    report = recover_bag(args.bag)
+    payload = {'bag': str(report.path), 'already_complete': report.already_complete,
+               'messages': report.message_count, 'counts': report.counts,
+               'chunks': report.chunks_recovered, 'bytes_lost': report.bytes_lost,
+               'original_file': str(report.original_file)}
+    if args.json:
+        emit_json(payload)
+    elif report.already_complete:
+        print(f'{report.path}: complete, nothing to do')
+    else:
+        print(f'{report.path}: {report.message_count} messages in {report.chunks_recovered} '
+              f'chunks recovered, {report.bytes_lost} bytes at the end lost; the damaged file '
+              f'is kept as {report.original_file}')
+    return 0

@@ -11,11 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
+from afv_dynamics import names
 from afv_ride.compare.errors import SignalSourceError
 
-#: Seat Imu topics of the graph (mirror afv_dynamics.topics, which imports rclpy).
-SIMULATION_SEAT_TOPIC = '/dynamics/seat/imu'
-DAQ_SEAT_TOPIC = '/daq/seat/imu'
+#: Seat Imu topics of the graph.
+SIMULATION_SEAT_TOPIC = names.SEAT_IMU
+DAQ_SEAT_TOPIC = names.DAQ_IMU
 IMU_TYPE = 'sensor_msgs/msg/Imu'
 
 #: Header keys (lower case, spaces/dashes as underscores) read as the sample rate in Hz.

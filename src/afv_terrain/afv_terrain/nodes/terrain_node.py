@@ -82,6 +82,9 @@ _PARAMETERS = (
     ('fast_period_s', 0.02, 'Fast: tick period (steady s); rate = fast_batch / fast_period_s',
      _floats(0.0, 1.0)),
     ('exit_when_done', False, 'main() returns when the run is complete', {}),
+    ('min_subscribers', 0, 'Start streaming only once this many subscriptions match the wheel '
+     'inputs (after start_delay_s), so no process of the graph misses the first samples',
+     _integers(0, 100)),
 )
 
 
@@ -180,6 +183,9 @@ class TerrainNode(Node):
 
     # --- streaming ----------------------------------------------------------------------
     def _on_start(self) -> None:
+        wanted = self.get_parameter('min_subscribers').value
+        if self._wheel_publisher.get_subscription_count() < wanted:
+            return      # the start timer fires again; stream once the graph is there
         self._start_timer.cancel()
         self.destroy_timer(self._start_timer)
         self._start_stream()

@@ -1,0 +1,101 @@
+"""The ride graph end to end: live outputs equal the offline model; the bag is complete.
+
+The bag is read back with the mcap library (a second reader, independent of rosbags
+that wrote it).
+"""
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+from afv_dynamics import topics
+from afv_ride.graph import run_graph
+from afv_ride.runs import RunSpec, run_offline
+
+VENV_BIN = Path(sys.executable).parent
+
+
+def _mcap_messages(bag_dir):
+    files = sorted(Path(bag_dir).glob('*.mcap'))
+    assert len(files) == 1, files
+    out = {}
+    with open(files[0], 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            out.setdefault(channel.topic, []).append((schema.name, message.log_time, decoded))
+    return out
+
+
+@pytest.mark.parametrize('executor', ['events', 'single'])
+def test_live_graph_equals_offline_model_and_bag_is_complete(tmp_path, executor):
+    spec = RunSpec(preset='paper', profile='paper-track', speed_kmh=40.0, duration_s=1.5,
+                   seat_x=0.6)
+    bag = tmp_path / 'ride'
+    result = run_graph(spec, bag_path=str(bag), executor=executor)
+    inputs, offline = run_offline(spec)
+    n = len(inputs)
+    stamps, seat = result.collector.series('seat')
+    np.testing.assert_array_equal((stamps - stamps[0]), np.round(inputs.time * 1e9).astype(int))
+    expected = offline.output('seat.acceleration')
+    np.testing.assert_allclose(seat, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    _, head = result.collector.series('head')
+    np.testing.assert_allclose(head, offline.output('head.acceleration'), rtol=0,
+                               atol=1e-9 * np.abs(expected).max())
+    assert result.counters['gaps'] == 0 and result.counters['backwards_stamps'] == 0
+
+    messages = _mcap_messages(bag)
+    types = {topic: {m[0] for m in msgs} for topic, msgs in messages.items()}
+    assert types[topics.WHEEL_INPUTS] == {'sensor_msgs/msg/JointState'}
+    assert types[topics.SEAT_IMU] == {'sensor_msgs/msg/Imu'}
+    assert types[topics.STATE] == {'sensor_msgs/msg/JointState'}
+    assert len(messages[topics.WHEEL_INPUTS]) == n
+    assert len(messages[topics.SEAT_IMU]) == n and len(messages[topics.HEAD_IMU]) == n
+    assert len(messages[topics.STATE]) == n // 10
+    wheel_stamps = [d.header.stamp.sec * 10**9 + d.header.stamp.nanosec
+                    for _, _, d in messages[topics.WHEEL_INPUTS]]
+    seat_stamps = [d.header.stamp.sec * 10**9 + d.header.stamp.nanosec
+                   for _, _, d in messages[topics.SEAT_IMU]]
+    assert wheel_stamps == seat_stamps == sorted(seat_stamps)
+    bag_seat = np.array([d.linear_acceleration.z for _, _, d in messages[topics.SEAT_IMU]])
+    np.testing.assert_array_equal(bag_seat, seat)
+    first = messages[topics.WHEEL_INPUTS][0][2]
+    assert list(first.name) == [f'wheel_{i}' for i in range(1, 8)]
+    np.testing.assert_allclose(first.position, inputs.displacement[0], atol=1e-15)
+
+
+def test_graph_as_separate_processes(tmp_path):
+    """terrain, dynamics and recorder as three processes, as the README shows."""
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    bag = tmp_path / 'multi'
+    recorder = subprocess.Popen(
+        [str(VENV_BIN / 'recorder_node'), '--ros-args', '-p', f'bag_path:={bag}',
+         '-p', f'topics:=[{topics.WHEEL_INPUTS},{topics.SEAT_IMU}]',
+         '-p', 'discovery_period_s:=0.1'], env=env, stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT)
+    dynamics = subprocess.Popen([str(VENV_BIN / 'dynamics_node'), '--ros-args', '-p',
+                                 'idle_reset_s:=0.0'], env=env, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT)
+    try:
+        # The terrain waits until both the dynamics node and the recorder subscribe.
+        terrain = subprocess.run(
+            [str(VENV_BIN / 'terrain_node'), '--ros-args', '-p', 'duration_s:=1.0',
+             '-p', 'mode:=realtime', '-p', 'start_delay_s:=0.2', '-p', 'min_subscribers:=2',
+             '-p', 'exit_when_done:=true'],
+            env=env, capture_output=True, text=True, timeout=60)
+        assert terrain.returncode == 0, terrain.stdout + terrain.stderr
+        time.sleep(1.5)
+    finally:
+        for proc in (dynamics, recorder):
+            proc.send_signal(signal.SIGINT)
+        outputs = [proc.communicate(timeout=20)[0].decode() for proc in (dynamics, recorder)]
+    assert recorder.returncode == 0, outputs[1]
+    messages = _mcap_messages(bag)
+    assert len(messages[topics.WHEEL_INPUTS]) == 1000, outputs
+    assert len(messages[topics.SEAT_IMU]) == 1000, outputs
