@@ -35,6 +35,7 @@ def main() -> None:
           f'{wall / (r.n_generations * one_generation):.1f}')
 
     problem = ComfortProblem()
+    problem.evaluate(problem.nominal())   # warm-up: imports and the track inputs
     one_comfort = _time(lambda: problem.evaluate(problem.nominal()), 5)
     t0 = time.perf_counter()
     c = optimise_comfort(problem, seed=1)

@@ -1,7 +1,7 @@
 """Batch stepper speed: 60 s of the paper's test track at 1 kHz (issue 2).
 
     /work/main/.venv/bin/python bench/bench_stepper.py [--preset plausible|paper|both]
-        [--repeats 5] [--tune] [--blas-threads 1]
+        [--repeats 5] [--tune] [--check-reference] [--blas-threads 1]
 
 Runs, on the same record (7 wheels, 60001 samples, 14 inputs):
   * propagate_fast      afv_dynamics.model.batch (lifted FOH), states then y = C x + D u
@@ -14,7 +14,8 @@ Runs, on the same record (7 wheels, 60001 samples, 14 inputs):
 Every FOH run includes its matrix exponential. Wall times are the min of --repeats runs
 (the machine is shared: noisy). Errors are on 'seat.acceleration' against a tight
 reference: the same FOH recursion at a 10x finer step (0.1 ms), read at the 1 kHz
-instants; its own distance to Radau (rtol 1e-11) is printed as a check.
+instants (FOH error is O(dt^2): ~100x below the 1 kHz runs); --check-reference prints
+its distance to Radau rtol 1e-11 (measured 2.2e-6 plausible, 3.8e-6 paper, m/s^2).
 
 Targets (issue 2), printed as PASS/MISS for information: propagate_fast >= 10x faster
 than lsim, >= 5x faster than the fastest solve_ivp run, and within 3x of 0.1 us per
@@ -70,7 +71,7 @@ def wheel_inputs(t: np.ndarray, positions: tuple[float, ...]) -> np.ndarray:
     return np.concatenate([z, SPEED * dz], axis=-1)
 
 
-def best_time(fn, repeats: int, budget: float = 2.0):
+def best_time(fn, repeats: int, budget: float = 1.0):
     """Min wall time over ``repeats`` runs (fewer, at least one, once ``budget`` s is spent)."""
     best, out, spent = np.inf, None, 0.0
     for _ in range(repeats):
@@ -83,7 +84,7 @@ def best_time(fn, repeats: int, budget: float = 2.0):
     return best, out
 
 
-def run_preset(preset: str, repeats: int) -> None:
+def run_preset(preset: str, repeats: int, check_reference: bool) -> None:
     model = build_model(load_preset(preset))
     a, b = model.A, model.B
     n = a.shape[0]
@@ -157,16 +158,19 @@ def run_preset(preset: str, repeats: int) -> None:
     t_ivp_best = min(r[1] for r in ivp_rows)
     ivp_best = min(ivp_rows, key=lambda r: r[1])[0]
 
-    # Check of the tight reference against an independent integrator.
-    y_radau = integrate.solve_ivp(rhs, (0.0, DURATION), x0, method='Radau', t_eval=t,
-                                  rtol=1e-11, atol=1e-13, jac=jac).y.T @ c_row + u @ d_row
+    # Optional check of the tight reference against an independent integrator (~5 s).
+    check = 'not checked (--check-reference: Radau rtol 1e-11; measured 2e-6..4e-6 m/s^2)'
+    if check_reference:
+        y_radau = integrate.solve_ivp(rhs, (0.0, DURATION), x0, method='Radau', t_eval=t,
+                                      rtol=1e-11, atol=1e-13, jac=jac).y.T @ c_row + u @ d_row
+        check = f'max distance to Radau rtol 1e-11: {np.max(np.abs(y_ref - y_radau)):.1e} m/s^2'
 
     peak = np.max(np.abs(y_ref))
     print(f'\n=== preset {preset!r}: {steps} steps of {DT * 1e3:g} ms ({DURATION:g} s, '
           f'{SPEED:.2f} m/s, A\' = {AMPLITUDE} m, lambda = {WAVELENGTH} m), '
           f'OPENBLAS_NUM_THREADS={os.environ.get("OPENBLAS_NUM_THREADS")}')
-    print(f'peak |{OUTPUT}| = {peak:.4f} m/s^2; tight reference = FOH at {DT / fine * 1e3:g} ms; '
-          f'its max distance to Radau rtol 1e-11: {np.max(np.abs(y_ref - y_radau)):.1e} m/s^2')
+    print(f'peak |{OUTPUT}| = {peak:.4f} m/s^2; tight reference = FOH at {DT / fine * 1e3:g} ms, '
+          f'{check}')
     head = (f'{"method":32s} {"wall ms":>9s} {"x lsim":>8s} {"x best ivp":>10s} '
             f'{"us/step":>8s} {"max err m/s^2":>13s}  note')
     print(head)
@@ -222,12 +226,14 @@ def main() -> None:
     parser.add_argument('--preset', choices=('plausible', 'paper', 'both'), default='both')
     parser.add_argument('--repeats', type=int, default=5)
     parser.add_argument('--tune', action='store_true', help='also sweep block length x chunk')
+    parser.add_argument('--check-reference', action='store_true',
+                        help='also compare the tight reference with Radau rtol 1e-11')
     parser.add_argument('--blas-threads', default=None,
                         help='OPENBLAS_NUM_THREADS (default 1 unless set in the environment)')
     args = parser.parse_args()
     presets = ('plausible', 'paper') if args.preset == 'both' else (args.preset,)
     for preset in presets:
-        run_preset(preset, args.repeats)
+        run_preset(preset, args.repeats, args.check_reference)
     if args.tune:
         tune(args.repeats)
 

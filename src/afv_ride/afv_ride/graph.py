@@ -56,6 +56,22 @@ class Collector:
             self.values[where].append(msg.linear_acceleration.z)
         return on_imu
 
+    @classmethod
+    def from_bag(cls, bag_path) -> Collector:
+        """The seat and head accelerations recorded in a bag."""
+        from afv_ride.bags import open_bag
+        collector = cls()
+        wanted = {topics.SEAT_IMU: 'seat', topics.HEAD_IMU: 'head'}
+        with open_bag(bag_path) as reader:
+            connections = [c for c in reader.connections if c.topic in wanted]
+            for conn, _, raw in reader.messages(connections=connections):
+                msg = reader.deserialize(raw, conn.msgtype)
+                where = wanted[conn.topic]
+                collector.stamps_ns[where].append(
+                    msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
+                collector.values[where].append(msg.linear_acceleration.z)
+        return collector
+
     def series(self, where: str) -> tuple[np.ndarray, np.ndarray]:
         return (np.array(self.stamps_ns[where], dtype=np.int64),
                 np.array(self.values[where], dtype=float))
@@ -134,13 +150,15 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
                 Parameter('use_sim_time', value=sim_time),
                 Parameter('run_metadata', value=run_metadata)])
             nodes.append(recorder)
-        collector = Collector()
-        probe = rclpy.create_node('ride_collector', context=ctx)
-        nodes.append(probe)
-        probe.create_subscription(Imu, topics.SEAT_IMU, collector.callback('seat'),
-                                  topics.SIMULATION_CHAIN)
-        probe.create_subscription(Imu, topics.HEAD_IMU, collector.callback('head'),
-                                  topics.SIMULATION_CHAIN)
+        collector = None
+        if recorder is None:    # otherwise the figures are read back from the bag
+            collector = Collector()
+            probe = rclpy.create_node('ride_collector', context=ctx)
+            nodes.append(probe)
+            probe.create_subscription(Imu, topics.SEAT_IMU, collector.callback('seat'),
+                                      topics.SIMULATION_CHAIN)
+            probe.create_subscription(Imu, topics.HEAD_IMU, collector.callback('head'),
+                                      topics.SIMULATION_CHAIN)
         terrain = TerrainNode(context=ctx, parameter_overrides=_terrain_overrides(spec, mode))
         nodes.append(terrain)
         expected = terrain.run.sample_count
@@ -149,9 +167,10 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
         if mode == 'fast':
             # Keep the terrain a bounded number of samples ahead of every consumer.
             def credit() -> int:
-                consumed = len(collector.values['seat'])
                 if recorder is not None:
-                    consumed = min(consumed, recorder.message_counts.get(topics.SEAT_IMU, 0))
+                    consumed = recorder.message_counts.get(topics.HEAD_IMU, 0)
+                else:
+                    consumed = len(collector.values['head'])
                 return max_backlog - (terrain.samples_published - consumed)
             terrain.flow_control = credit
         ex = EXECUTORS[executor](context=ctx)
@@ -164,10 +183,10 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
         first_sample = None        # wall time when the terrain started streaming
 
         def complete() -> bool:
-            if not terrain.done or len(collector.values['head']) < expected:
+            if not terrain.done:
                 return False
             if recorder is None:
-                return True
+                return len(collector.values['head']) >= expected
             counts = recorder.message_counts
             return all(counts.get(t, 0) >= expected for t in (
                 topics.WHEEL_INPUTS, topics.SEAT_IMU, topics.HEAD_IMU))
@@ -177,8 +196,7 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
                 raise GraphError(
                     f'ride graph: run not complete after {limit:.0f} s: terrain published '
                     f'{terrain.samples_published}/{expected}, dynamics stepped '
-                    f'{dynamics.stream.counters.samples}, seat accelerations received '
-                    f'{len(collector.values["seat"])}')
+                    f'{dynamics.stream.counters.samples}')
             ex.spin_once(timeout_sec=0.05)
             if first_sample is None and terrain.samples_published:
                 first_sample = time.monotonic()
@@ -193,6 +211,7 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
         if recorder is not None:
             recorder.close()
             recorded = recorder.message_counts
+            collector = Collector.from_bag(recorder.bag_path)
         ex.shutdown()
         return GraphRun(samples=expected, sim_duration_s=(expected - 1) / spec.sample_rate_hz,
                         wall_s=max(wall, 1e-9),

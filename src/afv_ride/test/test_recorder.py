@@ -110,16 +110,19 @@ def test_recorder_main_closes_the_bag_on_signal(tmp_path, sig):
          '-p', f'bag_path:={bag}', '-p', 'run_metadata:=\'{"run": "signal"}\''],
         stderr=subprocess.PIPE, text=True, env=env)
     try:
-        for line in proc.stderr:            # wait for the node to be up (bounded by the kill)
+        seen = []
+        for line in proc.stderr:            # wait for the node to be up (ends at EOF)
+            seen.append(line)
             if 'recording into' in line:
                 break
         proc.send_signal(sig)
+        rest = proc.stderr.read()
         proc.wait(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert (bag / 'metadata.yaml').exists()
+    assert (bag / 'metadata.yaml').exists(), (proc.returncode, seen, rest)
     info = bag_info(bag)
     assert info.message_count == 0 and json.loads(info.custom_data['run_metadata']) == {
         'run': 'signal'}

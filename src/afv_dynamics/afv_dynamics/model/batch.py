@@ -16,7 +16,10 @@ same recursion is evaluated *lifted* over blocks of ``block`` = r steps:
    the odd terms are filled in; it ends in a short sequential loop.
 2. Fill-in, chunk by chunk (bounded memory): with all block starts known, step i of
    every block of the chunk is one GEMM, x_{rj+i} = x_{rj+i-1} Phi^T + f_{rj+i-1}
-   for all j at once (r - 1 GEMMs per chunk), f the FOH forcing of the chunk.
+   for all j at once (r - 1 GEMMs per chunk), f the FOH forcing of the chunk. The
+   chunk is held step-major (slab i = step i of every block, contiguous) so that each
+   GEMM accumulates in place onto the forcing (scipy's BLAS dgemm, beta = 1), then
+   transposed into the (N, n) result.
 
 Flops are ~4 n^2 + 4 n m per step (the reference: 2 n^2 + 4 n m) but in GEMMs of
 hundreds of rows instead of Python-level matrix-vector products. Rounding differs from
@@ -30,15 +33,19 @@ from the identical wheel stations).
 """
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
 
-from afv_dynamics.model.stepper import FohDiscretisation
+import numpy as np
+from scipy.linalg.blas import dgemm as _dgemm
+
+if TYPE_CHECKING:   # annotation only: stepper.py may import this module (no cycle)
+    from afv_dynamics.model.stepper import FohDiscretisation
 
 #: Block length r (steps per lifted block) and fill chunk (steps), chosen by measurement
-#: (bench/bench_stepper.py --tune): r = 16, chunks of 4096 steps keep the fill's working
-#: set (forcing + states of one chunk, ~2 x 0.9 MB) in cache.
+#: (bench/bench_stepper.py --tune; flat between r = 8 and 32, chunks 4096..16384): the
+#: fill's working set (one chunk of states, 8192 x 28 doubles = 1.8 MB) stays in cache.
 DEFAULT_BLOCK = 16
-DEFAULT_CHUNK = 4096
+DEFAULT_CHUNK = 8192
 #: Below this many terms the boundary recursion runs sequentially.
 _SEQUENTIAL_BELOW = 16
 
@@ -98,6 +105,7 @@ class LiftedPropagator:
         n, m = disc.gamma1.shape
         self.n, self.m = n, m
         self.phi_t = np.ascontiguousarray(disc.phi.T)
+        self.phi_f = np.asfortranarray(disc.phi)
         self.now_t = np.ascontiguousarray(disc.input_now.T)    # (Gamma0 - Gamma1)^T
         self.next_t = np.ascontiguousarray(disc.gamma1.T)      # Gamma1^T
         powers = [np.eye(n)]                                   # (Phi^T)^i, i = 0..r
@@ -121,20 +129,36 @@ class LiftedPropagator:
         return _solve_linear_recurrence(self.phi_t_block, g, x0)
 
     def _fill(self, u: np.ndarray, starts: np.ndarray, a: int, b: int, x: np.ndarray,
-              forcing: np.ndarray) -> None:
-        """States of rows a..b-1 (a a block start) into x[0:b-a]; forcing is a work buffer."""
-        r = self.block
+              slabs: np.ndarray) -> None:
+        """States of rows a..b-1 (a a block start) into x[0:b-a].
+
+        ``slabs`` (r, chunk/r, n) is a work buffer: slab i holds step i of every block of
+        the chunk, contiguous, so each fill step is one in-place GEMM
+        slab_i <- slab_{i-1} Phi^T + f_i (BLAS dgemm with beta = 1 on the forcing).
+        """
+        r, n = self.block, self.n
         rows = b - a
-        x[0:rows:r] = starts[a // r:a // r + (rows + r - 1) // r]
-        n_f = rows - 1                      # forcing terms f_a .. f_{b-2}
-        f = forcing[:n_f]
-        np.matmul(u[a:a + n_f], self.now_t, out=f)
-        f += u[a + 1:a + n_f + 1] @ self.next_t
+        n_blocks = (rows + r - 1) // r
+        slabs[0, :n_blocks] = starts[a // r:a // r + n_blocks]
         for i in range(1, min(r, rows)):
-            dst = x[i:rows:r]
-            cnt = dst.shape[0]
-            np.matmul(x[i - 1:i - 1 + r * cnt:r], self.phi_t, out=dst)
-            dst += f[i - 1:i - 1 + r * cnt:r]
+            cnt = (rows - 1 - i) // r + 1          # blocks with a row a + i + r j < b
+            slab = slabs[i, :cnt]
+            # forcing f_{a+i-1+rj} = u_{a+i-1+rj} (Gamma0-Gamma1)^T + u_{a+i+rj} Gamma1^T
+            np.matmul(u[a + i - 1:a + i - 1 + r * cnt:r], self.now_t, out=slab)
+            slab += u[a + i:a + i + r * cnt:r] @ self.next_t
+            # slab^T (n, cnt), Fortran-contiguous: slab^T <- Phi slab_{i-1}^T + slab^T
+            res = _dgemm(1.0, self.phi_f, slabs[i - 1, :cnt].T, beta=1.0, c=slab.T,
+                         overwrite_c=True)
+            if not np.may_share_memory(res, slab):    # BLAS wrapper made a copy
+                slab[...] = res.T
+        full = rows // r
+        x[:full * r].reshape(full, r, n)[...] = slabs[:, :full].transpose(1, 0, 2)
+        if rows > full * r:
+            x[full * r:rows] = slabs[:rows - full * r, full]
+
+    def _slabs(self, n_samples: int) -> np.ndarray:
+        r = self.block
+        return np.empty((r, (min(self.chunk, n_samples) + r - 1) // r, self.n))
 
     def propagate(self, u: np.ndarray, x0: np.ndarray, out: np.ndarray | None = None
                   ) -> np.ndarray:
@@ -143,10 +167,10 @@ class LiftedPropagator:
         n_samples = u.shape[0]
         x = np.empty((n_samples, self.n)) if out is None else out
         starts = self.block_starts(u, x0)
-        forcing = np.empty((min(self.chunk, n_samples), self.n))
+        slabs = self._slabs(n_samples)
         for a in range(0, n_samples, self.chunk):
             b = min(n_samples, a + self.chunk)
-            self._fill(u, starts, a, b, x[a:b], forcing)
+            self._fill(u, starts, a, b, x[a:b], slabs)
         return x
 
     def outputs(self, u: np.ndarray, x0: np.ndarray, c: np.ndarray, d: np.ndarray
@@ -161,14 +185,13 @@ class LiftedPropagator:
         n_samples = u.shape[0]
         y = np.empty((n_samples, c.shape[0]))
         starts = self.block_starts(u, x0)
-        size = min(self.chunk, n_samples)
-        forcing = np.empty((size, self.n))
-        states = np.empty((size, self.n))
+        slabs = self._slabs(n_samples)
+        states = np.empty((min(self.chunk, n_samples), self.n))
         c_t, d_t = np.ascontiguousarray(c.T), np.ascontiguousarray(d.T)
         for a in range(0, n_samples, self.chunk):
             b = min(n_samples, a + self.chunk)
             xs = states[:b - a]
-            self._fill(u, starts, a, b, xs, forcing)
+            self._fill(u, starts, a, b, xs, slabs)
             ya = y[a:b]
             np.matmul(xs, c_t, out=ya)
             ya += u[a:b] @ d_t

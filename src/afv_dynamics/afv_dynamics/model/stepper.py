@@ -11,7 +11,8 @@ for a stable A whatever h (the ``paper`` preset has real poles near -1e4 1/s).
 It is the same discretisation as ``scipy.signal.lsim`` with ``interp=True``.
 
 Two APIs: :class:`Stepper` advances one sample at a time with any dt (the dynamics
-node), :func:`simulate` runs a whole record (batch).
+node), :func:`simulate` runs a whole record (batch, with the blocked evaluation of
+:mod:`afv_dynamics.model.batch`; :func:`propagate` is the plain reference loop).
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from afv_dynamics.model.batch import propagate_fast
 from afv_dynamics.model.statespace import N_INPUTS, VehicleOccupantModel
 
 
@@ -167,6 +169,6 @@ def simulate(model: VehicleOccupantModel, t: np.ndarray, road_displacement: np.n
         raise ValueError('t: expected uniform sampling for the batch API; use Stepper for '
                          f'varying steps (steps range {steps.min()}..{steps.max()} s)')
     x0 = np.zeros(model.A.shape[0]) if x0 is None else np.asarray(x0, dtype=float)
-    states = propagate(discretise_foh(model.A, model.B, dt), u, x0)
+    states = propagate_fast(discretise_foh(model.A, model.B, dt), u, x0)
     outputs = states @ model.C.T + u @ model.D.T
     return SimulationResult(t=t, outputs=outputs, states=states, output_names=model.output_names)

@@ -39,7 +39,7 @@ from afv_dynamics.model import DOF_NAMES, ModelParams, build_model, load_preset
 from afv_dynamics.model.params import ParameterFileError
 from afv_dynamics.nodes.runner import run_node
 from afv_dynamics.nodes.messages import (WheelInputError, diagnostic_array, diagnostic_status,
-                                         joint_state, stamp_to_ns, vertical_imu,
+                                         joint_state, ns_to_stamp, stamp_to_ns, vertical_imu,
                                          wheel_inputs_from_joint_state)
 from afv_dynamics.stream import RideStream, StampError
 
@@ -62,6 +62,7 @@ class DynamicsNode(Node):
         self.add_post_set_parameters_callback(self._after_parameters)
         self._declare_parameters()
         self._pending_model = False
+        self._cache_hot_parameters()
         self.stream = RideStream(self._build_model(), gap_factor=self._p('gap_factor'))
         self._last_input_wall = time.monotonic()
         self._samples_since_state = 0
@@ -70,6 +71,8 @@ class DynamicsNode(Node):
         self._seat_row, self._head_row = rows('seat.acceleration'), rows('head.acceleration')
 
         q = topics.SIMULATION_CHAIN
+        self._seat_msg = vertical_imu(0, topics.FRAME_SEAT, 0.0)
+        self._head_msg = vertical_imu(0, topics.FRAME_HEAD, 0.0)
         self.seat_pub = self.create_publisher(Imu, topics.SEAT_IMU, q)
         self.head_pub = self.create_publisher(Imu, topics.HEAD_IMU, q)
         self.body_pub = self.create_publisher(JointState, topics.BODY_ACCELERATIONS, q)
@@ -140,9 +143,17 @@ class DynamicsNode(Node):
         return SetParametersResult(successful=True)
 
     def _after_parameters(self, params: list[Parameter]) -> None:
-        if any(p.name in MODEL_PARAMETERS for p in params) and hasattr(self, 'stream'):
+        if not hasattr(self, 'stream'):
+            return      # still declaring; __init__ reads everything once declared
+        if any(p.name in MODEL_PARAMETERS for p in params):
             self._pending_model = True
             self.get_logger().info('model parameters changed: they apply at the next run')
+        self._cache_hot_parameters()
+
+    def _cache_hot_parameters(self) -> None:
+        """Parameters read on every sample, cached (get_parameter is slow on the hot path)."""
+        self._state_divisor = int(self._p('state_divisor'))
+        self._comfort_period_ns = int(self._p('comfort_period_s') * 1e9)
         if hasattr(self, 'stream'):
             self.stream.gap_factor = self._p('gap_factor')
 
@@ -204,16 +215,22 @@ class DynamicsNode(Node):
             self.get_logger().warning(message, throttle_duration_sec=1.0)
             self._publish_status(event=message)
         y = step.outputs
-        self.seat_pub.publish(vertical_imu(stamp_ns, topics.FRAME_SEAT, y[self._seat_row]))
-        self.head_pub.publish(vertical_imu(stamp_ns, topics.FRAME_HEAD, y[self._head_row]))
+        # Reuse one message per topic: publish() serialises at once, and building a fresh
+        # Imu (header, quaternion, vectors, covariances) costs more than the model step.
+        stamp = ns_to_stamp(stamp_ns)
+        for pub, msg, row in ((self.seat_pub, self._seat_msg, self._seat_row),
+                              (self.head_pub, self._head_msg, self._head_row)):
+            msg.header.stamp = stamp
+            msg.linear_acceleration.z = float(y[row])
+            pub.publish(msg)
         self._samples_since_state += 1
-        if self._samples_since_state >= self._p('state_divisor'):
+        if self._samples_since_state >= self._state_divisor:
             self._samples_since_state = 0
             self._publish_state(stamp_ns, y)
         if self._comfort_next_ns is None:
-            self._comfort_next_ns = stamp_ns + int(self._p('comfort_period_s') * 1e9)
+            self._comfort_next_ns = stamp_ns + self._comfort_period_ns
         elif stamp_ns >= self._comfort_next_ns:
-            self._comfort_next_ns += int(self._p('comfort_period_s') * 1e9)
+            self._comfort_next_ns += self._comfort_period_ns
             self._publish_status()
 
     def _publish_state(self, stamp_ns: int, y: np.ndarray) -> None:

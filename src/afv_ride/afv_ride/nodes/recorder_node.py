@@ -20,6 +20,7 @@ from __future__ import annotations
 import importlib
 import json
 import os
+import signal
 import sys
 from datetime import datetime, timezone
 
@@ -109,11 +110,14 @@ class RecorderNode(Node):
         self._recording: dict[str, object] = {}
         self._failed: set[str] = set()
         self._counts: dict[str, int] = {}
-        period = self.get_parameter('discovery_period_s').value
-        self._discovery_timer = self.create_timer(period, self._discover)
-        self.get_logger().info(f'recording into {self.bag_path} '
-                               f'({", ".join(self._wanted) if self._wanted else "all topics"})')
-        self._discover()
+        try:
+            period = self.get_parameter('discovery_period_s').value
+            self._discovery_timer = self.create_timer(period, self._discover)
+            what = ', '.join(self._wanted) if self._wanted else 'all topics'
+            self.get_logger().info(f'recording into {self.bag_path} ({what})')
+        except BaseException:
+            self._writer.close()     # a signal or error during start-up: still a complete bag
+            raise
 
     # --- parameters -------------------------------------------------------
     @staticmethod
@@ -146,7 +150,7 @@ class RecorderNode(Node):
 
     # --- discovery and recording -----------------------------------------
     def _discover(self) -> None:
-        if self._writer is None:
+        if self._writer is None or not self.context.ok():
             return
         self._writer.flush()
         for topic, types in self.get_topic_names_and_types():
@@ -227,8 +231,15 @@ def main(args: list[str] | None = None) -> None:
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     rclpy.init(args=args)      # installs SIGINT and SIGTERM handlers: both end the spin
     node = None
+    stop_signals = {signal.SIGINT, signal.SIGTERM}
     try:
-        node = RecorderNode()
+        # a signal during construction is held until ``node`` is assigned, so that the
+        # finally clause below always has the writer to close
+        signal.pthread_sigmask(signal.SIG_BLOCK, stop_signals)
+        try:
+            node = RecorderNode()
+        finally:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, stop_signals)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
