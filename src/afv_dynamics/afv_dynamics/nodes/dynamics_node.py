@@ -56,6 +56,8 @@ def _double(description: str, low: float, high: float, **extra) -> ParameterDesc
 class DynamicsNode(Node):
     """Thin ROS wrapper around :class:`afv_dynamics.stream.RideStream`."""
 
+    executable = 'dynamics_node'
+
     def __init__(self, **kwargs) -> None:
         super().__init__('dynamics', **kwargs)
         self.add_on_set_parameters_callback(self._validate_parameters)

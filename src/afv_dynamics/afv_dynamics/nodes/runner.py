@@ -5,7 +5,9 @@ before rclpy starts, whatever the caller's environment.
 """
 from __future__ import annotations
 
+import argparse
 import os
+import sys
 from collections.abc import Callable
 
 import rclpy
@@ -17,11 +19,28 @@ def localhost_only() -> None:
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 
+def node_cli(args: list[str] | None, description: str | None, prog: str) -> list[str]:
+    """Command line of a node executable: ``--help`` explains it, ROS args pass through.
+
+    Returns the argv to hand to ``rclpy.init`` (and forces LOCALHOST discovery).
+    """
+    from rclpy.utilities import remove_ros_args
+    localhost_only()
+    argv = list(sys.argv if args is None else args)
+    parser = argparse.ArgumentParser(
+        prog=prog, description=description, formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog='Parameters are set the ROS way: --ros-args -p NAME:=VALUE [-p ...] or '
+               '--params-file FILE.yaml. DDS discovery stays on the loopback.')
+    parser.parse_args(remove_ros_args(args=argv)[1:])
+    return argv
+
+
 def run_node(factory: Callable[[], Node], args: list[str] | None = None,
              executor: Callable[[], Executor] = SingleThreadedExecutor,
              until: Callable[[Node], bool] | None = None) -> int:
     """Init rclpy, build the node, spin until Ctrl-C (or ``until(node)``), clean up."""
-    localhost_only()
+    args = node_cli(args, getattr(sys.modules.get(factory.__module__), '__doc__', None),
+                    getattr(factory, 'executable', factory.__name__))
     rclpy.init(args=args)
     node = None
     try:

@@ -17,7 +17,6 @@ the end (without ``loop``) or after an error.
 """
 from __future__ import annotations
 
-import os
 import sys
 from collections.abc import Iterator
 
@@ -249,7 +248,8 @@ class DaqReplayNode(Node):
 def main(args: list[str] | None = None) -> None:
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from afv_dynamics.nodes.runner import node_cli
+    args = node_cli(args, __doc__, 'daq_replay_node')
     rclpy.init(args=args)
     node = None
     try:

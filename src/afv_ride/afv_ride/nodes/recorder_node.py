@@ -39,7 +39,7 @@ SUBSCRIPTION_DEPTH = 5000     # as topics.SIMULATION_CHAIN: absorbs bursts of fa
 
 
 def default_bag_path() -> str:
-    return os.path.join('bags', 'ride_' + datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%SZ'))
+    return os.path.join('bags', 'runs', 'ride_' + datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%SZ'))
 
 
 def message_class(type_name: str):
@@ -228,7 +228,8 @@ class RecorderNode(Node):
 def main(args: list[str] | None = None) -> None:
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from afv_dynamics.nodes.runner import node_cli
+    args = node_cli(args, __doc__, 'recorder_node')
     rclpy.init(args=args)      # installs SIGINT and SIGTERM handlers: both end the spin
     node = None
     stop_signals = {signal.SIGINT, signal.SIGTERM}

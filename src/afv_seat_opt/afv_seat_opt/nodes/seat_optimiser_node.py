@@ -35,7 +35,6 @@ from __future__ import annotations
 import functools
 import json
 import math
-import os
 import threading
 from typing import Any
 
@@ -274,7 +273,8 @@ def __getattr__(name: str):
 
 
 def main(args: list[str] | None = None) -> None:
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from afv_dynamics.nodes.runner import node_cli
+    args = node_cli(args, __doc__, 'seat_optimiser_node')
     import rclpy
     from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
     rclpy.init(args=args)

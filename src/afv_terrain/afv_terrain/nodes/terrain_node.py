@@ -22,7 +22,6 @@ rejected change (range, unknown profile, unreadable CSV, ...) leaves the run unt
 from __future__ import annotations
 
 import math
-import os
 import sys
 
 import rclpy
@@ -268,7 +267,8 @@ class TerrainNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from afv_dynamics.nodes.runner import node_cli
+    args = node_cli(args, __doc__, 'terrain_node')
     rclpy.init(args=args)
     node = None
     executor = SingleThreadedExecutor()
