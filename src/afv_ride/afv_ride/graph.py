@@ -9,6 +9,7 @@ terrain paces itself on the steady clock.
 from __future__ import annotations
 
 import os
+import sys
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -95,6 +96,18 @@ class GraphRun:
         return self.sim_duration_s / self.wall_s if self.wall_s > 0 else float('inf')
 
 
+def _make_executor(name: str, ctx: Context):
+    if name == 'events':
+        # EventsExecutor calls faulthandler.enable(), which needs a real stderr file;
+        # give it the process's own when stderr is redirected (pytest capture, pipes).
+        saved, sys.stderr = sys.stderr, sys.__stderr__
+        try:
+            return EventsExecutor(context=ctx)
+        finally:
+            sys.stderr = saved
+    return EXECUTORS[name](context=ctx)
+
+
 def _terrain_overrides(spec: RunSpec, mode: str) -> list[Parameter]:
     overrides = [Parameter('profile', value=spec.profile),
                  Parameter('speed_kmh', value=float(spec.speed_kmh)),
@@ -173,7 +186,7 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
                     consumed = len(collector.values['head'])
                 return max_backlog - (terrain.samples_published - consumed)
             terrain.flow_control = credit
-        ex = EXECUTORS[executor](context=ctx)
+        ex = _make_executor(executor, ctx)
         for node in nodes:
             ex.add_node(node)
         if recorder is not None:   # discover every publisher before the first sample

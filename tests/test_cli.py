@@ -1,0 +1,106 @@
+"""afv-ride subcommands: JSON contracts, physical oracles, and clear errors on bad input."""
+import json
+
+import numpy as np
+import pytest
+
+from afv_ride.cli.main import main
+
+
+def run_json(capsys, *argv):
+    assert main(list(argv) + ['--json']) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_help_lists_every_subcommand(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(['--help'])
+    assert done.value.code == 0
+    out = capsys.readouterr().out
+    for command in ('modes', 'freqresp', 'simulate', 'ride', 'daq', 'compare', 'seat-opt'):
+        assert command in out
+
+
+def test_modes_json_shows_the_errata_chassis_modes(capsys):
+    modes = run_json(capsys, 'modes', '--preset', 'plausible')
+    assert all({'frequency_hz', 'damping_ratio', 'dominant_dof'} <= set(m) for m in modes)
+    by_dof = {}
+    for m in modes:
+        by_dof.setdefault(m['dominant_dof'], []).append(m)
+    # ERRATA 8: with the swapped values, lightly damped modes near 0.86 Hz and 2.2 Hz.
+    assert by_dof['chassis_pitch'][0]['frequency_hz'] == pytest.approx(0.86, abs=0.02)
+    assert by_dof['chassis_bounce'][0]['frequency_hz'] == pytest.approx(2.2, abs=0.06)
+    assert by_dof['chassis_pitch'][0]['damping_ratio'] < 0.3
+    paper = run_json(capsys, 'modes', '--preset', 'paper')
+    chassis = [m for m in paper if m['dominant_dof'] in ('chassis_bounce', 'chassis_pitch')]
+    assert chassis[0]['kind'] == 'real'       # ERRATA 8: grossly overdamped as printed
+
+
+def test_freqresp_low_frequency_limit_follows_the_ground(capsys):
+    """All seven wheels in phase at f -> 0: every vertical dof moves with the road."""
+    args = ['freqresp', '--fmin', '0.001', '--fmax', '0.002', '--points', '2']
+    for i in range(1, 8):
+        args += ['--input', f'wheel_{i}']
+    for output in ('head', 'seat', 'chassis_bounce', 'chassis_pitch'):
+        args += ['--output', output]
+    result = run_json(capsys, *args)
+    total = {}
+    for pair in result['pairs']:
+        mag = 10 ** (pair['magnitude_db'][0] / 20)
+        phase = np.radians(pair['phase_deg'][0])
+        total[pair['output']] = total.get(pair['output'], 0) + mag * np.exp(1j * phase)
+    for out in ('head.displacement', 'seat.displacement', 'chassis_bounce.displacement'):
+        assert abs(total[out]) == pytest.approx(1.0, abs=1e-4)
+    assert abs(total['chassis_pitch.displacement']) < 1e-4
+
+
+def test_simulate_json_and_input_modes(capsys):
+    full = run_json(capsys, 'simulate', '--duration', '3')
+    assert set(full) >= {'seat', 'head', 'run'}
+    for where in ('seat', 'head'):
+        assert set(full[where]) >= {'peak_m_s2', 'rms_m_s2'}
+        assert 0 < full[where]['rms_m_s2'] < full[where]['peak_m_s2']
+    paper_b = run_json(capsys, 'simulate', '--duration', '3', '--input-mode', 'paper')
+    assert paper_b['run']['input_mode'] == 'paper'
+    assert paper_b['seat']['peak_m_s2'] != full['seat']['peak_m_s2']   # ERRATA 2 term dropped
+    assert full['run']['wheel_lags_s'][1] == pytest.approx(0.072, abs=5e-4)
+    assert full['run']['wheel_lags_s'][4] == pytest.approx(0.297, abs=5e-4)
+
+
+def test_ride_json_equals_offline_simulation(capsys, tmp_path):
+    bag = tmp_path / 'ride_bag'
+    live = run_json(capsys, 'ride', '--duration', '1.5', '--record', str(bag))
+    offline = run_json(capsys, 'simulate', '--duration', '1.5')
+    for where in ('seat', 'head'):
+        for key in ('peak_m_s2', 'rms_m_s2'):
+            assert live[where][key] == pytest.approx(offline[where][key], rel=1e-9)
+        assert live[where]['iso2631']['weighted_rms'] == pytest.approx(
+            offline[where]['iso2631']['weighted_rms'], rel=1e-9)
+    assert live['bag'] == str(bag) and (bag / 'metadata.yaml').is_file()
+    assert (bag / 'ride.png').is_file()
+
+
+def test_seat_opt_method1_reproduces_the_paper(capsys):
+    result = run_json(capsys, 'seat-opt', '--method', 'invariant-closed-form')
+    assert result['Ks'] == pytest.approx(10891.0, abs=0.5)     # section 4.4.1
+    assert result['Cs'] == pytest.approx(806.94, abs=0.01)
+
+
+def test_seat_opt_method2_beats_the_papers_point(capsys):
+    result = run_json(capsys, 'seat-opt', '--method', 'invariant-ga', '--seed', '2')
+    assert {'ms', 'mt', 'Cs', 'Ks', 'Kt', 'objective'} <= set(result)
+    assert result['objective'] < 2.85e39 / 1e10                  # ERRATA 10
+    assert 60 <= result['ms'] <= 62 and 72000 <= result['Kt'] <= 108000
+
+
+@pytest.mark.parametrize('argv, expected', [
+    (['modes', '--preset', 'nope.yaml'], 'nope.yaml'),
+    (['simulate', '--preset', 'papr'], "unknown preset 'papr'"),
+    (['simulate', '--speed-kmh', '-5'], 'speed'),
+    (['freqresp', '--input', 'wheel_9'], 'wheel_9'),
+    (['seat-opt', '--method', 'invariant-ga', '--bound-ks', '50000,40000'], 'ks'),
+])
+def test_bad_input_is_a_clear_error(capsys, argv, expected):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert expected.lower() in err.lower(), err

@@ -1,0 +1,47 @@
+"""The colcon workspace builds the four ament_python packages; installed executables run."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+COLCON = Path(sys.executable).parent / 'colcon'
+EXECUTABLES = {
+    'afv_dynamics': ['dynamics_node'],
+    'afv_terrain': ['terrain_node'],
+    'afv_seat_opt': ['seat_optimiser_node'],
+    'afv_ride': ['afv-ride', 'recorder_node', 'daq_replay_node'],
+}
+
+
+def test_colcon_build_installs_runnable_executables(tmp_path):
+    build = subprocess.run(
+        [str(COLCON), '--log-base', str(tmp_path / 'log'), 'build',
+         '--build-base', str(tmp_path / 'build'), '--install-base', str(tmp_path / 'install')],
+        cwd=REPO / 'ros2_ws', capture_output=True, text=True, timeout=300)
+    assert build.returncode == 0, build.stdout + build.stderr
+    assert 'Summary: 4 packages finished' in build.stdout, build.stdout
+    install = tmp_path / 'install'
+    site = [str(p) for p in sorted(install.glob('*/lib/python3.11/site-packages'))]
+    # Only the installed copies, not the editable sources (PYTHONPATH comes first).
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(site),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    for package, names in EXECUTABLES.items():
+        assert (install / package / 'share' / package / 'package.xml').is_file()
+        for name in names:
+            exe = install / package / 'lib' / package / name
+            assert exe.is_file(), exe
+            run = subprocess.run([str(exe), '--help'], env=env, capture_output=True, text=True,
+                                 timeout=60)
+            assert run.returncode == 0 and 'usage:' in run.stdout, (name, run.stderr)
+    # The installed tree carries its data (presets): modes works from it alone.
+    modes = subprocess.run([str(install / 'afv_ride' / 'lib' / 'afv_ride' / 'afv-ride'),
+                            'modes', '--preset', 'plausible', '--json'], env=env,
+                           capture_output=True, text=True, timeout=60)
+    assert modes.returncode == 0, modes.stderr
+    listing = json.loads(modes.stdout)
+    assert {'frequency_hz', 'damping_ratio', 'dominant_dof'} <= set(listing[0])
+    probe = subprocess.run([sys.executable, '-c', 'import afv_dynamics; print(afv_dynamics.__file__)'],
+                           env=env, capture_output=True, text=True)
+    assert str(install) in probe.stdout
