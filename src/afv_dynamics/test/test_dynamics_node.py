@@ -120,3 +120,22 @@ def test_seat_parameters_apply_at_the_next_run(graph):
     second = simulate(model_b, t[30:] - t[30], disp[30:], vel[30:]).output('seat.acceleration')
     got = np.array([m.linear_acceleration.z for m in probe.seat])
     np.testing.assert_allclose(got, np.r_[first, second], atol=1e-9 * np.abs(got).max())
+
+
+def test_optimiser_result_is_picked_up_when_asked(graph):
+    import json
+
+    from std_msgs.msg import String
+    ex, dyn, probe = graph
+    assert dyn.set_parameters([Parameter('use_optimiser_result', value=True)])[0].successful
+    pub = probe.node.create_publisher(String, topics.SEAT_PARAMETERS, topics.LATCHED)
+    pub.publish(String(data=json.dumps({'status': 'error', 'seat_stiffness': 1.0})))
+    pub.publish(String(data=json.dumps({'status': 'done', 'seat_stiffness': 42000.0,
+                                        'seat_damping': 900.0})))
+    assert spin_until(ex, lambda: dyn.get_parameter('seat_stiffness').value == 42000.0, 5.0)
+    assert dyn.get_parameter('seat_damping').value == 900.0
+    pub.publish(String(data='{not json'))          # logged, ignored, node alive
+    pub.publish(String(data=json.dumps({'status': 'done', 'seat_damping': -5.0})))
+    for _ in range(20):
+        ex.spin_once(timeout_sec=0.02)
+    assert dyn.get_parameter('seat_damping').value == 900.0

@@ -1,10 +1,15 @@
-"""The ride graph composed in one process: terrain -> dynamics -> recorder.
+"""The ride graph composed in one process: terrain -> dynamics -> recorder (+ DAQ replay).
 
 All nodes share one rclpy context and one executor. In ``fast`` mode the terrain
 node owns /clock and the other nodes run on simulation time; in-process flow control
 keeps the terrain at most ``max_backlog`` samples ahead of the dynamics node, so the
 reliable queues never overflow and no sample is lost. In ``realtime`` mode the
 terrain paces itself on the steady clock.
+
+With ``replay_bag`` the DAQ replay node plays a seat-accelerometer recording beside
+the simulation (real-time mode only: both streams are stamped on the same wall
+clock, the replay with ``restamp``), the recorder keeps both, and the caller can
+compare them at the end (:func:`afv_ride.compare.compare_sources`).
 """
 from __future__ import annotations
 
@@ -139,10 +144,14 @@ def _dynamics_overrides(spec: RunSpec, sim_time: bool) -> list[Parameter]:
 
 def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
               timeout_s: float | None = None, max_backlog: int = 200,
-              run_metadata: str = '{}', executor: str = 'events') -> GraphRun:
+              run_metadata: str = '{}', executor: str = 'events',
+              replay_bag: str | None = None) -> GraphRun:
     """Ride ``spec`` through the composed graph; record every topic to ``bag_path``."""
     if mode not in ('fast', 'realtime'):
         raise ValueError(f"mode: expected 'fast' or 'realtime', got {mode!r}")
+    if replay_bag is not None and (mode != 'realtime' or bag_path is None):
+        raise ValueError('replay_bag: a live comparison with a recording runs in realtime mode '
+                         'and needs a bag to record both streams')
     if executor not in EXECUTORS:
         raise ValueError(f'executor: expected one of {", ".join(EXECUTORS)}, got {executor!r}')
     localhost_only()
@@ -157,9 +166,11 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
         recorder = None
         if bag_path is not None:
             from afv_ride.nodes.recorder_node import RecorderNode
+            recorded_topics = list(RECORDED_TOPICS) + ([topics.DAQ_IMU, topics.DAQ_STATUS]
+                                                       if replay_bag is not None else [])
             recorder = RecorderNode(context=ctx, parameter_overrides=[
                 Parameter('bag_path', value=str(bag_path)),
-                Parameter('topics', value=list(RECORDED_TOPICS)),
+                Parameter('topics', value=recorded_topics),
                 Parameter('use_sim_time', value=sim_time),
                 Parameter('run_metadata', value=run_metadata)])
             nodes.append(recorder)
@@ -172,6 +183,13 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
                                       topics.SIMULATION_CHAIN)
             probe.create_subscription(Imu, topics.HEAD_IMU, collector.callback('head'),
                                       topics.SIMULATION_CHAIN)
+        replay = None
+        if replay_bag is not None:
+            from afv_ride.nodes.daq_replay_node import DaqReplayNode
+            replay = DaqReplayNode(context=ctx, parameter_overrides=[
+                Parameter('bag_path', value=str(replay_bag)), Parameter('rate', value=1.0),
+                Parameter('restamp', value=True), Parameter('wait_for_subscribers', value=1)])
+            nodes.append(replay)
         terrain = TerrainNode(context=ctx, parameter_overrides=_terrain_overrides(spec, mode))
         nodes.append(terrain)
         expected = terrain.run.sample_count
@@ -196,7 +214,7 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
         first_sample = None        # wall time when the terrain started streaming
 
         def complete() -> bool:
-            if not terrain.done:
+            if not terrain.done or (replay is not None and not replay.done):
                 return False
             if recorder is None:
                 return len(collector.values['head']) >= expected
@@ -220,6 +238,8 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
             ex.spin_once(timeout_sec=0.02)
         counters = dynamics.stream.counters.as_dict()
         comfort = dynamics.stream.comfort()
+        if replay is not None and replay.error:
+            raise GraphError(f'DAQ replay failed: {replay.error}')
         recorded = {}
         if recorder is not None:
             recorder.close()

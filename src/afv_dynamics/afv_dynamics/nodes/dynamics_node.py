@@ -188,6 +188,8 @@ class DynamicsNode(Node):
             return
         try:
             result = json.loads(msg.data)
+            if result.get('status', 'done') != 'done':
+                return      # a failed or running optimisation carries no seat values
             updates = [Parameter(k, value=float(result[k]))
                        for k in ('seat_stiffness', 'seat_damping') if k in result]
         except (ValueError, TypeError) as exc:

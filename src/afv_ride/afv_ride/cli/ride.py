@@ -5,7 +5,7 @@ import json
 from datetime import datetime, timezone
 from pathlib import Path
 
-from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
+from afv_ride.cli.common import CliError, add_json_flag, add_preset_option, emit_json, print_table
 from afv_ride.runs import add_run_options, plot_run, run_figures, spec_from_args
 
 DEFAULT_BAG_DIR = Path('bags') / 'runs'
@@ -28,6 +28,10 @@ def register(sub) -> None:
     parser.add_argument('--realtime', action='store_true',
                         help='pace the terrain on the wall clock (default: as fast as '
                              'possible on simulation time, /clock from the terrain node)')
+    parser.add_argument('--compare-with', metavar='DAQ_BAG',
+                        help='replay this seat-accelerometer recording (afv-ride daq import) '
+                             'live beside the simulation (implies --realtime) and compare the '
+                             'two seat accelerations at the end')
     parser.add_argument('--executor', default='events', choices=('events', 'single'),
                         help="rclpy executor of the composed graph: 'events' (EventsExecutor, "
                              "default, fastest) or 'single' (SingleThreadedExecutor)")
@@ -46,9 +50,21 @@ def run(args) -> int:
         bag = Path(args.record) if args.record else DEFAULT_BAG_DIR / f'ride_{stamp}'
         bag.parent.mkdir(parents=True, exist_ok=True)
     metadata = json.dumps({'command': 'afv-ride ride', **spec.describe()})
+    if args.compare_with and bag is None:
+        raise CliError('--compare-with records both streams: it cannot be used with --no-record')
+    realtime = args.realtime or bool(args.compare_with)
     result = run_graph(spec, bag_path=None if bag is None else str(bag),
-                       mode='realtime' if args.realtime else 'fast', run_metadata=metadata,
-                       executor=args.executor)
+                       mode='realtime' if realtime else 'fast', run_metadata=metadata,
+                       executor=args.executor, replay_bag=args.compare_with)
+    comparison = None
+    if args.compare_with:
+        from afv_dynamics import names
+        from afv_ride.compare import compare_sources
+        # The two streams start at different wall times (the replay when the recorder
+        # subscribes, the terrain after its start delay): line up their first samples,
+        # then the cross-correlation lag is that of the content.
+        comparison = compare_sources(bag, bag, topic_a=names.SEAT_IMU, topic_b=names.DAQ_IMU,
+                                     stamps='start').to_dict(include_spectra=False)
     series = {}
     for where in ('seat', 'head'):
         stamps, values = result.collector.series(where)
@@ -62,7 +78,8 @@ def run(args) -> int:
     payload = {'run': spec.describe(), **figures, 'bag': result.bag_path, 'png': png,
                'samples': result.samples, 'real_time_factor': result.real_time_factor,
                'wall_s': result.wall_s, 'stream': result.counters,
-               'recorded_messages': result.recorded, 'live_comfort': result.comfort}
+               'recorded_messages': result.recorded, 'live_comfort': result.comfort,
+               'comparison': comparison}
     if args.json:
         emit_json(payload)
         return 0
@@ -81,6 +98,11 @@ def run(args) -> int:
     if result.bag_path:
         print(f'bag: {result.bag_path} ({sum(result.recorded.values())} messages on '
               f'{len(result.recorded)} topics)')
+    if comparison is not None:
+        print(f"simulation vs recording {args.compare_with}: simulation lags by "
+              f"{comparison['lag_s'] * 1e3:.2f} ms, Wk-weighted r.m.s. ratio "
+              f"{comparison['weighted_rms_ratio']:.4f}, correlation "
+              f"{comparison['correlation']:.4f} (afv-ride compare for the full table)")
     if png:
         print(f'plot: {png}')
     return 0

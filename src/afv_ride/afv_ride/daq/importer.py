@@ -18,6 +18,7 @@ import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from afv_dynamics import names
 from afv_ride.bags.messages import IMU_TYPE, imu_bytes
 from afv_ride.bags.writer import BagWriter
 from afv_ride.daq import ascii_file
@@ -25,9 +26,8 @@ from afv_ride.daq.conditioning import Conditioning, condition_blocks, output_len
 from afv_ride.daq.errors import DaqError, DaqFileError, DaqWarning
 from afv_ride.daq.units import normalise_units, scale_to_si
 
-#: = afv_dynamics.topics.DAQ_IMU / FRAME_SEAT (that module imports rclpy; a test keeps them equal)
-DAQ_IMU_TOPIC = '/daq/seat/imu'
-SEAT_FRAME = 'crew_seat'
+DAQ_IMU_TOPIC = names.DAQ_IMU
+SEAT_FRAME = names.FRAME_SEAT
 
 #: plausible sample rates of a seat-vibration DAQ (outside: error)
 MIN_SAMPLE_RATE_HZ = 10.0
