@@ -145,8 +145,11 @@ def _dynamics_overrides(spec: RunSpec, sim_time: bool) -> list[Parameter]:
 def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
               timeout_s: float | None = None, max_backlog: int = 200,
               run_metadata: str = '{}', executor: str = 'events',
-              replay_bag: str | None = None) -> GraphRun:
-    """Ride ``spec`` through the composed graph; record every topic to ``bag_path``."""
+              replay_bag: str | None = None, extra_nodes=None) -> GraphRun:
+    """Ride ``spec`` through the composed graph; record every topic to ``bag_path``.
+
+    ``extra_nodes(ctx)`` may return more nodes to spin in the same executor (probes).
+    """
     if mode not in ('fast', 'realtime'):
         raise ValueError(f"mode: expected 'fast' or 'realtime', got {mode!r}")
     if replay_bag is not None and (mode != 'realtime' or bag_path is None):
@@ -190,6 +193,8 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
                 Parameter('bag_path', value=str(replay_bag)), Parameter('rate', value=1.0),
                 Parameter('restamp', value=True), Parameter('wait_for_subscribers', value=1)])
             nodes.append(replay)
+        if extra_nodes is not None:
+            nodes.extend(extra_nodes(ctx))
         terrain = TerrainNode(context=ctx, parameter_overrides=_terrain_overrides(spec, mode))
         nodes.append(terrain)
         expected = terrain.run.sample_count
