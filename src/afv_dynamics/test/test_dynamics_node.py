@@ -139,3 +139,25 @@ def test_optimiser_result_is_picked_up_when_asked(graph):
     for _ in range(20):
         ex.spin_once(timeout_sec=0.02)
     assert dyn.get_parameter('seat_damping').value == 900.0
+
+
+def test_same_inputs_give_bit_identical_outputs_whatever_the_timing(graph):
+    """The sequence once in one burst, once trickled with pauses: identical bits."""
+    import time
+    ex, dyn, probe = graph
+    client = probe.node.create_client(Trigger, RESET_SERVICE)
+    assert client.wait_for_service(timeout_sec=5.0)
+    stamps, disp, vel = _road(200)
+    runs = []
+    for paced in (False, True):
+        future = client.call_async(Trigger.Request())
+        assert spin_until(ex, future.done, 5.0)
+        probe.seat.clear()
+        for k in range(len(stamps)):
+            probe.send(int(stamps[k]), disp[k], vel[k])
+            if paced and k % 7 == 0:
+                time.sleep(0.003)
+                ex.spin_once(timeout_sec=0.0)
+        assert spin_until(ex, lambda: len(probe.seat) == len(stamps), 10.0)
+        runs.append(np.array([m.linear_acceleration.z for m in probe.seat]))
+    assert runs[0].tobytes() == runs[1].tobytes()

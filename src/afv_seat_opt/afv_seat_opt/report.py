@@ -1,63 +1,143 @@
-"""Side-by-side reports and the before/after comparison of the paper's Figs 8(a) and 9."""
+"""Side-by-side reports and the before/after comparison of the paper's Figs 8(a) and 9.
+
+Every before/after block states the road, speed, base and model preset, the figures
+(peak |a|, r.m.s. and ISO 2631-1 Wk-weighted r.m.s. a_w, m/s^2) of the nominal and the
+optimised parameters, and the improvement over the nominal in percent
+(100 (nominal - optimised) / nominal, positive = better).
+"""
 from __future__ import annotations
 
 from typing import Any
 
 import numpy as np
 
+from afv_seat_opt.floor_base import BaseMotion, base_response, describe_base, track_base
 from afv_seat_opt.invariant_points import (PAPER_METHOD2_POINT, PAPER_WEIGHTS, Method2Result,
                                            evaluate_point)
-from afv_seat_opt.two_dof import PAPER_NOMINAL, SeatModel2Dof, paper_track_response
+from afv_seat_opt.two_dof import PAPER_NOMINAL, SeatModel2Dof
+
+#: The figures whose improvement is reported.
+FIGURE_KEYS = ('peak', 'rms', 'weighted_rms')
 
 
 def acceleration_figures(accel, fs: float) -> dict[str, float]:
-    """Peak |a|, r.m.s. and ISO 2631-1 Wk-weighted r.m.s. (m/s^2) of one record."""
+    """Peak |a|, r.m.s. and ISO 2631-1 Wk-weighted r.m.s. (m/s^2) and VDV of one record."""
     from afv_dynamics.comfort import comfort_figures
-    fig = comfort_figures(np.asarray(accel, float), fs, 'Wk')
+    accel = np.asarray(accel, float)
+    fig = comfort_figures(accel, fs, 'Wk')
     return {'peak': float(np.abs(accel).max()), 'rms': fig.rms,
             'weighted_rms': fig.weighted_rms, 'vdv': fig.vdv}
+
+
+def improvement_percent(nominal: dict[str, Any], optimised: dict[str, Any],
+                        keys=FIGURE_KEYS) -> dict[str, float | None]:
+    """100 (nominal - optimised) / nominal for each figure (None where nominal is 0/absent)."""
+    out: dict[str, float | None] = {}
+    for k in keys:
+        n, o = nominal.get(k), optimised.get(k)
+        out[k] = None if n is None or o is None or n == 0 else 100.0 * (n - o) / n
+    return out
+
+
+def before_after_block(nominal: dict[str, Any], optimised: dict[str, Any],
+                       context: dict[str, Any], quantity: str = 'seat.acceleration',
+                       labels: tuple[str, str] = ('nominal', 'optimised')) -> dict[str, Any]:
+    """The JSON block of a Figs 8(a)/9 comparison: context (road, speed, preset, base, model),
+    both sets of figures and the improvement in percent."""
+    return {'quantity': quantity, **context, 'labels': list(labels),
+            'nominal': {k: nominal.get(k) for k in (*FIGURE_KEYS, 'vdv') if k in nominal},
+            'optimised': {k: optimised.get(k) for k in (*FIGURE_KEYS, 'vdv') if k in optimised},
+            'improvement_percent': improvement_percent(nominal, optimised)}
+
+
+def two_dof_model(point: dict[str, float], seat_damping: float = 0.0) -> SeatModel2Dof:
+    """Fig. 2 model of a point (ms, mt, Cs, Ks, Kt); Ct = ``seat_damping`` (0: the paper)."""
+    return SeatModel2Dof.from_symbols(point['ms'], point['mt'], point['Cs'], point['Ks'],
+                                      point['Kt'], seat_damping)
+
+
+def two_dof_figures(point: dict[str, float], base: BaseMotion) -> dict[str, Any]:
+    """Seat (mt) and occupant (ms) acceleration figures of a point on ``base``."""
+    res = base_response(two_dof_model(point), base)
+    return {'seat': acceleration_figures(res['seat.acceleration'], base.rate),
+            'occupant': acceleration_figures(res['occupant.acceleration'], base.rate)}
 
 
 def two_dof_track_figures(point: dict[str, float], speed_kmh: float = 40.0,
                           fs: float = 1000.0) -> dict[str, Any]:
     """Seat (mt) and occupant (ms) acceleration figures on the paper's track, base = track."""
-    model = SeatModel2Dof.from_symbols(point['ms'], point['mt'], point['Cs'], point['Ks'],
-                                       point['Kt'])
-    res = paper_track_response(model, speed_kmh, fs)
-    return {'seat': acceleration_figures(res['seat.acceleration'], fs),
-            'occupant': acceleration_figures(res['occupant.acceleration'], fs)}
+    return two_dof_figures(point, track_base('paper-track', speed_kmh, rate=fs))
+
+
+def two_dof_before_after(points: dict[str, dict[str, float]], base: BaseMotion,
+                         nominal: str, optimised: str,
+                         series: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Before/after block of the 2-dof seat (mt) acceleration for the labelled ``points``.
+
+    ``nominal`` and ``optimised`` name two of them. If ``series`` is a dict it is filled
+    with the time histories (t, one curve per label) for a plot.
+    """
+    curves, figures = {}, {}
+    for label, point in points.items():
+        res = base_response(two_dof_model(point), base)
+        curves[label] = res['seat.acceleration']
+        figures[label] = acceleration_figures(curves[label], base.rate)
+    desc = describe_base(base)
+    context = {'road': desc['road'], 'speed_kmh': desc['speed_kmh'], 'preset': desc['preset'],
+               'base': base.kind, 'model': '2-dof occupant-seat (Fig. 2), Ct = 0',
+               'base_description': desc}
+    block = before_after_block(figures[nominal], figures[optimised], context,
+                               'seat.acceleration', (nominal, optimised))
+    block['points'] = {label: {**points[label], 'seat': figures[label]} for label in points}
+    if series is not None:
+        series.update(t=base.t, curves=curves, xlabel='time (s)',
+                      ylabel='seat (mt) acceleration (m/s$^2$)',
+                      title=f'2-dof seat acceleration, {desc["road"]} {desc["speed_kmh"]:g} km/h, '
+                            + ('track applied directly (ERRATA 11)' if base.kind == 'track'
+                               else f'floor of the 14-dof model ({desc["preset"]})'))
+    return block
 
 
 def method2_comparison(result: Method2Result, weights=PAPER_WEIGHTS,
-                       speed_kmh: float = 40.0) -> dict[str, Any]:
+                       speed_kmh: float = 40.0, base: BaseMotion | None = None) -> dict[str, Any]:
     """Nominal, the paper's reported point and the minimiser found, each with F (ERRATA 10)
-    and the seat and occupant acceleration it gives on the paper's track (applied directly,
-    ERRATA 11)."""
-    rows = {}
+    and the seat and occupant acceleration it gives on ``base`` (default: the paper's track
+    at ``speed_kmh`` applied directly, ERRATA 11)."""
+    base = base if base is not None else track_base('paper-track', speed_kmh)
+    rows: dict[str, Any] = {}
     for name, point in (('nominal', PAPER_NOMINAL), ('paper', PAPER_METHOD2_POINT),
                         ('minimiser', result.point)):
         ev = evaluate_point(point, weights)
         rows[name] = {**ev['point'], 'objective': ev['objective'],
                       'log10_objective': ev['log10_objective'],
-                      'track': two_dof_track_figures(ev['point'], speed_kmh)}
-    rows['track'] = {'road': 'paper-track applied directly to the 2-dof base (ERRATA 11)',
-                     'speed_kmh': speed_kmh, 'amplitude_m': 0.15, 'wavelength_m': 4.0}
+                      'response': two_dof_figures(ev['point'], base)}
+    rows['base'] = describe_base(base)
     return rows
 
 
-def before_after_png(path: str, t, series: dict[str, np.ndarray], title: str) -> None:
-    """Seat acceleration time histories, one curve per label (Figs 8(a) and 9 overlaid)."""
+def before_after_png(path: str, t, series: dict[str, np.ndarray], title: str,
+                     xlabel: str = 'time (s)',
+                     ylabel: str = 'seat acceleration (m/s$^2$)', log: bool = False) -> None:
+    """One curve per label (Figs 8(a) and 9 overlaid); ``log`` for spectra."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 4))
     for label, y in series.items():
-        ax.plot(t, y, label=label, lw=1)
-    ax.set_xlabel('time (s)')
-    ax.set_ylabel('seat acceleration (m/s$^2$)')
-    ax.set_title(title)
+        (ax.loglog if log else ax.plot)(t, y, label=label, lw=1)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def series_png(path: str, series: dict[str, Any]) -> None:
+    """:func:`before_after_png` of a ``series`` dict filled by the request layer."""
+    before_after_png(path, series['t'], series['curves'], series['title'],
+                     series.get('xlabel', 'time (s)'),
+                     series.get('ylabel', 'seat acceleration (m/s$^2$)'),
+                     bool(series.get('log', False)))
