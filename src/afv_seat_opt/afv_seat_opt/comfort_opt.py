@@ -23,7 +23,10 @@ Roads:
 The search runs on log10 of each variable (they span decades) with scipy's seeded
 differential_evolution (constraint by feasibility rules) and a COBYQA polish; the Pareto
 front of a_w against travel uses pymoo's NSGA-II. Every result states the road, speed,
-model preset and the improvement over the nominal seat in percent.
+model preset and the improvement over the nominal seat in percent (``improvement_percent``:
+a_w; ``before_after``: peak, r.m.s. and a_w of nominal and optimum and the improvement of
+each). ``peak`` is the peak |a| of the unweighted acceleration on the paper track and, on the
+random road, 3 sigma of the unweighted acceleration at the worst speed (Gaussian response).
 """
 from __future__ import annotations
 
@@ -142,32 +145,45 @@ class ComfortProblem:
         if self.road == 'paper-track':
             from afv_dynamics.comfort import comfort_figures
             r = self.time_response(values)
-            fig = comfort_figures(r[f'{self.location}.acceleration'], self.fs)
-            return {'weighted_rms': fig.weighted_rms, 'peak': fig.peak, 'rms': fig.rms,
-                    'vdv': fig.vdv, 'travel': float(np.abs(r['seat_travel.displacement']).max())}
+            accel = r[f'{self.location}.acceleration']
+            fig = comfort_figures(accel, self.fs)
+            return {'weighted_rms': fig.weighted_rms, 'peak': float(np.abs(accel).max()),
+                    'weighted_peak': fig.peak, 'rms': fig.rms, 'vdv': fig.vdv,
+                    'travel': float(np.abs(r['seat_travel.displacement']).max())}
         return self._random_road(values)
 
-    def _random_road(self, values: dict[str, float]) -> dict[str, float]:
-        from afv_dynamics.comfort import weighted_rms_from_spectrum
+    def _speed_spectra(self, model, v_kmh: float):
+        """freq (Hz), output PSDs (n_freq, 2: location acceleration, seat travel) at one speed."""
         from afv_terrain.profiles import displacement_psd, road_class_by_letter
         from afv_terrain.profiles.iso8608 import DEFAULT_BAND
         gd0 = road_class_by_letter(self.road_class).displacement_psd_n0
-        model = self.model(values)
         names = [f'{self.location}.acceleration', 'seat_travel.displacement']
+        speed = v_kmh / 3.6
+        freq = np.geomspace(DEFAULT_BAND[0] * speed, DEFAULT_BAND[1] * speed, self.n_freq)
+        h = road_response(model, freq, self.lags(v_kmh), names)
+        s_road = displacement_psd(freq / speed, gd0) / speed
+        return freq, np.abs(h) ** 2 * s_road[:, None]
+
+    def acceleration_psd(self, values: dict[str, float], speed_kmh: float):
+        """freq (Hz) and one-sided PSD ((m/s^2)^2/Hz) of the location acceleration, iso8608."""
+        freq, psd = self._speed_spectra(self.model(values), speed_kmh)
+        return freq, psd[:, 0]
+
+    def _random_road(self, values: dict[str, float]) -> dict[str, float]:
+        from afv_dynamics.comfort import weighted_rms_from_spectrum
+        model = self.model(values)
         aw, rms, travel = [], [], []
         for v_kmh in self.speeds_kmh:
-            speed = v_kmh / 3.6
-            freq = np.geomspace(DEFAULT_BAND[0] * speed, DEFAULT_BAND[1] * speed, self.n_freq)
-            h = road_response(model, freq, self.lags(v_kmh), names)
-            s_road = displacement_psd(freq / speed, gd0) / speed
-            psd = np.abs(h) ** 2 * s_road[:, None]
+            freq, psd = self._speed_spectra(model, v_kmh)
             aw.append(weighted_rms_from_spectrum(freq, psd[:, 0], 'Wk'))
             rms.append(math.sqrt(np.trapezoid(psd[:, 0], freq)))
             travel.append(3.0 * math.sqrt(np.trapezoid(psd[:, 1], freq)))
         agg = (lambda a: float(np.sqrt(np.mean(np.square(a))))) if self.aggregate == 'rms' \
             else (lambda a: float(np.max(a)))
-        return {'weighted_rms': agg(aw), 'rms': agg(rms), 'travel': float(max(travel)),
-                'weighted_rms_per_speed': [float(a) for a in aw]}
+        return {'weighted_rms': agg(aw), 'rms': agg(rms), 'peak': 3.0 * float(max(rms)),
+                'travel': float(max(travel)),
+                'weighted_rms_per_speed': [float(a) for a in aw],
+                'rms_per_speed': [float(a) for a in rms]}
 
 
 def road_response(model, freq_hz, lags_s, outputs) -> np.ndarray:
@@ -209,6 +225,42 @@ def _check_variable_bounds(bounds: dict[str, Any] | None, variables) -> dict[str
 
 def _figures_dict(ev: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in ev.items()}
+
+
+def _before_after(problem: ComfortProblem, nominal: dict[str, Any],
+                  best: dict[str, Any]) -> dict[str, Any]:
+    from afv_seat_opt.report import before_after_block
+    d = problem.describe()
+    context = {'road': problem.road, 'preset': problem.preset, 'base': None,
+               'model': '14-dof vehicle-occupant',
+               'speed_kmh': d.get('speed_kmh', d.get('speeds_kmh')),
+               'peak_definition': 'peak |a|' if problem.road == 'paper-track'
+               else '3 sigma at the worst speed (Gaussian response)'}
+    return before_after_block(nominal, best, context, d['location'], ('nominal', 'optimum'))
+
+
+def comfort_series(problem: ComfortProblem, nominal: dict[str, float],
+                   best: dict[str, float]) -> dict[str, Any]:
+    """Curves of the before/after plot: time histories of the location acceleration on the
+    paper track, or its PSD at the speed of the largest nominal a_w on the random road."""
+    quantity = f'{problem.location}.acceleration'
+    if problem.road == 'paper-track':
+        before, after = problem.time_response(nominal), problem.time_response(best)
+        return {'t': before['t'], 'xlabel': 'time (s)',
+                'ylabel': f'{problem.location} acceleration (m/s$^2$)',
+                'curves': {'nominal seat (Fig. 8a)': before[quantity],
+                           'comfort optimum (Fig. 9)': after[quantity]},
+                'title': f'14-dof {problem.location} acceleration, paper track '
+                         f'{problem.speed_kmh:g} km/h, {problem.preset}'}
+    per_speed = problem.evaluate(nominal)['weighted_rms_per_speed']
+    v = problem.speeds_kmh[int(np.argmax(per_speed))]
+    freq, before = problem.acceleration_psd(nominal, v)
+    _, after = problem.acceleration_psd(best, v)
+    return {'t': freq, 'xlabel': 'frequency (Hz)', 'log': True,
+            'ylabel': f'{problem.location} acceleration PSD ((m/s$^2$)$^2$/Hz)',
+            'curves': {'nominal seat': before, 'comfort optimum': after},
+            'title': f'14-dof {problem.location} acceleration PSD, ISO 8608 class '
+                     f'{problem.road_class} at {v:g} km/h, {problem.preset}'}
 
 
 def _recorder(history: list):
@@ -271,6 +323,7 @@ def optimise_comfort(problem: ComfortProblem, bounds: dict[str, Any] | None = No
         'figures': _figures_dict(best), 'nominal': {**nominal, 'figures': _figures_dict(base),
                                                     'feasible': base['travel'] <= limit},
         'improvement_percent': improvement,
+        'before_after': _before_after(problem, base, best),
         'bounds': {k: list(v) for k, v in box.items()}, 'seed': seed,
         'n_evaluations': len(cache), 'history': [{'generation': g, 'best': b}
                                                  for g, b in history],

@@ -18,9 +18,9 @@ error of that is of the order of the seat-plus-occupant mass over the chassis ma
 seat damper included (``SeatModel2Dof.from_composite(params, include_seat_damping=True)``),
 the 2-dof model on the floor base reproduces the 14-dof seat response (tested).
 
-Unbounded roads (``iso8608``) start at a non-zero elevation; their elevation is faded in
+The random road (``iso8608``) starts at a non-zero elevation; its elevation is faded in
 with a half-cosine over the first ``fade_in`` seconds (velocity consistently), so that the
-run does not begin with a step. Bounded roads (``paper-track``) start flat and are not faded.
+run does not begin with a step. The paper track starts flat and is not faded.
 
 Plain numpy/scipy; uses :mod:`afv_dynamics.model` and :mod:`afv_terrain` (not afv_ride).
 """
@@ -35,7 +35,10 @@ from afv_seat_opt.errors import SeatOptError, check_nonnegative, check_positive
 
 BASES = ('track', 'floor')
 ROADS = ('paper-track', 'iso8608')
-#: Record length (s) of an unbounded road when no duration is given.
+#: Roads whose content ends (a run covers the crossing and settles); the others (iso8608:
+#: a random road, periodic beyond its length) run for a fixed time and are faded in.
+ENDING_ROADS = ('paper-track',)
+#: Record length (s) of a random road when no duration is given.
 DEFAULT_UNBOUNDED_DURATION = 10.0
 DEFAULT_RATE = 1000.0
 DEFAULT_SETTLE = 3.0
@@ -75,10 +78,11 @@ def _profile(road: str, road_options: dict[str, Any] | None):
         raise SeatOptError(f'road_options: {exc}') from None
 
 
-def _duration(profile, duration, speed: float, extra_length: float, settle: float) -> float:
+def _duration(road: str, profile, duration, speed: float, extra_length: float,
+              settle: float) -> float:
     if duration is not None:
         return check_positive(duration, 'duration')
-    if profile.bounded:
+    if road in ENDING_ROADS:
         return (profile.length + extra_length) / speed + settle
     return DEFAULT_UNBOUNDED_DURATION
 
@@ -111,7 +115,7 @@ def track_base(road: str = 'paper-track', speed_kmh: float = 40.0,
 
     For the paper track this is :func:`afv_seat_opt.two_dof.paper_track_base` (delay 0):
     the two (1 - cos) waves, 0..0.15 m. ``duration`` defaults to the crossing plus
-    ``settle`` s (bounded roads) or :data:`DEFAULT_UNBOUNDED_DURATION`.
+    ``settle`` s (paper track) or :data:`DEFAULT_UNBOUNDED_DURATION` (iso8608).
     """
     speed_kmh = check_positive(speed_kmh, 'speed_kmh')
     rate = check_positive(rate, 'rate')
@@ -119,13 +123,13 @@ def track_base(road: str = 'paper-track', speed_kmh: float = 40.0,
     fade_in = check_nonnegative(fade_in, 'fade_in')
     profile = _profile(road, road_options)
     speed = speed_kmh / 3.6
-    t = _samples(_duration(profile, duration, speed, 0.0, settle), rate)
+    t = _samples(_duration(road, profile, duration, speed, 0.0, settle), rate)
     z = profile.elevation(speed * t)
     dz = speed * profile.slope(speed * t)
     info = {**_road_info(road, profile, speed_kmh), 'base': 'track', 'preset': None,
             'description': 'road profile applied directly to the 2-dof base (as the paper, '
                            'ERRATA 11)'}
-    if not profile.bounded:
+    if road not in ENDING_ROADS:
         w, dw = _fade(t, fade_in)
         z, dz = w * z, w * dz + dw * z
         info['fade_in_s'] = fade_in
@@ -140,8 +144,8 @@ def floor_base(preset: Any = 'plausible', road: str = 'paper-track', speed_kmh: 
 
     ``preset``: a preset name ('paper', 'plausible'), a YAML path or a
     :class:`~afv_dynamics.model.params.ModelParams`. The road runs under all seven wheels
-    at ``speed_kmh``; ``duration`` defaults to the time until the last wheel has left a
-    bounded road plus ``settle`` s (else :data:`DEFAULT_UNBOUNDED_DURATION`). ``rate`` in Hz.
+    at ``speed_kmh``; ``duration`` defaults to the time until the last wheel has left the
+    paper track plus ``settle`` s (iso8608: :data:`DEFAULT_UNBOUNDED_DURATION`). ``rate`` in Hz.
     Exact first-order-hold stepping of the 28-state model from rest.
     """
     from afv_dynamics.model import ModelParams, build_model, load_preset, simulate
@@ -158,7 +162,8 @@ def floor_base(preset: Any = 'plausible', road: str = 'paper-track', speed_kmh: 
     profile = _profile(road, road_options)
     positions = np.asarray(params.vehicle.wheel_positions, dtype=float)
     sampler = WheelSampler(profile, positions, speed_kmh / 3.6)
-    duration = _duration(profile, duration, sampler.speed, float(sampler.offsets[-1]), settle)
+    duration = _duration(road, profile, duration, sampler.speed, float(sampler.offsets[-1]),
+                         settle)
     t = _samples(duration, rate)
     wheels = sampler.sample(t)
     disp, vel = wheels.displacement, wheels.velocity
@@ -168,7 +173,7 @@ def floor_base(preset: Any = 'plausible', road: str = 'paper-track', speed_kmh: 
                                     'seat_damping': params.vehicle.seat.damping},
             'description': 'chassis floor under the seat (Y + Xp theta) of the 14-dof model, '
                            'prescribed to the 2-dof base (no feedback of the 2-dof seat)'}
-    if not profile.bounded:
+    if road not in ENDING_ROADS:
         w, dw = _fade(t, fade_in)
         disp, vel = w[:, None] * disp, w[:, None] * vel + dw[:, None] * disp
         info['fade_in_s'] = fade_in

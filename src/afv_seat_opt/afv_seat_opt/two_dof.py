@@ -13,8 +13,9 @@ the cushion/thigh values Kth, Cth of Table 1 and Kt is the seat suspension Kp; `
 occupant's total mass and ``mt`` the seat mass mp.
 
 The base ``Xr`` is either the paper's track profile applied directly (what the paper did,
-ERRATA 11; :func:`paper_track_base`) or the chassis floor motion under the seat computed
-with the 14-dof model (:func:`afv_seat_opt.comfort_opt.floor_motion_under_seat`).
+ERRATA 11; :func:`paper_track_base`, :func:`afv_seat_opt.floor_base.track_base`) or the
+chassis floor motion under the seat computed with the 14-dof model
+(:func:`afv_seat_opt.floor_base.floor_base`).
 SI units throughout (m, s, kg, N/m, N s/m).
 """
 from __future__ import annotations

@@ -1,5 +1,18 @@
 """``afv-ride seat-opt``: seat-suspension optimisation (Invariant Points methods 1 and 2,
-ISO 2631-1 comfort optimisation on the 14-dof model)."""
+ISO 2631-1 comfort optimisation on the 14-dof model).
+
+Every result carries the before/after comparison of the paper's Figs 8(a) and 9: the road,
+speed, model preset, the peak, r.m.s. and Wk-weighted r.m.s. of the seat acceleration for
+the nominal and the optimised parameters, and the improvement in percent; ``--png FILE``
+plots the two (three for method 2: nominal, the paper's GA point, the minimiser).
+
+For the invariant methods the 2-dof model of Fig. 2 needs a base motion (``--base``):
+'track' (default) applies the road profile directly to the seat spring, as the paper did
+(ERRATA 11), so the seat sees the full 0.15 m track swing; 'floor' drives it with the chassis
+floor under the seat computed by the 14-dof model of ``--preset`` on the same road and speed
+(the physically meaningful base: the chassis suspension and track pads filter the road
+first). The comfort method always runs the 14-dof model and takes no ``--base``.
+"""
 from __future__ import annotations
 
 import json
@@ -28,6 +41,15 @@ def register(sub) -> None:
     p.add_argument('--ms', type=float, help='method 1: occupant mass ms (kg), default 61')
     p.add_argument('--mt', type=float, help='method 1: seat mass mt (kg), default 10')
     p.add_argument('--kt', type=float, help='method 1: seat stiffness Kt (N/m), default 90000')
+    p.add_argument('--formula', choices=('corrected', 'as-printed'), default='corrected',
+                   help="method 1: Cs' of eq 17 with (ms+mt)^4 ('corrected', reproduces the "
+                        "paper's 806.94 N s/m, ERRATA 1) or (ms mt)^4 as printed; both are "
+                        "always listed, this picks the headline Ks, Cs")
+    p.add_argument('--base', choices=('track', 'floor'),
+                   help="invariant methods: base of the 2-dof before/after run: 'track' "
+                        "(default; the road applied directly to the seat spring, as the paper, "
+                        "ERRATA 11) or 'floor' (the chassis floor under the seat from the "
+                        "14-dof model of --preset on the same road and speed)")
     for name in ('ms', 'mt', 'Cs', 'Ks', 'Kt'):
         p.add_argument(f'--bound-{name.lower()}', type=_pair, metavar='LOW,HIGH',
                        dest=f'bound_{name}', help=f'method 2: bounds of {name} (eq 23 default)')
@@ -43,7 +65,14 @@ def register(sub) -> None:
     p.add_argument('--speed-kmh', type=float, default=40.0)
     p.add_argument('--speeds-kmh', type=lambda s: [float(v) for v in s.split(',')],
                    default=[20.0, 30.0, 40.0, 50.0], help='iso8608 speed range')
-    p.add_argument('--road-class', default='C')
+    p.add_argument('--road-class', default='C', help='iso8608 road class A-H')
+    p.add_argument('--road-seed', type=int, default=0,
+                   help='invariant methods on iso8608: seed of the road realisation')
+    p.add_argument('--duration', type=float,
+                   help='invariant methods: length of the before/after run (s); default the '
+                        'crossing plus 3 s (paper track) or 10 s (iso8608)')
+    p.add_argument('--rate', type=float, default=1000.0,
+                   help='invariant methods: sample rate of the before/after run (Hz)')
     p.add_argument('--location', choices=('seat', 'head'), default='seat')
     p.add_argument('--travel-limit', type=float, default=0.05, help='seat travel limit (m)')
     p.add_argument('--cushion', action='store_true', help='comfort: also optimise Kth, Cth')
@@ -51,14 +80,25 @@ def register(sub) -> None:
         p.add_argument(f'--bound-{name.replace("_", "-")}', type=_pair, metavar='LOW,HIGH',
                        dest=f'bound_{name}')
     p.add_argument('--pareto', action='store_true', help='comfort: NSGA-II front too')
-    p.add_argument('--png', metavar='FILE', help='before/after seat acceleration plot')
+    p.add_argument('--png', metavar='FILE',
+                   help='before/after plot of the seat acceleration, nominal vs optimised '
+                        '(Figs 8(a) and 9); a PSD for comfort on iso8608')
     add_json_flag(p)
     p.set_defaults(func=run)
 
 
 def build_request(args) -> dict:
     req: dict = {'method': args.method, 'seed': args.seed}
+    if args.method != 'comfort':
+        req.update(base=args.base or 'track', preset=args.preset, road=args.road,
+                   speed_kmh=args.speed_kmh, road_class=args.road_class,
+                   road_seed=args.road_seed, rate=args.rate)
+        if args.duration is not None:
+            req['duration'] = args.duration
+    elif args.base is not None:
+        req['base'] = args.base          # refused by the core, with the reason
     if args.method == 'invariant-closed-form':
+        req['formula'] = args.formula
         for key, attr in (('ms', 'ms'), ('mt', 'mt'), ('Kt', 'kt')):
             if getattr(args, attr) is not None:
                 req[key] = getattr(args, attr)
@@ -85,9 +125,11 @@ def build_request(args) -> dict:
 
 def run(args) -> int:
     from afv_seat_opt.requests import run_request
-    result = run_request(build_request(args))
+    series: dict | None = {} if args.png else None
+    result = run_request(build_request(args), series)
     if args.png:
-        _plot(result, args.png)
+        from afv_seat_opt.report import series_png
+        series_png(args.png, series)
         result['png'] = args.png
     if args.json:
         emit_json(result)
@@ -96,34 +138,19 @@ def run(args) -> int:
     return 0
 
 
-def _plot(result: dict, path: str) -> None:
-    from afv_seat_opt.report import before_after_png
-    if result['method'] == 'comfort':
-        from afv_seat_opt.comfort_opt import ComfortProblem
-        problem = ComfortProblem(preset=result['preset'], speed_kmh=result.get('speed_kmh', 40.0))
-        nominal = problem.time_response(problem.nominal())
-        best = problem.time_response({k: result[k] for k in (
-            'seat_stiffness', 'seat_damping', 'cushion_stiffness', 'cushion_damping')})
-        before_after_png(path, nominal['t'], {
-            'nominal seat (Fig. 8a)': nominal['seat.acceleration'],
-            'comfort optimum (Fig. 9)': best['seat.acceleration']},
-            f"14-dof seat acceleration, paper track {problem.speed_kmh:g} km/h, {problem.preset}")
-        return
-    from afv_seat_opt.invariant_points import PAPER_METHOD2_POINT
-    from afv_seat_opt.two_dof import PAPER_NOMINAL, SeatModel2Dof, paper_track_response
-    points = {'nominal (Fig. 8a)': PAPER_NOMINAL}
-    if result['method'] == 'invariant-ga':
-        points['paper GA point (Fig. 9)'] = PAPER_METHOD2_POINT
-        points['minimiser of F'] = {k: result[k] for k in ('ms', 'mt', 'Cs', 'Ks', 'Kt')}
-    else:
-        points['method 1'] = {**PAPER_NOMINAL, 'Ks': result['Ks'], 'Cs': result['Cs']}
-    series, t = {}, None
-    for label, pt in points.items():
-        r = paper_track_response(SeatModel2Dof.from_symbols(
-            pt['ms'], pt['mt'], pt['Cs'], pt['Ks'], pt['Kt']))
-        t, series[label] = r['t'], r['seat.acceleration']
-    before_after_png(path, t, series, '2-dof seat (mt) acceleration, paper track 40 km/h '
-                                      'applied directly (ERRATA 11)')
+def _print_before_after(result: dict) -> None:
+    block = result['before_after']
+    where = (f"{block['road']} at {block['speed_kmh']} km/h, preset {block['preset']}, "
+             f"{block['model']}" + (f", base {block['base']}" if block.get('base') else ''))
+    print(f"before/after ({block['quantity']}, m/s^2): {where}")
+    gain = block['improvement_percent']
+    rows = [[label] + [f'{fig[k]:.4g}' for k in ('peak', 'rms', 'weighted_rms')]
+            for label, fig in zip(block['labels'], (block['nominal'], block['optimised']))]
+    rows.append(['improvement %'] + [('-' if gain[k] is None else f'{gain[k]:.1f}')
+                                     for k in ('peak', 'rms', 'weighted_rms')])
+    print_table(rows, ['', 'peak', 'r.m.s.', 'Wk r.m.s.'])
+    if result.get('png'):
+        print(f"plot: {result['png']}")
 
 
 def _print(result: dict) -> None:
@@ -136,6 +163,7 @@ def _print(result: dict) -> None:
                      f"{result['paper_reported']['Cs']:.2f}"])
         print_table(rows, ['formula', "Ks' N/m", "Cs' N s/m"])
         print(result['note'])
+        _print_before_after(result)
     elif m == 'invariant-ga':
         comp = result['comparison']
         rows = []
@@ -143,15 +171,17 @@ def _print(result: dict) -> None:
             r = comp[name]
             rows.append([name] + [f'{r[k]:.6g}' for k in ('ms', 'mt', 'Cs', 'Ks', 'Kt')]
                         + [f"{r['objective']:.3e}",
-                           f"{r['track']['seat']['peak']:.3f}",
-                           f"{r['track']['seat']['weighted_rms']:.3f}",
-                           f"{r['track']['occupant']['weighted_rms']:.3f}"])
+                           f"{r['response']['seat']['peak']:.3f}",
+                           f"{r['response']['seat']['weighted_rms']:.3f}",
+                           f"{r['response']['occupant']['weighted_rms']:.3f}"])
         print_table(rows, ['point', 'ms', 'mt', 'Cs', 'Ks', 'Kt', 'F', 'seat peak',
                            'seat a_w', 'occupant a_w'])
         print(f"{result['algorithm']} seed {result['seed']}: {result['n_generations']} "
               f"generations, {result['n_evaluations']} evaluations; {result['message']}")
-        print('accelerations in m/s^2 on the paper track at 40 km/h applied to the 2-dof base '
-              '(ERRATA 11); F of eqs 18-22 (ERRATA 10)')
+        base = comp['base']
+        print(f"accelerations in m/s^2 on {base['road']} at {base['speed_kmh']:g} km/h, base "
+              f"{base['base']} ({base['description']}); F of eqs 18-22 (ERRATA 10)")
+        _print_before_after(result)
     else:
         print(json.dumps({k: result[k] for k in ('preset', 'road', 'location', 'travel_limit_m')}))
         nom = result['nominal']
@@ -161,3 +191,4 @@ def _print(result: dict) -> None:
                  f"{result['objective']:.4f}", f"{result['figures']['travel']:.4f}"]]
         print_table(rows, ['seat', 'Kp N/m', 'Cp N s/m', 'a_w m/s^2', 'travel m'])
         print(f"improvement over the nominal seat: {result['improvement_percent']:.1f} %")
+        _print_before_after(result)

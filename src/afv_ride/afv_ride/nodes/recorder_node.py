@@ -247,6 +247,11 @@ def main(args: list[str] | None = None) -> None:
     except BagError as exc:
         print(f'recorder_node: error: {exc}', file=sys.stderr)
     finally:
+        # rclpy's handler both shuts the context down and chains to Python's, so a
+        # KeyboardInterrupt may still be pending here: ignore further stop signals until
+        # the bag is closed, or it could interrupt the writer's close.
+        for sig in stop_signals:
+            signal.signal(sig, signal.SIG_IGN)
         if node is not None:
             node.close()
             node.destroy_node()

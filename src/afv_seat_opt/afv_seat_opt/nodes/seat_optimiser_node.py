@@ -4,8 +4,12 @@ Protocol
 --------
 1. The request is the node's parameters (``ros2 param set /seat_optimiser ...``):
    ``method`` ('invariant-closed-form' | 'invariant-ga' | 'comfort'), ``ms``, ``mt``, ``Kt``
-   (method 1), ``bounds_ms`` .. ``bounds_Kt`` ([low, high], eq 23), ``weights`` [b1..b4],
-   ``algorithm``, ``population``, ``generations``, ``restarts``, ``seed`` (method 2),
+   and ``formula`` ('corrected' | 'as-printed', ERRATA 1) (method 1), ``bounds_ms`` ..
+   ``bounds_Kt`` ([low, high], eq 23), ``weights`` [b1..b4], ``algorithm``, ``population``,
+   ``generations``, ``restarts``, ``seed`` (method 2), ``base`` ('track': the road applied
+   directly to the 2-dof base as the paper did; 'floor': the chassis floor under the seat
+   from the 14-dof model of ``preset``) with ``preset``, ``road``, ``speed_kmh``,
+   ``road_class``, ``road_seed`` for the before/after run of both invariant methods,
    ``preset``, ``road``, ``speed_kmh``, ``speeds_kmh``, ``road_class``, ``location``,
    ``travel_limit``, ``optimise_cushion``, ``bounds_seat_stiffness`` ..
    ``bounds_cushion_damping`` (comfort). Each set is validated by the on-set callback and a
@@ -23,6 +27,8 @@ Protocol
    ``method``, ``Ks``, ``Cs``, ``objective``; method 2 adds ``ms``, ``mt``, ``Kt``; comfort
    adds ``seat_stiffness``, ``seat_damping`` (N/m, N s/m; the keys the dynamics node reads).
    Invariant-method Ks/Cs are 2-dof cushion values (ERRATA 11) and set no ``seat_*`` key.
+   Every done result also states ``road``, ``speed_kmh``, ``preset``, ``improvement_percent``
+   and ``before_after`` (see :mod:`afv_seat_opt.requests`).
 
 From a shell on a full ROS install::
 
@@ -47,7 +53,8 @@ M2_VARIABLES = ('ms', 'mt', 'Cs', 'Ks', 'Kt')
 COMFORT_VARIABLES = ('seat_stiffness', 'seat_damping', 'cushion_stiffness', 'cushion_damping')
 
 _DEFAULTS: dict[str, Any] = {
-    'method': 'invariant-ga', 'ms': 61.0, 'mt': 10.0, 'Kt': 90000.0,
+    'method': 'invariant-ga', 'ms': 61.0, 'mt': 10.0, 'Kt': 90000.0, 'formula': 'corrected',
+    'base': 'track', 'road_seed': 0,
     'bounds_ms': [60.0, 62.0], 'bounds_mt': [8.0, 12.0], 'bounds_Cs': [1980.0, 2970.0],
     'bounds_Ks': [39472.0, 59208.0], 'bounds_Kt': [72000.0, 108000.0],
     'weights': [1.0, 1.0, 1.0, 1.0], 'algorithm': 'ga', 'population': 50,
@@ -60,6 +67,7 @@ _DEFAULTS: dict[str, Any] = {
     'comfort_population': 10, 'comfort_generations': 25, 'request_json': '',
 }
 _CHOICES = {'method': METHODS, 'algorithm': ('ga', 'de'), 'road': ('paper-track', 'iso8608'),
+            'base': ('track', 'floor'), 'formula': ('corrected', 'as-printed'),
             'location': ('seat', 'head'), 'road_class': tuple('ABCDEFGH')}
 
 
@@ -92,9 +100,9 @@ def check_value(name: str, value: Any) -> None:
                   'comfort_generations'):
         if value < 1:
             raise SeatOptError(f'{name}: expected an integer >= 1, got {value!r}')
-    elif name == 'seed':
+    elif name in ('seed', 'road_seed'):
         if value < 0:
-            raise SeatOptError(f'seed: expected an integer >= 0, got {value!r}')
+            raise SeatOptError(f'{name}: expected an integer >= 0, got {value!r}')
     elif name == 'request_json':
         if value:
             try:
@@ -115,8 +123,13 @@ def request_from_values(values: dict[str, Any]) -> dict[str, Any]:
         values.update(json.loads(values['request_json']))
     method = values['method']
     req: dict[str, Any] = {'method': method, 'seed': int(values['seed'])}
+    if method in ('invariant-closed-form', 'invariant-ga'):
+        req.update(base=values['base'], preset=values['preset'], road=values['road'],
+                   speed_kmh=float(values['speed_kmh']), road_class=values['road_class'],
+                   road_seed=int(values['road_seed']))
     if method == 'invariant-closed-form':
-        req.update(ms=float(values['ms']), mt=float(values['mt']), Kt=float(values['Kt']))
+        req.update(ms=float(values['ms']), mt=float(values['mt']), Kt=float(values['Kt']),
+                   formula=values['formula'])
     elif method == 'invariant-ga':
         req.update(bounds={k: list(values[f'bounds_{k}']) for k in M2_VARIABLES},
                    weights=list(values['weights']), algorithm=values['algorithm'],
@@ -261,7 +274,12 @@ def _describe(name: str) -> str:
         'Kt': 'method 1: seat spring Kt [N/m]',
         'weights': 'method 2: b1..b4 of eq 18',
         'travel_limit': 'comfort: seat travel limit |Yp - floor| [m]',
-        'speed_kmh': 'comfort, paper track: vehicle speed [km/h]',
+        'speed_kmh': 'vehicle speed [km/h] (comfort on the paper track; invariant methods: '
+                     'the before/after run)',
+        'base': "invariant methods: 2-dof base, 'track' (road applied directly, as the paper) "
+                "or 'floor' (chassis floor under the seat from the 14-dof model of preset)",
+        'formula': "method 1: 'corrected' ((ms+mt)^4, ERRATA 1) or 'as-printed' ((ms mt)^4)",
+        'road_seed': 'invariant methods on iso8608: seed of the road realisation',
         'request_json': 'optional JSON object overriding any request parameter',
     }.get(name, name.replace('_', ' '))
 
