@@ -145,7 +145,8 @@ def _dynamics_overrides(spec: RunSpec, sim_time: bool) -> list[Parameter]:
 def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
               timeout_s: float | None = None, max_backlog: int = 200,
               run_metadata: str = '{}', executor: str = 'events',
-              replay_bag: str | None = None, extra_nodes=None) -> GraphRun:
+              replay_bag: str | None = None, extra_nodes=None,
+              log_level: str = 'warn') -> GraphRun:
     """Ride ``spec`` through the composed graph; record every topic to ``bag_path``.
 
     ``extra_nodes(ctx)`` may return more nodes to spin in the same executor (probes).
@@ -159,7 +160,8 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
         raise ValueError(f'executor: expected one of {", ".join(EXECUTORS)}, got {executor!r}')
     localhost_only()
     ctx = Context()
-    rclpy.init(args=[], context=ctx, domain_id=int(os.environ.get('ROS_DOMAIN_ID', '0')))
+    rclpy.init(args=['--ros-args', '--log-level', log_level], context=ctx,
+               domain_id=int(os.environ.get('ROS_DOMAIN_ID', '0')))
     nodes: list = []
     try:
         sim_time = mode == 'fast'

@@ -35,6 +35,7 @@ def register(sub) -> None:
     parser.add_argument('--executor', default='events', choices=('events', 'single'),
                         help="rclpy executor of the composed graph: 'events' (EventsExecutor, "
                              "default, fastest) or 'single' (SingleThreadedExecutor)")
+    parser.add_argument('--verbose', action='store_true', help="show the nodes' INFO logs")
     parser.add_argument('--png', help='plot file (default: ride.png inside the bag directory)')
     add_json_flag(parser)
     parser.set_defaults(func=run)
@@ -55,7 +56,8 @@ def run(args) -> int:
     realtime = args.realtime or bool(args.compare_with)
     result = run_graph(spec, bag_path=None if bag is None else str(bag),
                        mode='realtime' if realtime else 'fast', run_metadata=metadata,
-                       executor=args.executor, replay_bag=args.compare_with)
+                       executor=args.executor, replay_bag=args.compare_with,
+                       log_level='info' if args.verbose else 'warn')
     comparison = None
     if args.compare_with:
         from afv_dynamics import names
