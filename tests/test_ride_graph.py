@@ -65,6 +65,14 @@ def test_live_graph_equals_offline_model_and_bag_is_complete(tmp_path, executor)
     assert wheel_stamps == seat_stamps == sorted(seat_stamps)
     bag_seat = np.array([d.linear_acceleration.z for _, _, d in messages[topics.SEAT_IMU]])
     np.testing.assert_array_equal(bag_seat, seat)
+    # Live ISO 2631-1 figures (streamed in blocks) = the batch figures of the offline run.
+    from afv_dynamics.comfort import comfort_figures
+    last = {s.name: {kv.key: kv.value for kv in s.values}
+            for s in messages[topics.COMFORT][-1][2].status}
+    batch = comfort_figures(expected, spec.sample_rate_hz, weighting='Wk')
+    seat_live = last['dynamics: ISO 2631-1 Wk seat']
+    for key in ('weighted_rms', 'vdv', 'mtvv'):
+        assert float(seat_live[key]) == pytest.approx(getattr(batch, key), rel=1e-9), key
     first = messages[topics.WHEEL_INPUTS][0][2]
     assert list(first.name) == [f'wheel_{i}' for i in range(1, 8)]
     np.testing.assert_allclose(first.position, inputs.displacement[0], atol=1e-15)

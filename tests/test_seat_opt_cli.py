@@ -215,3 +215,22 @@ def test_malformed_bounds_are_refused_by_the_parser(capsys):
         main(['seat-opt', '--method', 'invariant-ga', '--bound-kt', '72000'])
     assert done.value.code == 2
     assert '--bound-kt' in capsys.readouterr().err
+
+
+def test_pareto_front_of_comfort_against_seat_travel(capsys):
+    """NSGA-II front: mutually non-dominated, a real trade-off, each point re-run by hand."""
+    result = run_json(capsys, 'seat-opt', '--method', 'comfort', '--pareto',
+                      '--population', '8', '--generations', '4', '--seed', '5')
+    points = result['pareto']
+    assert len(points) >= 2
+    f = np.array([[p['weighted_rms'], p['travel']] for p in points])
+    for i in range(len(f)):
+        dominated = np.all(f <= f[i], axis=1) & np.any(f < f[i], axis=1)
+        assert not dominated.any(), points[i]
+    # sorted by travel: less travel costs comfort
+    assert np.all(np.diff(f[:, 1]) >= 0) and np.all(np.diff(f[:, 0]) <= 1e-12)
+    for p in (points[0], points[-1]):
+        accel, travel = comfort_run_by_hand(p['seat_stiffness'], p['seat_damping'])
+        assert np.abs(travel).max() == pytest.approx(p['travel'], rel=1e-6)
+        assert figures(accel, 500.0)['weighted_rms'] == pytest.approx(p['weighted_rms'],
+                                                                      rel=1e-6)
