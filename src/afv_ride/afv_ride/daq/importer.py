@@ -53,7 +53,7 @@ class ImportOptions:
     topic: str = DAQ_IMU_TOPIC
     frame_id: str = SEAT_FRAME
     block_lines: int = ascii_file.DEFAULT_BLOCK_LINES
-    block_samples: int = 1 << 20              # conditioning block
+    block_samples: int = 1 << 18              # conditioning block (bounds the working memory)
     progress: bool | None = None              # None: when stderr is a TTY
 
 
