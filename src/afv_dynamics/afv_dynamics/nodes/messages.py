@@ -33,7 +33,15 @@ def wheel_inputs_from_joint_state(msg: JointState) -> np.ndarray:
     Names may come in any order but must be exactly wheel_1..wheel_7, with one
     position (m) and one velocity (m/s) each.
     """
-    names = list(msg.name)
+    names = msg.name
+    if len(names) == 7 and len(msg.position) == 7 and len(msg.velocity) == 7 and \
+            tuple(names) == WHEEL_NAMES:      # the usual order: no reordering needed
+        u = np.concatenate([msg.position, msg.velocity])
+        if not np.all(np.isfinite(u)):
+            raise WheelInputError(f'wheel inputs: expected finite values, got positions '
+                                  f'{list(msg.position)} velocities {list(msg.velocity)}')
+        return u
+    names = list(names)
     if sorted(names) != sorted(WHEEL_NAMES):
         raise WheelInputError(f'wheel inputs: expected names {", ".join(WHEEL_NAMES)}, '
                               f'got {names}')

@@ -107,6 +107,7 @@ class RecorderNode(Node):
         self._writer: BagWriter | None = BagWriter(path, custom_data={'run_metadata': metadata,
                                                                       'recorder': 'afv_ride'})
         self.bag_path = self._writer.path
+        self._clock_handle = self.get_clock().handle
         self._recording: dict[str, object] = {}
         self._failed: set[str] = set()
         self._counts: dict[str, int] = {}
@@ -192,7 +193,9 @@ class RecorderNode(Node):
         if self._writer is None:
             return
         try:
-            self._writer.write(topic, self.get_clock().now().nanoseconds, data)
+            # The clock handle's get_now() is the node clock (sim time with use_sim_time)
+            # without building an rclpy Time per message.
+            self._writer.write(topic, self._clock_handle.get_now().nanoseconds, data)
         except (BagError, OSError) as exc:
             self.get_logger().error(f'{topic}: message not written: {exc}')
             return

@@ -245,10 +245,15 @@ class TerrainNode(Node):
     def _publish(self, count: int) -> None:
         inputs = self._run.sampler.sample_indices(self._next, count, self._run.sample_rate)
         displacement, velocity = inputs.displacement.tolist(), inputs.velocity.tolist()
+        # One message reused for the batch: publish() serialises at once, and a fresh
+        # JointState per sample costs more than filling one.
+        message = wheel_input_message(0, self._names, displacement[0], velocity[0])
         for offset in range(count):
             stamp_ns = self._stamp_ns(self._next + offset)
-            self._wheel_publisher.publish(
-                wheel_input_message(stamp_ns, self._names, displacement[offset], velocity[offset]))
+            message.header.stamp = stamp(stamp_ns)
+            message.position = displacement[offset]
+            message.velocity = velocity[offset]
+            self._wheel_publisher.publish(message)
         self._next += count
         self._last_stamp_ns = stamp_ns
         if self._mode == 'fast':
