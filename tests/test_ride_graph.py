@@ -78,6 +78,21 @@ def test_live_graph_equals_offline_model_and_bag_is_complete(tmp_path, executor)
     np.testing.assert_allclose(first.position, inputs.displacement[0], atol=1e-15)
 
 
+def _wait_for_line(proc, text, timeout):
+    """Read ``proc``'s output until a line contains ``text``; return the lines read."""
+    import selectors
+    lines, end = [], time.monotonic() + timeout
+    sel = selectors.DefaultSelector()
+    sel.register(proc.stdout, selectors.EVENT_READ)
+    while time.monotonic() < end:
+        if sel.select(timeout=0.2):
+            line = proc.stdout.readline().decode()
+            lines.append(line)
+            if text in line:
+                return lines
+    raise AssertionError(f'no line with {text!r} within {timeout} s: {lines}')
+
+
 def test_graph_as_separate_processes(tmp_path):
     """terrain, dynamics and recorder as three processes, as the README shows."""
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -91,7 +106,9 @@ def test_graph_as_separate_processes(tmp_path):
                                  'idle_reset_s:=0.0'], env=env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT)
     try:
-        # The terrain waits until both the dynamics node and the recorder subscribe.
+        # Start the terrain last, once the recorder has found the dynamics node's output;
+        # the terrain itself waits until both subscribe to its wheel inputs.
+        _wait_for_line(recorder, f'recording {topics.SEAT_IMU}', 30.0)
         terrain = subprocess.run(
             [str(VENV_BIN / 'terrain_node'), '--ros-args', '-p', 'duration_s:=1.0',
              '-p', 'mode:=realtime', '-p', 'start_delay_s:=0.2', '-p', 'min_subscribers:=2',
