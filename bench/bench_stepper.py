@@ -192,7 +192,7 @@ def run_preset(preset: str, repeats: int, check_reference: bool) -> None:
     t_fast = rows[0][1]
     us = t_fast / steps * 1e6
     targets = [
-        (f'>= 10x faster than lsim', t_lsim / t_fast >= 10.0, f'{t_lsim / t_fast:.1f}x'),
+        ('>= 10x faster than lsim', t_lsim / t_fast >= 10.0, f'{t_lsim / t_fast:.1f}x'),
         (f'>= 5x faster than the fastest solve_ivp ({ivp_best})', t_ivp_best / t_fast >= 5.0,
          f'{t_ivp_best / t_fast:.1f}x'),
         (f'within 3x of {C_LOOP_US_PER_STEP} us/step (compiled C, external baseline)',

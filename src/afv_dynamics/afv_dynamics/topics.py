@@ -21,8 +21,11 @@ from __future__ import annotations
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
                        ReliabilityPolicy)
 
-from afv_dynamics.names import *  # noqa: F401,F403  (names without rclpy)
-from afv_dynamics.names import WHEEL_NAMES  # noqa: F401
+from afv_dynamics.names import (  # re-exported: the names live without rclpy
+    WHEEL_INPUTS, TERRAIN_STATUS, SEAT_IMU, HEAD_IMU, BODY_ACCELERATIONS,
+    STATE, COMFORT, DYNAMICS_DIAGNOSTICS, DAQ_IMU, DAQ_STATUS,
+    SEAT_PARAMETERS, CLOCK, SEAT_OPTIMISE, WHEEL_NAMES, FRAME_CHASSIS,
+    FRAME_SEAT, FRAME_HEAD)
 
 # --- QoS ------------------------------------------------------------------
 SIMULATION_CHAIN = QoSProfile(
@@ -37,3 +40,9 @@ LATCHED = QoSProfile(
 CLOCK_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+__all__ = [
+    'WHEEL_INPUTS', 'TERRAIN_STATUS', 'SEAT_IMU', 'HEAD_IMU', 'BODY_ACCELERATIONS', 'STATE',
+    'COMFORT', 'DYNAMICS_DIAGNOSTICS', 'DAQ_IMU', 'DAQ_STATUS', 'SEAT_PARAMETERS', 'CLOCK',
+    'SEAT_OPTIMISE', 'WHEEL_NAMES', 'FRAME_CHASSIS', 'FRAME_SEAT', 'FRAME_HEAD',
+    'SIMULATION_CHAIN', 'STATUS', 'LATCHED', 'CLOCK_QOS']

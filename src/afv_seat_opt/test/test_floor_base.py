@@ -187,7 +187,7 @@ def test_bad_base_requests_name_the_field(kwargs, field):
 
 
 def test_node_request_carries_the_base():
-    from afv_seat_opt.nodes.seat_optimiser_node import _DEFAULTS, check_value, request_from_values
+    from afv_seat_opt.request_parameters import DEFAULTS as _DEFAULTS, check_value, request_from_values
     req = request_from_values({**_DEFAULTS, 'method': 'invariant-closed-form', 'base': 'floor'})
     assert req['base'] == 'floor' and req['preset'] == 'plausible'
     assert req['road'] == 'paper-track'

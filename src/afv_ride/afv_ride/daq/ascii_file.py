@@ -209,7 +209,6 @@ def scan_file(path: str | Path, *, sample_rate_hz: float | None = None, time_col
     runs: list[tuple[int, int, float]] = []          # candidate flat tops (line, length, value)
 
     def close_run() -> None:
-        nonlocal runs
         if (run_value is not None and run_length >= clip_run_length
                 and abs(run_value) >= max_abs):
             runs.append((run_line, run_length, run_value))

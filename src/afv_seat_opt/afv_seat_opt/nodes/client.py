@@ -17,7 +17,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from afv_dynamics import topics
-from afv_seat_opt.nodes.seat_optimiser_node import NODE_NAME, RESULT_SERVICE
+from afv_seat_opt.request_parameters import NODE_NAME, RESULT_SERVICE
 
 
 def _value(v: Any) -> ParameterValue:
