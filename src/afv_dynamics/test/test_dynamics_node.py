@@ -161,3 +161,23 @@ def test_same_inputs_give_bit_identical_outputs_whatever_the_timing(graph):
         assert spin_until(ex, lambda: len(probe.seat) == len(stamps), 10.0)
         runs.append(np.array([m.linear_acceleration.z for m in probe.seat]))
     assert runs[0].tobytes() == runs[1].tobytes()
+
+
+def test_config_file_holds_the_declared_defaults():
+    import math
+    from pathlib import Path
+
+    import yaml
+    path = Path(__file__).resolve().parents[1] / 'config' / 'dynamics.yaml'
+    values = yaml.safe_load(path.read_text())['dynamics']['ros__parameters']
+    with ros_context() as ctx:
+        node = DynamicsNode(context=ctx)
+        try:
+            declared = {name: node.get_parameter(name).value for name in values}
+        finally:
+            node.destroy_node()
+    for name, value in values.items():
+        if isinstance(value, float) and math.isnan(value):
+            assert math.isnan(declared[name]), name
+        else:
+            assert declared[name] == value, name
