@@ -31,7 +31,11 @@ def register(sub) -> None:
     parser.add_argument('--compare-with', metavar='DAQ_BAG',
                         help='replay this seat-accelerometer recording (afv-ride daq import) '
                              'live beside the simulation (implies --realtime) and compare the '
-                             'two seat accelerations at the end')
+                             'two seat accelerations at the end (A = recording, B = model)')
+    parser.add_argument('--sensor-highpass', type=float, metavar='HZ',
+                        help='with --compare-with: pass the model through the recording '
+                             "sensor's high-pass first (a piezo accelerometer's, e.g. 0.5 Hz), so "
+                             'that its phase lead does not bias the lag and gain')
     parser.add_argument('--executor', default='events', choices=('events', 'single'),
                         help="rclpy executor of the composed graph: 'events' (EventsExecutor, "
                              "default, fastest) or 'single' (SingleThreadedExecutor)")
@@ -65,8 +69,9 @@ def run(args) -> int:
         # The two streams start at different wall times (the replay when the recorder
         # subscribes, the terrain after its start delay): line up their first samples,
         # then the cross-correlation lag is that of the content.
-        comparison = compare_sources(bag, bag, topic_a=names.SEAT_IMU, topic_b=names.DAQ_IMU,
-                                     stamps='start').to_dict(include_spectra=False)
+        comparison = compare_sources(bag, bag, topic_a=names.DAQ_IMU, topic_b=names.SEAT_IMU,
+                                     stamps='start', highpass_b_hz=args.sensor_highpass
+                                     ).to_dict(include_spectra=False)
     series = {}
     for where in ('seat', 'head'):
         stamps, values = result.collector.series(where)
@@ -101,8 +106,8 @@ def run(args) -> int:
         print(f'bag: {result.bag_path} ({sum(result.recorded.values())} messages on '
               f'{len(result.recorded)} topics)')
     if comparison is not None:
-        print(f"simulation vs recording {args.compare_with}: simulation lags by "
-              f"{comparison['lag_s'] * 1e3:.2f} ms, Wk-weighted r.m.s. ratio "
+        print(f"recording {args.compare_with} vs the model: the recording lags by "
+              f"{comparison['lag_s'] * 1e3:.2f} ms, Wk-weighted r.m.s. ratio recording/model "
               f"{comparison['weighted_rms_ratio']:.4f}, correlation "
               f"{comparison['correlation']:.4f} (afv-ride compare for the full table)")
     if png:
