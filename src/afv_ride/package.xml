@@ -23,9 +23,10 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <!-- from PyPI, no rosdep key on all platforms: rosbags -->
-  <!-- from PyPI, no rosdep key on all platforms: mcap -->
-  <!-- from PyPI, no rosdep key on all platforms: mcap-ros2-support -->
+
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-mcap-ros2-support-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

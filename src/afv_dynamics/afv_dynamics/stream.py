@@ -55,6 +55,7 @@ class RideStream:
     counters: StreamCounters = field(default_factory=StreamCounters)
 
     def __post_init__(self) -> None:
+        self._configured_period = self.nominal_period_s
         self._stepper = Stepper(self.model)
         self._last_ns: int | None = None
         self._comfort: dict[str, RunningComfort] = {}
@@ -80,6 +81,9 @@ class RideStream:
         self._last_ns = None
         self._comfort = {}
         self._buffer = []
+        # A new run may come at another rate: learn its period again.
+        self.nominal_period_s = self._configured_period
+        self.comfort_disabled_reason = None
 
     def feed(self, stamp_ns: int, u: np.ndarray) -> StepOutput:
         """Advance to ``stamp_ns`` with input ``u``; raises StampError if it goes backwards."""

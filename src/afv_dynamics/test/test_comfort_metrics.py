@@ -76,8 +76,10 @@ def test_shock_raises_the_additional_methods_flag():
 def test_to_dict_round_trip():
     figures = comfort_figures(sine(), FS, weighting='Wk')
     values = figures.to_dict()
-    assert ComfortFigures(**{key: values[key] for key in (
-        'weighted_rms', 'vdv', 'mtvv', 'crest_factor', 'peak', 'rms', 'duration')}) == figures
+    assert ComfortFigures(peak=values['weighted_peak'], rms=values['unweighted_rms'],
+                          **{key: values[key] for key in (
+                              'weighted_rms', 'vdv', 'mtvv', 'crest_factor', 'duration')}
+                          ) == figures
     assert values['additional_methods_needed'] is False
     assert values['vdv_ratio'] == figures.vdv_ratio
 

@@ -1,7 +1,7 @@
 """dynamics_node in-process: outputs equal the batch model; bad input is reported, not used."""
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
@@ -68,7 +68,7 @@ def test_seat_acceleration_equals_the_offline_batch(graph):
     assert probe.seat[0].orientation_covariance[0] == -1.0
 
 
-def test_backwards_stamp_and_gap_are_reported_not_integrated(graph):
+def test_backwards_stamp_is_rejected_and_a_gap_is_reported(graph):
     ex, dyn, probe = graph
     stamps, disp, vel = _road(20)
     for k in range(10):
@@ -181,3 +181,61 @@ def test_config_file_holds_the_declared_defaults():
             assert math.isnan(declared[name]), name
         else:
             assert declared[name] == value, name
+
+
+def _expected_seat(preset_params, stamps, disp, vel):
+    t = (np.asarray(stamps) - stamps[0]) * 1e-9
+    return simulate(build_model(preset_params), t, disp, vel).output('seat.acceleration')
+
+
+def test_a_new_run_at_another_rate_learns_its_period(graph):
+    """1 kHz, reset, then 500 Hz: no false gaps, each run equals its own offline run."""
+    ex, dyn, probe = graph
+    client = probe.node.create_client(Trigger, RESET_SERVICE)
+    assert client.wait_for_service(timeout_sec=5.0)
+    stamps, disp, vel = _road(100)
+    for k in range(100):
+        probe.send(int(stamps[k]), disp[k], vel[k])
+    assert spin_until(ex, lambda: len(probe.seat) == 100, 10.0)
+    future = client.call_async(Trigger.Request())
+    assert spin_until(ex, future.done, 5.0)
+    slow = stamps[-1] + 10**9 + np.arange(100) * 2_000_000          # 500 Hz
+    t = (slow - slow[0]) * 1e-9
+    arg = 17.45 * (t[:, None] - LAGS)
+    slow_disp, slow_vel = 0.05 * np.sin(arg), 0.05 * 17.45 * np.cos(arg)
+    for k in range(100):
+        probe.send(int(slow[k]), slow_disp[k], slow_vel[k])
+    assert spin_until(ex, lambda: len(probe.seat) == 200, 10.0)
+    assert dyn.stream.counters.gaps == 0
+    got = np.array([m.linear_acceleration.z for m in probe.seat])
+    params = load_preset('paper')
+    expected = np.r_[_expected_seat(params, stamps, disp, vel),
+                     _expected_seat(params, slow, slow_disp, slow_vel)]
+    np.testing.assert_allclose(got, expected, atol=1e-9 * np.abs(expected).max())
+    assert dyn.stream.comfort_disabled_reason is None
+
+
+def test_terrain_restart_starts_a_new_run_from_rest(graph):
+    from afv_dynamics.nodes.messages import diagnostic_array, diagnostic_status
+    ex, dyn, probe = graph
+    status_pub = probe.node.create_publisher(DiagnosticArray, topics.TERRAIN_STATUS,
+                                             topics.STATUS)
+    assert spin_until(ex, lambda: status_pub.get_subscription_count() > 0, 5.0)
+    stamps, disp, vel = _road(120)
+    for k in range(60):
+        probe.send(int(stamps[k]), disp[k], vel[k])
+    assert spin_until(ex, lambda: len(probe.seat) == 60, 10.0)
+    # The terrain restarts: its 'started' status carries the first stamp of the new run.
+    status_pub.publish(diagnostic_array(int(stamps[60]), [diagnostic_status(
+        'terrain', 'terrain', DiagnosticStatus.OK, 'started', {})]))
+    for _ in range(10):
+        ex.spin_once(timeout_sec=0.01)
+    for k in range(60, 120):
+        probe.send(int(stamps[k]), disp[k], vel[k])
+    assert spin_until(ex, lambda: len(probe.seat) == 120, 10.0)
+    got = np.array([m.linear_acceleration.z for m in probe.seat])
+    params = load_preset('paper')
+    expected = np.r_[_expected_seat(params, stamps[:60], disp[:60], vel[:60]),
+                     _expected_seat(params, stamps[60:], disp[60:], vel[60:])]
+    np.testing.assert_allclose(got, expected, atol=1e-9 * np.abs(expected).max())
+    assert dyn.stream.counters.runs == 2

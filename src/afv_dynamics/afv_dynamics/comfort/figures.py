@@ -54,8 +54,15 @@ class ComfortFigures:
         return metrics.additional_methods_needed(self.mtvv_ratio, self.vdv_ratio)
 
     def to_dict(self) -> dict[str, float | bool]:
-        """The fields, plus ``mtvv_ratio``, ``vdv_ratio`` and ``additional_methods_needed``."""
+        """The fields, plus ``mtvv_ratio``, ``vdv_ratio`` and ``additional_methods_needed``.
+
+        Keys say what is weighted: ``peak`` -> ``weighted_peak`` (|a_w|), ``rms`` ->
+        ``unweighted_rms`` (of the input), so that a reader of the JSON cannot mistake one
+        for the other.
+        """
         values: dict[str, float | bool] = dataclasses.asdict(self)
+        values['weighted_peak'] = values.pop('peak')
+        values['unweighted_rms'] = values.pop('rms')
         values.update(mtvv_ratio=self.mtvv_ratio, vdv_ratio=self.vdv_ratio,
                       additional_methods_needed=self.additional_methods_needed)
         return values

@@ -4,6 +4,7 @@ Subscribes  /terrain/wheel_inputs   sensor_msgs/JointState (wheel_1..7: position
                                     displacement m, velocity = road velocity m/s)
             /seat_optimiser/result  std_msgs/String JSON (latched; used when
                                     ``use_optimiser_result`` is true)
+            /terrain/status         diagnostic_msgs/DiagnosticArray ('started' = new run)
 Publishes   /dynamics/seat/imu      sensor_msgs/Imu, seat vertical acceleration, every sample
             /dynamics/head/imu      sensor_msgs/Imu, head vertical acceleration, every sample
             /dynamics/body_accelerations  sensor_msgs/JointState, head, torsos, thigh/pelvis,
@@ -15,9 +16,10 @@ Publishes   /dynamics/seat/imu      sensor_msgs/Imu, seat vertical acceleration,
 Service     /dynamics/reset         std_srvs/Trigger: end the run; pending parameters apply
 
 Each sample advances the model exactly from the previous input stamp to its own, so
-outputs depend only on the input sequence. Model parameters (preset, input mode, seat
-Kp/Cp/Xp) are validated when set and take effect at the next run: after a reset call,
-or when the input has been idle for ``idle_reset_s``.
+outputs depend only on the input sequence. A run ends on a reset call, when the input
+has been idle for ``idle_reset_s``, or when /terrain/status says 'started' (the new run
+begins at that status's stamp). Model parameters (preset, input mode, seat Kp/Cp/Xp)
+are validated when set and take effect at the next run.
 """
 from __future__ import annotations
 
@@ -85,6 +87,9 @@ class DynamicsNode(Node):
         self.create_subscription(JointState, topics.WHEEL_INPUTS, self._on_wheel_inputs, q)
         self.create_subscription(String, topics.SEAT_PARAMETERS, self._on_optimiser_result,
                                  topics.LATCHED)
+        self.create_subscription(DiagnosticArray, topics.TERRAIN_STATUS, self._on_terrain_status,
+                                 topics.STATUS)
+        self._next_run_ns: int | None = None     # stamp at which the terrain restarts
         self.create_service(Trigger, RESET_SERVICE, self._on_reset)
         self._idle_timer = self.create_timer(0.5, self._check_idle)
 
@@ -170,6 +175,7 @@ class DynamicsNode(Node):
             self._seat_row, self._head_row = rows('seat.acceleration'), rows('head.acceleration')
         self.stream.reset(model)
         self._comfort_next_ns = None
+        self._next_run_ns = None
 
     def _on_reset(self, request, response):
         self._start_new_run()
@@ -182,6 +188,22 @@ class DynamicsNode(Node):
         if idle > 0 and self.stream.running and time.monotonic() - self._last_input_wall > idle:
             self.get_logger().info(f'no input for {idle} s: the run has ended')
             self._start_new_run()
+
+    def _on_terrain_status(self, msg: DiagnosticArray) -> None:
+        """A terrain 'started' status stamped t0: samples from t0 on are a new run."""
+        if not any(status.message == 'started' for status in msg.status):
+            return
+        start_ns = stamp_to_ns(msg.header.stamp)
+        last = self.stream.last_stamp_ns
+        if last is None:
+            return                      # nothing to end: the next sample starts a run anyway
+        if last >= start_ns:
+            self.get_logger().warning(
+                f'terrain restarted at {start_ns} ns but samples up to {last} ns were already '
+                'integrated into the previous run; starting a new run now')
+            self._start_new_run()
+        else:
+            self._next_run_ns = start_ns
 
     def _on_optimiser_result(self, msg: String) -> None:
         if not self._p('use_optimiser_result'):
@@ -204,6 +226,9 @@ class DynamicsNode(Node):
     def _on_wheel_inputs(self, msg: JointState) -> None:
         self._last_input_wall = time.monotonic()
         stamp_ns = stamp_to_ns(msg.header.stamp)
+        if self._next_run_ns is not None and stamp_ns >= self._next_run_ns:
+            self._next_run_ns = None
+            self._start_new_run()
         try:
             u = wheel_inputs_from_joint_state(msg)
             step = self.stream.feed(stamp_ns, u)
