@@ -98,6 +98,9 @@ def test_seat_opt_method2_beats_the_papers_point(capsys):
     (['simulate', '--preset', 'papr'], "unknown preset 'papr'"),
     (['simulate', '--speed-kmh', '-5'], 'speed'),
     (['freqresp', '--input', 'wheel_9'], 'wheel_9'),
+    (['simulate', '--profile', 'csv'], '--csv'),
+    (['simulate', '--duration', '1e9'], 'duration'),
+    (['simulate', '--seat-stiffness', '-5'], 'seat_stiffness'),
     (['seat-opt', '--method', 'invariant-ga', '--bound-ks', '50000,40000'], 'ks'),
 ])
 def test_bad_input_is_a_clear_error(capsys, argv, expected):

@@ -75,5 +75,8 @@ def test_seat_override_is_validated():
     moved = params.with_seat(stiffness=50000.0, damping=1000.0, x=1.2)
     assert (moved.vehicle.seat.stiffness, moved.vehicle.seat.damping, moved.vehicle.seat_x) == (
         50000.0, 1000.0, 1.2)
-    with pytest.raises(ParameterFileError, match='vehicle.seat.damping'):
+    with pytest.raises(ParameterFileError, match=r'override: seat_damping \(Cp, N s/m\): '
+                                                 'expected a positive number, got -5.0'):
         params.with_seat(damping=-5.0)
+    with pytest.raises(ParameterFileError, match='seat_x'):
+        params.with_seat(x=float('inf'))

@@ -18,6 +18,8 @@ from afv_terrain.profiles import PROFILE_NAMES, RoadProfile, make_profile
 from afv_terrain.wheels import WheelInputs, sample_wheel_inputs, speed_from_kmh, wheel_lags
 
 REPORTED = (('seat', 'seat.acceleration'), ('head', 'head.acceleration'))
+#: Batch runs hold every sample in memory (inputs, 28 states, 47 outputs: ~0.8 kB each).
+MAX_BATCH_SAMPLES = 20_000_000
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,11 @@ class RunSpec:
         return make_profile(self.profile, **self.profile_options)
 
     def wheel_inputs(self, params: ModelParams | None = None) -> WheelInputs:
+        samples = self.duration_s * self.sample_rate_hz
+        if samples > MAX_BATCH_SAMPLES:
+            raise ValueError(f'duration: {self.duration_s:g} s at {self.sample_rate_hz:g} Hz is '
+                             f'{samples:.3g} samples, over the {MAX_BATCH_SAMPLES:.0e} a batch '
+                             'run holds in memory; shorten the run or lower the rate')
         params = params or self.params()
         return sample_wheel_inputs(self.road(), params.vehicle.wheel_positions,
                                    speed_from_kmh(self.speed_kmh), self.duration_s,
@@ -87,6 +94,8 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
 
 
 def spec_from_args(args: argparse.Namespace) -> RunSpec:
+    if args.profile == 'csv' and not args.csv:
+        raise ValueError('--csv: the csv profile needs a profile file (distance m, elevation m)')
     options: dict[str, Any] = {}
     for arg, key in (('amplitude', 'amplitude'), ('wavelength', 'wavelength'),
                      ('road_class', 'road_class'), ('seed', 'seed'), ('csv', 'path')):

@@ -86,11 +86,13 @@ class ModelParams:
                   x: float | None = None) -> ModelParams:
         """A copy with the seat suspension (Kp, Cp) and/or position (Xp) replaced."""
         v = self.vehicle
-        seat = SpringDamper(v.seat.stiffness if stiffness is None else float(stiffness),
-                            v.seat.damping if damping is None else float(damping))
-        _check_positive(seat.stiffness, 'vehicle.seat.stiffness', self.source)
-        _check_positive(seat.damping, 'vehicle.seat.damping', self.source)
-        seat_x = v.seat_x if x is None else _check_finite(x, 'vehicle.seat.x', self.source)
+        where = 'override'    # the values come from the caller, not from the file
+        seat = SpringDamper(
+            v.seat.stiffness if stiffness is None else _check_positive(
+                stiffness, 'seat_stiffness (Kp, N/m)', where),
+            v.seat.damping if damping is None else _check_positive(
+                damping, 'seat_damping (Cp, N s/m)', where))
+        seat_x = v.seat_x if x is None else _check_finite(x, 'seat_x (Xp, m)', where)
         return dataclasses.replace(
             self, vehicle=dataclasses.replace(v, seat=seat, seat_x=seat_x))
 
@@ -98,10 +100,12 @@ class ModelParams:
                      damping: float | None = None) -> ModelParams:
         """A copy with the thigh/pelvis-to-seat element (Kth, Cth) replaced."""
         o = self.occupant
-        cushion = SpringDamper(o.thigh_seat.stiffness if stiffness is None else float(stiffness),
-                               o.thigh_seat.damping if damping is None else float(damping))
-        _check_positive(cushion.stiffness, 'occupant.thigh_seat.stiffness', self.source)
-        _check_positive(cushion.damping, 'occupant.thigh_seat.damping', self.source)
+        where = 'override'
+        cushion = SpringDamper(
+            o.thigh_seat.stiffness if stiffness is None else _check_positive(
+                stiffness, 'cushion_stiffness (Kth, N/m)', where),
+            o.thigh_seat.damping if damping is None else _check_positive(
+                damping, 'cushion_damping (Cth, N s/m)', where))
         return dataclasses.replace(self, occupant=dataclasses.replace(o, thigh_seat=cushion))
 
 

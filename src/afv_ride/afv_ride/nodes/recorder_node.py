@@ -228,13 +228,14 @@ class RecorderNode(Node):
         super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> None:
+def main(args: list[str] | None = None) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from afv_dynamics.nodes.runner import node_cli
     args = node_cli(args, __doc__, 'recorder_node')
     rclpy.init(args=args)      # installs SIGINT and SIGTERM handlers: both end the spin
     node = None
+    status = 0
     stop_signals = {signal.SIGINT, signal.SIGTERM}
     try:
         # a signal during construction is held until ``node`` is assigned, so that the
@@ -249,6 +250,7 @@ def main(args: list[str] | None = None) -> None:
         pass
     except BagError as exc:
         print(f'recorder_node: error: {exc}', file=sys.stderr)
+        status = 1
     finally:
         # rclpy's handler both shuts the context down and chains to Python's, so a
         # KeyboardInterrupt may still be pending here: ignore further stop signals until
@@ -259,7 +261,8 @@ def main(args: list[str] | None = None) -> None:
             node.close()
             node.destroy_node()
         rclpy.try_shutdown()
+    return status
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -14,7 +14,7 @@ def _bump(amplitude: float = 0.15, wavelength: float = 4.0, start: float = 0.0) 
     return CosineBumps(amplitude, wavelength, cycles=1, start=start, name='bump')
 
 
-def _csv(path: str) -> RoadProfile:
+def _csv(path: str = '') -> RoadProfile:
     if not str(path):
         raise ProfileError('csv: path: expected the path of a CSV profile file, got an empty string')
     return load_csv_profile(path)
