@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+from scipy import signal
 
 from afv_ride.bags import bag_info, read_imu_series
 from afv_ride.daq import (DAQ_IMU_TOPIC, Conditioning, DaqError, ImportOptions, condition,
@@ -48,6 +49,95 @@ def test_resample_keeps_pass_band_and_times():
     tt = np.arange(2000) / 1000.0
     core = slice(200, 1800)
     np.testing.assert_allclose(y[core], np.sin(2 * np.pi * 10 * tt[core]), atol=2e-3)
+
+
+def _resample_poly_gain(f, fs, up, down):
+    """|H(f)| of resample_poly's default anti-aliasing FIR, normalised to 1 at DC.
+
+    scipy designs it as ``firwin(2 * 10 * max(up, down) + 1, 1 / max(up, down),
+    window=('kaiser', 5.0))`` at the up-sampled rate (scaled by ``up``, which
+    cancels the zero stuffing); this evaluates that design with freqz.
+    """
+    m = max(up, down)
+    h = signal.firwin(2 * 10 * m + 1, 1.0 / m, window=('kaiser', 5.0))
+    _, response = signal.freqz(h, worN=[f], fs=fs * up)
+    return float(np.abs(response[0]))
+
+
+def _butterworth_power_gain(f, fc, fs, order):
+    """|H|^2 of the digital Butterworth (bilinear transform, pre-warped): the zero-phase gain."""
+    return 1.0 / (1.0 + (np.tan(np.pi * f / fs) / np.tan(np.pi * fc / fs)) ** (2 * order))
+
+
+def _alias(f, fs_out):
+    """Where a tone at f lands after sampling at fs_out."""
+    f = f % fs_out
+    return min(f, fs_out - f)
+
+
+@pytest.mark.parametrize('fs, tone', [(10_000.0, 700.0), (10_000.0, 1300.0), (10_000.0, 3100.0),
+                                      (100_000.0, 700.0), (100_000.0, 1300.0),
+                                      (100_000.0, 40_300.0)])
+def test_resampler_stop_band_above_the_new_nyquist(fs, tone):
+    """A tone above 500 Hz (Nyquist of 1 kHz) is attenuated as resample_poly's FIR promises."""
+    c = Conditioning(fs, publish_rate_hz=1000.0)
+    up, down = c.ratio
+    assert (up, down) == (1, int(fs / 1000))
+    x = np.sin(2 * np.pi * tone * np.arange(int(2 * fs)) / fs)
+    y = resample(x, c)                      # the resampler alone: no 100 Hz low-pass
+    assert len(y) == 2000
+    core = slice(100, 1900)                 # away from the zero-padded ends; whole periods
+    measured = _amplitude(y[core], _alias(tone, 1000.0), 1000.0)
+    expected = _resample_poly_gain(tone, fs, up, down)
+    assert measured == pytest.approx(expected, rel=1e-3)
+    # the Kaiser (beta 5) design promises > 55 dB from 0.6 x the new rate up; the brief's
+    # bound is 40 dB
+    assert expected < 10 ** (-55 / 20)
+    assert 20 * np.log10(measured) < -55
+    assert np.max(np.abs(y[core])) < 10 ** (-50 / 20)          # nothing else leaks in
+
+
+def test_resampler_stop_band_bound_over_the_whole_band():
+    """The design's stop band: >= 55 dB everywhere above 600 Hz (to the input Nyquist)."""
+    for fs in (10_000.0, 20_000.0, 100_000.0):
+        up, down = Conditioning(fs, publish_rate_hz=1000.0).ratio
+        m = max(up, down)
+        h = signal.firwin(2 * 10 * m + 1, 1.0 / m, window=('kaiser', 5.0))
+        _, response = signal.freqz(h, worN=np.linspace(600.0, fs * up / 2, 20_001), fs=fs * up)
+        assert 20 * np.log10(np.max(np.abs(response))) < -55
+
+
+@pytest.mark.parametrize('fs', [10_000.0, 100_000.0])
+def test_resampler_pass_band_keeps_amplitude_and_phase(fs):
+    c = Conditioning(fs, publish_rate_hz=1000.0)
+    up, down = c.ratio
+    t = np.arange(int(2 * fs)) / fs
+    for tone in (50.0, 200.0, 350.0):
+        y = resample(np.sin(2 * np.pi * tone * t), c)
+        tt = np.arange(len(y)) / 1000.0
+        core = slice(100, 1900)
+        measured = _amplitude(y[core], tone, 1000.0)
+        assert measured == pytest.approx(_resample_poly_gain(tone, fs, up, down), rel=1e-4)
+        assert measured == pytest.approx(1.0, abs=3e-3)      # pass-band ripple of the design
+        # linear phase, centred: no delay, the samples are the sine at the new times
+        np.testing.assert_allclose(y[core], np.sin(2 * np.pi * tone * tt[core]), atol=4e-3)
+
+
+def test_chain_with_a_high_cutoff_still_anti_aliases():
+    """100 kHz -> 1 kHz with the low-pass set to 5 kHz: the resampler alone removes 700 Hz."""
+    fs, cutoff, order = 100_000.0, 5000.0, 4
+    c = Conditioning(fs, cutoff_hz=cutoff, order=order, publish_rate_hz=1000.0)
+    t = np.arange(int(2 * fs)) / fs
+    x = np.sin(2 * np.pi * 200 * t) + np.sin(2 * np.pi * 700 * t)
+    y = condition(x, c)
+    core = slice(100, 1900)
+    gain_700 = _butterworth_power_gain(700.0, cutoff, fs, order) * _resample_poly_gain(
+        700.0, fs, 1, 100)
+    gain_200 = _butterworth_power_gain(200.0, cutoff, fs, order) * _resample_poly_gain(
+        200.0, fs, 1, 100)
+    assert _amplitude(y[core], 300.0, 1000.0) == pytest.approx(gain_700, rel=1e-2)
+    assert _amplitude(y[core], 300.0, 1000.0) < 1e-2        # > 40 dB
+    assert _amplitude(y[core], 200.0, 1000.0) == pytest.approx(gain_200, rel=1e-4)
 
 
 def test_offset_removed_and_options_checked():

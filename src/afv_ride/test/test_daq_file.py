@@ -1,6 +1,7 @@
 """ASCII/CSV recording reader: layouts, units and every malformed input it must name."""
 from __future__ import annotations
 
+import json
 import re
 import warnings
 
@@ -72,11 +73,85 @@ def test_unparsable_and_wrong_field_count(tmp_path):
     f = _write(tmp_path / 'bad.csv', ['t,a', '0.0,1.0', '0.001,1.x', '0.002,1.0'])
     err = _scan_error(f, time_column=True)
     assert err.line == 3 and "'1.x' is not a number" in str(err)
-    f = _write(tmp_path / 'short.csv', ['0.0,1.0', '0.001', '0.002,1.0'])
+    f = _write(tmp_path / 'short.csv', ['0.0,1.0', '0.001,1.0', '0.002', '0.003,1.0'])
     err = _scan_error(f, time_column=True)
-    assert err.line == 2 and '1 fields, expected 2' in str(err)
+    assert err.line == 3 and '1 fields, expected 2' in str(err)
     f = _write(tmp_path / 'late_header.txt', ['1.0', '2.0', 'END OF DATA'])
     assert _scan_error(f, sample_rate_hz=10.0).line == 3
+    # words that start like numbers, once data has started, are errors naming line and value
+    f = _write(tmp_path / 'late_info.txt', ['Info: channel 1', '1.0', '2.0', 'Info:', '3.0'])
+    err = _scan_error(f, sample_rate_hz=10.0)
+    assert err.line == 4 and "late_info.txt, line 4: column 1: 'Info:' is not a number" in str(err)
+
+
+DATA_2 = [(0.0, 1.5), (0.001, -2.0), (0.002, 0.25), (0.003, 0.125)]
+
+
+@pytest.mark.parametrize('header', [
+    'Info: channel 1', 'Inf = overload marker', 'Infinity norm 2', 'INF.', 'inf:',
+    '2024-01-01 12:00 recorded', '2024-01-01,12:00,recorded', '12:00:00 start',
+    'NaN values: none', 'nan handling; interpolated', '1st channel: seat', '-- end of header --'])
+@pytest.mark.parametrize('separator', [',', ' '])
+def test_header_lines_that_only_start_like_numbers(tmp_path, header, separator):
+    lines = ['# export', header] + [f'{t!r}{separator}{a!r}' for t, a in DATA_2]
+    f = _write(tmp_path / 'rec.csv', lines)
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        scan, t, x = read_file(f, time_column=True)
+    assert scan.layout.header_lines == 2 and scan.layout.first_data_line == 3
+    assert scan.layout.columns == 2 and scan.warnings == []
+    np.testing.assert_array_equal(t, [d[0] for d in DATA_2])
+    np.testing.assert_array_equal(x, [d[1] for d in DATA_2])
+    # one-column data after the same header
+    f = _write(tmp_path / 'one.txt', [header, '0.5', '-0.5', '0.75'])
+    scan, _, x = read_file(f, sample_rate_hz=1000.0)
+    assert scan.layout.header_lines == 1 and scan.warnings == []
+    np.testing.assert_array_equal(x, [0.5, -0.5, 0.75])
+
+
+@pytest.mark.parametrize('number_line', ['100000', '  100000  ', '1e5', 'NaN', '-inf'])
+@pytest.mark.parametrize('separator', [',', ';', ' ', '\t'])
+def test_lone_number_before_two_columns_is_a_header(tmp_path, number_line, separator):
+    """A line of numbers followed by a line of another shape is a header line (with a warning)."""
+    lines = ['sample rate', number_line] + [f'{t!r}{separator}{a!r}' for t, a in DATA_2]
+    f = _write(tmp_path / 'rate.csv', lines)
+    scan, t, x = read_file(f, time_column=True)
+    assert scan.layout.header_lines == 2 and scan.layout.first_data_line == 3
+    assert scan.layout.numeric_header_lines == (2,)
+    np.testing.assert_array_equal(x, [d[1] for d in DATA_2])
+    assert scan.sample_count == 4
+    [warning] = scan.warnings
+    assert warning.line == 2 and 'rate.csv, line 2: 1 header line(s) parse as numbers' in str(warning)
+
+
+def test_numeric_header_decisions(tmp_path):
+    # a truncated first sample is taken as header too (with the line before it): a warning says so
+    f = _write(tmp_path / 'trunc.csv', ['t,a', '0.0,1.0', '0.001', '0.002,1.0', '0.003,1.0'])
+    scan = scan_file(f, time_column=True)
+    assert scan.layout.first_data_line == 4 and scan.sample_count == 2
+    assert scan.layout.numeric_header_lines == (2, 3)
+    assert 'lines 2, 3' in str(scan.warnings[0]) and 'from line 4' in str(scan.warnings[0])
+    # the documented limit: two numeric header lines of one shape are data
+    f = _write(tmp_path / 'two.csv', ['100000', '2', '0.0,1.0', '0.001,1.0'])
+    err = _scan_error(f, sample_rate_hz=1000.0)
+    assert err.line == 3 and "'0.0,1.0' is not a number" in str(err)
+    # a one-line record is data
+    f = _write(tmp_path / 'single.txt', ['Info', '', '2.5', ''])
+    scan, _, x = read_file(f, sample_rate_hz=1000.0)
+    assert scan.layout.first_data_line == 3 and x.tolist() == [2.5] and scan.blank_lines == 1
+
+
+def test_nan_in_data_is_an_error_not_a_header(tmp_path):
+    # NaN as a header word is a header; nan as a value (even the first one) is the non-finite error
+    f = _write(tmp_path / 'a.txt', ['NaN values: none', '1.0', 'nan', '2.0'])
+    err = _scan_error(f, sample_rate_hz=1000.0)
+    assert err.line == 3 and re.search(r'a.txt, line 3: column 1: non-finite value nan', str(err))
+    f = _write(tmp_path / 'b.txt', ['NaN values: none', 'nan', '1.0', '2.0'])
+    assert re.search(r'line 2: column 1: non-finite value nan', str(_scan_error(f, sample_rate_hz=1e3)))
+    f = _write(tmp_path / 'c.csv', ['Info', '0.0,NaN', '0.001,1.0'])
+    assert re.search(r'line 2: column 2: non-finite value NaN', str(_scan_error(f, time_column=True)))
+    f = _write(tmp_path / 'd.csv', ['0.0,1.0', '0.001,Inf'])
+    assert re.search(r'line 2: column 2: non-finite value Inf', str(_scan_error(f, time_column=True)))
 
 
 def test_time_not_strictly_increasing(tmp_path):
@@ -115,6 +190,66 @@ def test_clipped_samples_warning(tmp_path):
     assert scan_file(f, sample_rate_hz=1000.0).warnings == []
 
 
+def _runs(mask, min_length):
+    """(start index, length) of the runs of True in mask that are at least min_length long."""
+    runs, start = [], None
+    for i, m in enumerate(list(mask) + [False]):
+        if m and start is None:
+            start = i
+        elif not m and start is not None:
+            if i - start >= min_length:
+                runs.append((start, i - start))
+            start = None
+    return runs
+
+
+@pytest.mark.parametrize('block_lines', [37, 100_000])
+def test_asymmetric_clipping_reports_both_sides(tmp_path, block_lines):
+    t = np.arange(1000) / 1000.0
+    raw = 1.4 * np.sin(2 * np.pi * 5 * t) + 0.4 * np.sin(2 * np.pi * 13 * t)   # -1.8 .. 1.8
+    x = np.clip(raw, -1.5, 1.2)         # a DAQ range of -1.5 .. +1.2
+    f = _write(tmp_path / 'asym.txt', ['# header'] + [repr(float(v)) for v in x])
+    scan = scan_file(f, sample_rate_hz=1000.0, clip_run_length=10, block_lines=block_lines)
+    # oracle: where the unclipped signal is beyond each limit (line = index + 2: one header line)
+    top = [(i + 2, n, 1.2) for i, n in _runs(raw > 1.2, 10)]
+    bottom = [(i + 2, n, -1.5) for i, n in _runs(raw < -1.5, 10)]
+    assert top and bottom
+    assert scan.clipped_runs == sorted(top + bottom)
+    assert scan.maximum == 1.2 and scan.minimum == -1.5 and scan.max_abs == 1.5
+    high, low = scan.warnings
+    assert high.line == top[0][0] and low.line == bottom[0][0]
+    assert f'{len(top)} flat run(s)' in str(high) and 'at the maximum 1.2 ' in str(high)
+    assert f'first: {top[0][1]} samples' in str(high) and 'asym.txt' in str(high)
+    assert f'{len(bottom)} flat run(s)' in str(low) and 'at the minimum -1.5 ' in str(low)
+    assert f'first: {bottom[0][1]} samples' in str(low)
+
+
+def test_one_sided_clipping_below_the_largest_value(tmp_path):
+    t = np.arange(1000) / 1000.0
+    raw = 1.4 * np.sin(2 * np.pi * 5 * t) + 0.4 * np.sin(2 * np.pi * 13 * t)
+    x = np.minimum(raw, 1.2)            # clipped at +1.2 only; the signal reaches -1.8 unclipped
+    f = _write(tmp_path / 'top.txt', [repr(float(v)) for v in x])
+    scan = scan_file(f, sample_rate_hz=1000.0, clip_run_length=10, block_lines=64)
+    top = [(i + 1, n, 1.2) for i, n in _runs(raw > 1.2, 10)]
+    assert scan.clipped_runs == top and scan.max_abs == float(np.max(np.abs(x))) > 1.2
+    [warning] = scan.warnings
+    assert warning.line == top[0][0] and 'maximum 1.2' in str(warning)
+    # the other way round: clipped at -1.5 only
+    f = _write(tmp_path / 'bottom.txt', [repr(float(v)) for v in np.maximum(raw, -1.5)])
+    scan = scan_file(f, sample_rate_hz=1000.0, clip_run_length=10, block_lines=64)
+    assert scan.clipped_runs == [(i + 1, n, -1.5) for i, n in _runs(raw < -1.5, 10)]
+    [warning] = scan.warnings
+    assert 'minimum -1.5' in str(warning)
+
+
+def test_constant_records(tmp_path):
+    f = _write(tmp_path / 'zero.txt', ['0.0'] * 30)
+    assert scan_file(f, sample_rate_hz=1000.0).warnings == []
+    f = _write(tmp_path / 'stuck.txt', ['0.5'] * 30)       # stuck at one value: one run, once
+    scan = scan_file(f, sample_rate_hz=1000.0, block_lines=7)
+    assert scan.clipped_runs == [(1, 30, 0.5)] and len(scan.warnings) == 1
+
+
 def test_clipping_is_reported_by_the_importer_and_kept_in_the_data(tmp_path):
     x = np.sin(2 * np.pi * 10 * np.arange(20_000) / 10_000.0)
     x = np.clip(x, -0.8, 0.8)    # flat tops at +-0.8, the largest |value|
@@ -122,7 +257,10 @@ def test_clipping_is_reported_by_the_importer_and_kept_in_the_data(tmp_path):
     with pytest.warns(DaqWarning, match=r'clip.txt, line \d+: clipped samples'):
         report = import_recording(f, tmp_path / 'bag', ImportOptions(
             sample_rate_hz=10_000.0, recording_start_ns=0, progress=False))
-    assert report.sample_count == len(x) and len(report.warnings) == 1
+    assert report.sample_count == len(x) and len(report.warnings) == 2
+    assert 'at the maximum 0.8 ' in report.warnings[0]
+    assert 'at the minimum -0.8 ' in report.warnings[1]
+    assert json.loads(report.custom_data['warnings']) == report.warnings
 
 
 def test_implausible_rate_and_missing_rate(tmp_path):

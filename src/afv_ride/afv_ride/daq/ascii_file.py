@@ -3,25 +3,43 @@
 Layout: optional header lines, then one sample per line, either one column
 (acceleration, at a sample rate given by the caller) or time [s] + acceleration
 (``time_column=True``; more columns: ``value_column`` picks the acceleration).
-Separators: comma, semicolon or whitespace, detected on the first data line.
+Separators: semicolon, comma or whitespace (in that order of precedence),
+detected per line; the first data line fixes the one of the file.
 
-* Header lines: every line before the first line that parses as numbers (they
-  are counted and reported, never interpreted). After it, a line that does not
-  parse is an error; blank lines are skipped and counted.
+* Header lines: every line before the first data line (they are counted and
+  reported, never interpreted). The first data line is the first non-blank
+  line whose every field parses as a float (``nan``/``inf`` included, so a
+  non-finite first sample is the non-finite error, not a header) *and* whose
+  next non-blank line has the same shape (same separator, same number of
+  fields; that line's values are not checked here), or that is the last
+  non-blank line. So ``Info: channel 1``, ``Inf = overload``, ``NaN values:
+  0`` or ``2024-01-01 12:00 recorded`` are header lines, and so is a lone
+  number such as ``100000`` followed by two-column data. Header lines that
+  parse as numbers are reported in a warning, since the rule also takes a
+  first sample with the wrong number of fields (and the line before it) as
+  header. Limit: two or more numeric header lines of the same shape in a row
+  are taken as data (and the first line of another shape is then the
+  wrong-field-count error). After the first data line, a line that does not
+  parse is an error naming file, line and value; blank lines are skipped and
+  counted.
 * Checks (errors, :class:`DaqFileError`): wrong number of fields, unparsable
   or non-finite values, time not strictly increasing, an interval that differs
   from the nominal one by more than ``jitter_tolerance`` (relative), no samples.
 * Clipping (warning, :class:`DaqWarning`): runs of at least
-  ``clip_run_length`` identical samples at the largest |value| of the file.
+  ``clip_run_length`` identical samples at the maximum of the record, and,
+  separately, at its minimum (a sensor or DAQ range need not be symmetric: each
+  side is checked against its own extreme). One warning per side, naming the
+  first run's line, its length and the value; every run is in
+  :attr:`ScanResult.clipped_runs`. An all-zero record is not reported.
 
 :func:`scan_file` makes the first, validating pass (bounded memory);
-:func:`iter_blocks` then yields the values block by block.
+:func:`iter_values` then yields the values block by block.
 """
 from __future__ import annotations
 
 import itertools
+import math
 import os
-import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,7 +49,6 @@ import numpy as np
 from afv_ride.daq.errors import DaqFileError, DaqWarning
 
 DEFAULT_BLOCK_LINES = 100_000
-_NUMBER = re.compile(r'^[\s,;]*[-+]?(\d|\.\d|nan|inf)', re.IGNORECASE)
 
 
 @dataclass
@@ -42,6 +59,7 @@ class FileLayout:
     separator: str | None          # None: whitespace
     columns: int
     first_data_line: int           # 1-based
+    numeric_header_lines: tuple[int, ...] = ()   # header lines that parse as numbers (1-based)
 
 
 @dataclass
@@ -55,7 +73,10 @@ class ScanResult:
     sample_rate_hz: float          # given, or (n - 1) / (t_last - t_first)
     mean: float                    # of the raw values (file units)
     max_abs: float                 # of the raw values (file units)
-    clipped_runs: list[tuple[int, int, float]] = field(default_factory=list)  # (line, length, value)
+    maximum: float                 # of the raw values (file units)
+    minimum: float                 # of the raw values (file units)
+    # flat runs at the maximum or the minimum, by line: (line, length, value)
+    clipped_runs: list[tuple[int, int, float]] = field(default_factory=list)
     warnings: list[DaqWarning] = field(default_factory=list)
 
     @property
@@ -69,33 +90,54 @@ def _split(line: str, separator: str | None) -> list[str]:
     return [part.strip() for part in line.strip().split(separator)]
 
 
-def _is_data(line: str) -> bool:
-    return bool(_NUMBER.match(line))
+def _separator(line: str) -> str | None:
+    if ';' in line:
+        return ';'
+    if ',' in line:
+        return ','
+    return None
+
+
+def _all_numbers(fields: list[str]) -> bool:
+    """Every field parses as a float (nan and inf included: they are data, then an error)."""
+    try:
+        for text in fields:
+            float(text)
+    except ValueError:
+        return False
+    return bool(fields)
 
 
 def detect_layout(path: str | Path, max_header_lines: int = 10_000) -> FileLayout:
-    """Find the header lines, the separator and the column count."""
+    """Find the header lines, the separator and the column count (rule: module docstring)."""
     path = Path(path)
     if not path.exists():
         raise DaqFileError(path, None, 'file does not exist')
+    candidate: tuple[int, str | None, int] | None = None     # (line, separator, fields)
+    numeric_headers: list[int] = []
     with path.open('r', encoding='utf-8', errors='replace') as f:
         for number, line in enumerate(f, start=1):
             if not line.strip():
-                if number > max_header_lines:
+                if candidate is None and number > max_header_lines:
                     break
                 continue
-            if _is_data(line):
-                if ';' in line:
-                    separator: str | None = ';'
-                elif ',' in line:
-                    separator = ','
-                else:
-                    separator = None
-                columns = len(_split(line, separator))
-                return FileLayout(path, number - 1, separator, columns, number)
+            separator = _separator(line)
+            fields = _split(line, separator)
+            if candidate is not None:
+                if (separator, len(fields)) == candidate[1:]:
+                    break                    # the candidate is followed by a line of its shape
+                numeric_headers.append(candidate[0])
+                candidate = None
             if number > max_header_lines:
                 break
-    raise DaqFileError(path, None, 'no numeric data line found (only header or blank lines)')
+            if _all_numbers(fields):
+                candidate = (number, separator, len(fields))
+    if candidate is not None:
+        first, separator, columns = candidate
+        return FileLayout(path, first - 1, separator, columns, first, tuple(numeric_headers))
+    raise DaqFileError(path, None, 'no numeric data line found (only header or blank lines; a '
+                       'data line has a number in every field, separated by semicolons, '
+                       'commas or whitespace)')
 
 
 def _parse_block(path: Path, lines: list[str], first_line: int, layout: FileLayout,
@@ -162,6 +204,60 @@ def iter_raw_blocks(layout: FileLayout, block_lines: int = DEFAULT_BLOCK_LINES,
             first += len(lines)
 
 
+class _FlatRuns:
+    """Runs of >= ``min_length`` identical samples at the running maximum or minimum.
+
+    Fed block by block (a run may span blocks); keeps only the runs that can
+    still end up at the record's maximum or minimum (those only grow apart).
+    """
+
+    def __init__(self, min_length: int) -> None:
+        self.min_length = min_length
+        self.maximum, self.minimum = -math.inf, math.inf
+        self.runs: list[tuple[int, int, float]] = []      # (line, length, value)
+        self.value: float | None = None                    # the open run, carried over blocks
+        self.length = self.line = 0
+
+    def _extreme(self, value):
+        return (value >= self.maximum) | (value <= self.minimum)
+
+    def _close(self) -> None:
+        if self.value is not None and self.length >= self.min_length and self._extreme(self.value):
+            self.runs.append((self.line, self.length, self.value))
+        self.value = None
+
+    def add(self, x: np.ndarray, numbers: np.ndarray) -> None:
+        high, low = float(np.max(x)), float(np.min(x))
+        if high > self.maximum or low < self.minimum:
+            self.maximum, self.minimum = max(self.maximum, high), min(self.minimum, low)
+            self.runs = [r for r in self.runs if self._extreme(r[2])]
+        starts = np.concatenate(([0], np.flatnonzero(x[1:] != x[:-1]) + 1))
+        lengths = np.diff(np.concatenate((starts, [len(x)])))
+        first = float(x[0])
+        if self.value is not None and first == self.value:
+            self.length += int(lengths[0])                 # the open run goes on
+        else:
+            self._close()
+            self.value, self.length, self.line = first, int(lengths[0]), int(numbers[0])
+        if len(starts) == 1:
+            return
+        self._close()
+        values = x[starts[1:-1]]
+        for i in np.flatnonzero((lengths[1:-1] >= self.min_length) & self._extreme(values)) + 1:
+            self.runs.append((int(numbers[starts[i]]), int(lengths[i]), float(x[starts[i]])))
+        self.value = float(x[starts[-1]])
+        self.length, self.line = int(lengths[-1]), int(numbers[starts[-1]])
+
+    def finish(self) -> tuple[list[tuple[int, int, float]], list[tuple[int, int, float]]]:
+        """(runs at the maximum, runs at the minimum); a constant record counts once."""
+        self._close()
+        if self.maximum == self.minimum == 0.0:
+            return [], []
+        top = [r for r in self.runs if r[2] == self.maximum]
+        bottom = [r for r in self.runs if r[2] == self.minimum and self.minimum != self.maximum]
+        return top, bottom
+
+
 def _columns(layout: FileLayout, time_column: bool, value_column: int | None) -> tuple[int | None, int]:
     path = layout.path
     if time_column:
@@ -202,16 +298,9 @@ def scan_file(path: str | Path, *, sample_rate_hz: float | None = None, time_col
 
     count = blanks = 0
     total = 0.0
-    max_abs = -1.0
     first_t = last_t = None
     nominal_dt = None
-    run_value, run_length, run_line = None, 0, 0
-    runs: list[tuple[int, int, float]] = []          # candidate flat tops (line, length, value)
-
-    def close_run() -> None:
-        if (run_value is not None and run_length >= clip_run_length
-                and abs(run_value) >= max_abs):
-            runs.append((run_line, run_length, run_value))
+    flat = _FlatRuns(clip_run_length)
 
     for values, numbers, block_blanks in iter_raw_blocks(layout, block_lines, on_bytes):
         blanks += block_blanks
@@ -244,30 +333,8 @@ def scan_file(path: str | Path, *, sample_rate_hz: float | None = None, time_col
             last_t = float(t[-1])
         count += len(x)
         total += float(x.sum())
-        block_max = float(np.max(np.abs(x)))
-        if block_max > max_abs:
-            max_abs = block_max
-            runs = [r for r in runs if abs(r[2]) >= max_abs]
-        # runs of identical values (carried over block boundaries)
-        change = np.flatnonzero(np.diff(x) != 0.0) + 1
-        starts = np.concatenate(([0], change))
-        ends = np.concatenate((change, [len(x)]))
-        lengths = ends - starts
-        value = float(x[0])
-        if run_value is not None and value == run_value:
-            run_length += int(lengths[0])
-        else:
-            close_run()
-            run_value, run_length, run_line = value, int(lengths[0]), int(numbers[0])
-        if len(starts) > 1:
-            close_run()
-            for i in np.flatnonzero(lengths[1:-1] >= clip_run_length) + 1:
-                value = float(x[starts[i]])
-                if abs(value) >= max_abs:
-                    runs.append((int(numbers[starts[i]]), int(lengths[i]), value))
-            run_value = float(x[starts[-1]])
-            run_length, run_line = int(lengths[-1]), int(numbers[starts[-1]])
-    close_run()
+        flat.add(x, numbers)
+    top, bottom = flat.finish()
     if count == 0:
         raise DaqFileError(path, None, 'no samples after the header')
     if time_index is not None:
@@ -280,15 +347,24 @@ def scan_file(path: str | Path, *, sample_rate_hz: float | None = None, time_col
     else:
         rate = float(sample_rate_hz)
         first_t, last_t = 0.0, (count - 1) / rate
-    clipped = [r for r in runs if abs(r[2]) == max_abs and max_abs > 0.0]
+    maximum, minimum = flat.maximum, flat.minimum
     result = ScanResult(layout, count, blanks, float(first_t), float(last_t), float(rate),
-                        total / count, max_abs, clipped)
-    if clipped:
-        line, length, value = clipped[0]
+                        total / count, max(abs(maximum), abs(minimum)), maximum, minimum,
+                        sorted(top + bottom))
+    if layout.numeric_header_lines:
+        lines = layout.numeric_header_lines
         result.warnings.append(DaqWarning(
-            path, line, f'clipped samples: {len(clipped)} flat top(s) of >= {clip_run_length} '
-            f'identical samples at the largest |value| {value!r} (first: {length} samples from '
-            'this line); the sensor range was probably exceeded'))
+            path, lines[0], f'{len(lines)} header line(s) parse as numbers (lines '
+            f'{", ".join(map(str, lines[:5]))}{", ..." if len(lines) > 5 else ""}) but are not '
+            f'followed by a line of the same shape; counted as header, not data (data: '
+            f'{layout.columns} field(s) from line {layout.first_data_line})'))
+    for runs, side, edge in ((top, 'maximum', 'upper'), (bottom, 'minimum', 'lower')):
+        if runs:
+            line, length, value = runs[0]
+            result.warnings.append(DaqWarning(
+                path, line, f'clipped samples: {len(runs)} flat run(s) of >= {clip_run_length} '
+                f'identical samples at the {side} {value!r} (first: {length} samples from this '
+                f'line); the {edge} end of the sensor range was probably exceeded'))
     return result
 
 

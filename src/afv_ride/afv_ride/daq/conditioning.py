@@ -6,7 +6,12 @@ amplifier/DAQ offset); (2) zero-phase Butterworth low-pass (``scipy.signal.butte
 as second-order sections, ``sosfiltfilt``: the magnitude response is |H|^2 of the
 order-``order`` filter, -6 dB at ``cutoff_hz``, no phase shift), as in the paper
 (100 Hz, section 3.2); (3) ``scipy.signal.resample_poly`` to the publication rate
-(polyphase FIR with its own anti-aliasing filter).
+(polyphase FIR with its own anti-aliasing filter: scipy's default design,
+``firwin(20 * max(up, down) + 1, 1 / max(up, down), window=('kaiser', 5.0))``,
+is -6 dB at the new Nyquist frequency and attenuates by more than 55 dB from
+0.6 x the publication rate up, tested; the band between 0.5 and 0.6 x the
+publication rate is only partly suppressed, which the low-pass covers when
+``cutoff_hz`` is well below it, as with the default 100 Hz at 1 kHz).
 
 Streaming: both operations act locally, so :func:`overlapped` applies them to
 blocks of a long recording with enough overlap on each side and keeps only the

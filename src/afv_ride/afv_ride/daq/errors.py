@@ -4,8 +4,9 @@ Errors (:class:`DaqFileError`, a ``ValueError``) stop the import: unparsable or
 non-finite values, wrong column count, time not strictly increasing, irregular
 sampling beyond the tolerance, an implausible sample rate, bad options.
 Warnings (:class:`DaqWarning`) let it finish but are reported (CLI: stderr and
-``--json``) and stored in the bag's custom data: clipped samples (flat tops at
-the largest |value|), publication rate above the recording rate.
+``--json``) and stored in the bag's custom data: clipped samples (flat runs at
+the record's maximum or at its minimum, one warning per side), header lines
+that parse as numbers, publication rate above the recording rate.
 Every message names the file and, where there is one, the line and the value.
 """
 from __future__ import annotations
