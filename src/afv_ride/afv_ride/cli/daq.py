@@ -7,11 +7,10 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import warnings
 
-from afv_ride.cli.common import add_json_flag, emit_json
+from afv_ride.cli.common import CliError, add_json_flag, emit_json
 
 
 def register(sub) -> None:
@@ -50,7 +49,8 @@ def register(sub) -> None:
     imp.add_argument('--jitter-tolerance', type=float, default=0.01,
                      help='allowed relative deviation of a time step (default 0.01)')
     imp.add_argument('--clip-run-length', type=int, default=10,
-                     help='identical samples at max |value| that count as clipping (default 10)')
+                     help='identical samples at the maximum or at the minimum that count as '
+                          'clipping (default 10)')
     imp.add_argument('--no-progress', action='store_true', help='no progress bar on stderr')
     add_json_flag(imp)
     imp.set_defaults(func=run_import)
@@ -62,9 +62,12 @@ def register(sub) -> None:
                      help='as fast as possible on simulation time (publishes /clock)')
     rep.add_argument('--start-offset', type=float, default=0.0, metavar='S',
                      help='skip the first S seconds')
-    rep.add_argument('--loop', action='store_true', help='start again at the end')
+    rep.add_argument('--loop', action='store_true',
+                     help='start again at the end (/clock and restamped stamps keep increasing; '
+                          'without --restamp the recorded stamps repeat)')
     rep.add_argument('--restamp', action='store_true',
-                     help='stamp headers with the current graph time')
+                     help='re-base header stamps to the graph clock: play start + bag time / '
+                          'rate (the /clock value with --fast)')
     rep.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
                      help='start once every topic has N subscribers')
     add_json_flag(rep)
@@ -102,7 +105,12 @@ def run_import(args: argparse.Namespace) -> int:
 
 
 def run_replay(args: argparse.Namespace) -> int:
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if not 0.01 <= args.rate <= 1000.0:
+        raise CliError(f'--rate must be in [0.01, 1000], got {args.rate:g}')
+    if args.start_offset < 0.0:
+        raise CliError(f'--start-offset must be >= 0 s, got {args.start_offset:g}')
+    from afv_dynamics.nodes.runner import localhost_only
+    localhost_only()        # DDS on the loopback, whatever the caller's environment
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.parameter import Parameter

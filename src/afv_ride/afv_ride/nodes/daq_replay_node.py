@@ -5,15 +5,35 @@ or, with ``fast``, as fast as possible on simulation time: the node then publish
 ``/clock`` (``topics.CLOCK_QOS``) with the bag time of each message and is the
 graph's clock owner (run the other nodes with ``use_sim_time``; this node itself
 must not). ``start_offset_s`` skips the first seconds, ``loop`` starts again at the
-end. Without ``restamp`` the serialized messages go out unchanged
-(``Publisher.publish(bytes)``); with it each message is deserialized, its
-``header.stamp`` set to the current time (node clock; in ``fast`` mode the /clock
-value) and serialized again.
+end. Messages go out in batches on a 2 ms timer, so publish times jitter by a tick;
+the sample times travel in the stamps.
+
+Without ``restamp`` the serialized messages go out unchanged
+(``Publisher.publish(bytes)``). With it each message that has a header is
+deserialized, its ``header.stamp`` re-based to the graph's clock and serialized
+again, keeping the recording's sample spacing exactly (divided by ``rate``):
+
+* real time: ``stamp = T0 + (t_bag - t_first) / rate``, where ``T0`` is the node
+  clock's ``now()`` when the first message goes out and ``t_first`` the bag time of
+  that message (after ``start_offset_s``). A change of ``rate`` while playing
+  re-anchors at the current play position, so stamps stay continuous and increasing.
+* ``fast``: ``stamp`` = the ``/clock`` value published for that message.
+
+Loop: pass ``k`` (0, 1, ...) is shifted by ``k * (span + period)`` of bag time,
+``span`` being last minus first played bag time and ``period`` the mean spacing of
+the played messages (``span / (count - 1)``; 1 s for a single message). So
+``/clock`` and restamped stamps keep increasing across the seam, the first message
+of a pass following the last of the previous one by one period (divided by
+``rate``), and real-time pacing continues the same way. Without ``restamp`` the
+messages' own (recorded) stamps repeat on every pass; ``/clock`` still moves
+forward monotonically.
 
 Status: ``diagnostic_msgs/DiagnosticArray`` on ``topics.DAQ_STATUS`` (progress,
-end of file; ERROR with the reason for a missing, truncated or wrong bag). Errors
-are logged and reported, never raised out of the executor. ``done`` is true at
-the end (without ``loop``) or after an error.
+end of file; ERROR with the reason for a missing, truncated or corrupt bag, or a
+graph topic recorded with another message type than the graph's, e.g.
+``/daq/seat/imu`` not ``sensor_msgs/msg/Imu``). Errors are logged and reported,
+never raised out of the executor. ``done`` is true at the end (without ``loop``)
+or after an error.
 """
 from __future__ import annotations
 
@@ -31,12 +51,30 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from afv_dynamics import topics
-from afv_ride.bags import BagError, bag_info, read_messages
+from afv_ride.bags import BagError, BagTopicError, BagTruncatedError, bag_info, read_messages
 from afv_ride.nodes.recorder_node import message_class
 
 TICK_S = 0.002              # steady timer period
 FAST_BATCH = 200            # messages per tick in fast mode
 REALTIME_MAX_PER_TICK = 5000
+SINGLE_MESSAGE_PERIOD_NS = 1_000_000_000   # loop period of a one-message bag
+
+#: Message type of each graph topic (docs/ARCHITECTURE.md); a bag that records one of
+#: these topics with another type is refused instead of being published.
+GRAPH_TOPIC_TYPES = {
+    topics.DAQ_IMU: 'sensor_msgs/msg/Imu',
+    topics.SEAT_IMU: 'sensor_msgs/msg/Imu',
+    topics.HEAD_IMU: 'sensor_msgs/msg/Imu',
+    topics.WHEEL_INPUTS: 'sensor_msgs/msg/JointState',
+    topics.BODY_ACCELERATIONS: 'sensor_msgs/msg/JointState',
+    topics.STATE: 'sensor_msgs/msg/JointState',
+    topics.TERRAIN_STATUS: 'diagnostic_msgs/msg/DiagnosticArray',
+    topics.COMFORT: 'diagnostic_msgs/msg/DiagnosticArray',
+    topics.DYNAMICS_DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
+    topics.DAQ_STATUS: 'diagnostic_msgs/msg/DiagnosticArray',
+    topics.SEAT_PARAMETERS: 'std_msgs/msg/String',
+    topics.CLOCK: 'rosgraph_msgs/msg/Clock',
+}
 
 
 class DaqReplayNode(Node):
@@ -55,9 +93,11 @@ class DaqReplayNode(Node):
             description='Skip this much of the bag from its first message [s]', read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1e9)]))
         self.declare_parameter('loop', False, ParameterDescriptor(
-            description='Start again at the end of the bag'))
+            description='Start again at the end of the bag (/clock and restamped stamps '
+                        'keep increasing; recorded stamps repeat)'))
         self.declare_parameter('restamp', False, ParameterDescriptor(
-            description='Set header.stamp to the current (graph) time instead of the recorded one',
+            description='Re-base header.stamp to the graph clock (play start + bag time / '
+                        'rate; the /clock value in fast mode) instead of the recorded one',
             read_only=True))
         self.declare_parameter('wait_for_subscribers', 0, ParameterDescriptor(
             description='Start only when every replayed topic has this many subscribers',
@@ -73,13 +113,19 @@ class DaqReplayNode(Node):
         self._status_pub = self.create_publisher(DiagnosticArray, topics.DAQ_STATUS, topics.STATUS)
         self._clock_pub = (self.create_publisher(ClockMsg, topics.CLOCK, topics.CLOCK_QOS)
                            if self._fast else None)
-        self._publishers_by_topic: dict[str, tuple[object, type]] = {}
+        # topic -> (publisher, message class, has a header)
+        self._publishers_by_topic: dict[str, tuple[object, type, bool]] = {}
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._messages: Iterator | None = None
         self._pending = None
         self._first_ns = 0
-        self._play_start_steady_ns: int | None = None
-        self._play_base_ns = 0
+        # real-time anchor: (steady ns, effective bag ns, graph stamp ns) of one play position
+        self._anchor: tuple[int, int, int] | None = None
+        self._last_eff_ns: int | None = None      # effective bag time of the last message out
+        self._loop_len_ns: int | None = None      # span + period, known after the first pass
+        self._pass_first_ns: int | None = None
+        self._pass_last_ns: int | None = None
+        self._pass_count = 0
         self.published = 0
         self.total = 0
         self.loops = 0
@@ -89,8 +135,8 @@ class DaqReplayNode(Node):
         self._tick = self._status_timer = None
         try:
             self._prepare()
-        except (BagError, ValueError, OSError) as exc:
-            self._fail(str(exc))
+        except Exception as exc:    # noqa: BLE001 - a bad bag must not kill the node
+            self._fail(self._reason(exc))
             return
         self._tick = self.create_timer(TICK_S, self._on_tick, clock=self._steady)
         self._status_timer = self.create_timer(0.5, self._publish_status, clock=self._steady)
@@ -105,12 +151,16 @@ class DaqReplayNode(Node):
     def _apply(self, params: list[Parameter]) -> None:
         for p in params:
             if p.name == 'rate':
-                self._rate = p.value
-                self._rebase()
+                self._rebase(p.value)
             elif p.name == 'loop':
                 self._loop = p.value
 
     # --- set-up -----------------------------------------------------------
+    def _reason(self, exc: Exception) -> str:
+        if isinstance(exc, (BagError, ValueError, OSError)) and str(self.bag_path) in str(exc):
+            return str(exc)
+        return f'bag {self.bag_path}: {type(exc).__name__}: {exc}'
+
     def _prepare(self) -> None:
         if not self.bag_path:
             raise BagError('bag_path is not set')
@@ -118,13 +168,22 @@ class DaqReplayNode(Node):
         if not info.message_count:
             raise BagError(f'bag {self.bag_path} has no messages')
         self._first_ns = info.start_ns + self._offset_ns
-        for topic, summary in info.topics.items():
+        classes = {}
+        for topic, summary in info.topics.items():     # check every topic before publishing
+            expected = GRAPH_TOPIC_TYPES.get(topic)
+            if expected is not None and summary.msgtype != expected:
+                raise BagTopicError(f'bag {self.bag_path}: topic {topic} carries '
+                                    f'{summary.msgtype}, expected {expected} (the graph\'s type '
+                                    f'of {topic})')
             try:
-                cls = message_class(summary.msgtype)
+                classes[topic] = message_class(summary.msgtype)
             except ValueError as exc:
                 raise BagError(f'bag {self.bag_path}: topic {topic}: {exc}') from None
+        for topic, summary in info.topics.items():
+            cls = classes[topic]
+            has_header = 'header' in cls.get_fields_and_field_types()
             self._publishers_by_topic[topic] = (
-                self.create_publisher(cls, topic, topics.SIMULATION_CHAIN), cls)
+                self.create_publisher(cls, topic, topics.SIMULATION_CHAIN), cls, has_header)
             self.total += summary.message_count
         self.get_logger().info(f'replaying {self.bag_path}: {info.message_count} messages on '
                                f'{", ".join(info.topics)}'
@@ -134,18 +193,43 @@ class DaqReplayNode(Node):
     def _open_stream(self) -> None:
         self._messages = iter(read_messages(self.bag_path))
         self._pending = None
-        self._play_start_steady_ns = None
+        self._pass_count = 0
 
     def _next(self):
         """The next message at or after the start offset, or None at the end."""
         while True:
-            item = next(self._messages, None)
+            try:
+                item = next(self._messages, None)
+            except BagError:
+                raise
+            except Exception as exc:    # noqa: BLE001 - rosbags raises many kinds on bad data
+                raise BagTruncatedError(
+                    f'bag {self.bag_path}: reading failed after {self._pass_count} messages of '
+                    f'pass {self.loops}: {type(exc).__name__}: {exc}') from None
             if item is None or item[2] >= self._first_ns:
                 return item
 
-    def _rebase(self) -> None:
-        if self._play_start_steady_ns is not None and self._pending is not None:
-            self._play_start_steady_ns = None   # restart the timing from the pending message
+    def _effective_ns(self, t_ns: int) -> int:
+        """Bag time shifted by the loops played so far (monotonic over the loops)."""
+        return t_ns + self.loops * self._loop_len_ns if self.loops else t_ns
+
+    def _scaled(self, bag_delta_ns: int, rate: float | None = None) -> int:
+        return int(round(bag_delta_ns / (rate or self._rate)))
+
+    def _rebase(self, rate: float) -> None:
+        """New ``rate``: re-anchor the timing and the stamps at the current play position."""
+        old = self._rate
+        self._rate = rate
+        if self._anchor is None or self._fast:    # fast: no pacing, stamps are bag times
+            return
+        steady0, bag0, stamp0 = self._anchor
+        position = bag0 + int(round((self._steady.now().nanoseconds - steady0) * old))
+        if self._pending is not None:       # not beyond the next message (when behind) ...
+            position = min(position, self._effective_ns(self._pending[2]))
+        if self._last_eff_ns is not None:   # ... nor before the last one out
+            position = max(position, self._last_eff_ns)
+        delta = self._scaled(position - bag0, old)
+        self._anchor = (steady0 + delta, position, stamp0 + delta)
 
     # --- playback ---------------------------------------------------------
     def _on_tick(self) -> None:
@@ -153,13 +237,13 @@ class DaqReplayNode(Node):
             return
         try:
             self._step()
-        except (BagError, ValueError, OSError) as exc:
-            self._fail(str(exc))
+        except Exception as exc:    # noqa: BLE001 - logged and reported, never raised
+            self._fail(self._reason(exc))
 
     def _step(self) -> None:
         if self._messages is None:
             if self._wait_for and any(pub.get_subscription_count() < self._wait_for
-                                      for pub, _ in self._publishers_by_topic.values()):
+                                      for pub, *_ in self._publishers_by_topic.values()):
                 return
             self._state = 'playing'
             self._open_stream()
@@ -169,37 +253,53 @@ class DaqReplayNode(Node):
                 self._end_of_file()
                 return
         now = self._steady.now().nanoseconds
-        if self._play_start_steady_ns is None:
-            self._play_start_steady_ns = now
-            self._play_base_ns = self._pending[2]
+        if self._anchor is None:
+            # play start: the first message goes out now, stamped with the graph clock now
+            self._anchor = (now, self._effective_ns(self._pending[2]),
+                            self.get_clock().now().nanoseconds)
         budget = FAST_BATCH if self._fast else REALTIME_MAX_PER_TICK
         while self._pending is not None and budget > 0:
             topic, _, t_ns, raw = self._pending
+            t_eff = self._effective_ns(t_ns)
             if not self._fast:
-                due = self._play_start_steady_ns + (t_ns - self._play_base_ns) / self._rate
-                if due > now:
+                steady0, bag0, _ = self._anchor
+                if steady0 + self._scaled(t_eff - bag0) > now:
                     return
-            self._publish(topic, t_ns, raw)
+            self._publish(topic, t_eff, raw)
+            self._last_eff_ns = t_eff
+            if self._pass_first_ns is None:
+                self._pass_first_ns = t_ns
+            self._pass_last_ns = t_ns
+            self._pass_count += 1
             budget -= 1
             self._pending = self._next()
         if self._pending is None:
             self._end_of_file()
 
-    def _publish(self, topic: str, t_ns: int, raw: bytes) -> None:
-        pub, cls = self._publishers_by_topic[topic]
+    def _stamp_ns(self, t_eff: int) -> int:
         if self._fast:
-            self._clock_pub.publish(ClockMsg(clock=Time(nanoseconds=t_ns).to_msg()))
-        if self._restamp:
+            return t_eff
+        _, bag0, stamp0 = self._anchor
+        return stamp0 + self._scaled(t_eff - bag0)
+
+    def _publish(self, topic: str, t_eff: int, raw: bytes) -> None:
+        pub, cls, has_header = self._publishers_by_topic[topic]
+        if self._fast:
+            self._clock_pub.publish(ClockMsg(clock=Time(nanoseconds=t_eff).to_msg()))
+        if self._restamp and has_header:
             msg = deserialize_message(raw, cls)
-            if hasattr(msg, 'header'):
-                stamp_ns = t_ns if self._fast else self.get_clock().now().nanoseconds
-                msg.header.stamp = Time(nanoseconds=stamp_ns).to_msg()
-                raw = serialize_message(msg)
+            msg.header.stamp = Time(nanoseconds=self._stamp_ns(t_eff)).to_msg()
+            raw = serialize_message(msg)
         pub.publish(raw)
         self.published += 1
 
     def _end_of_file(self) -> None:
-        if self._loop:
+        if self._loop and self._pass_count:
+            if self._loop_len_ns is None:   # after the first pass: span + one mean period
+                span = self._pass_last_ns - self._pass_first_ns
+                period = (span // (self._pass_count - 1) if self._pass_count > 1
+                          else SINGLE_MESSAGE_PERIOD_NS)
+                self._loop_len_ns = span + max(period, 1)
             self.loops += 1
             self._open_stream()
             return
@@ -221,11 +321,11 @@ class DaqReplayNode(Node):
             level=DiagnosticStatus.ERROR if self.error else DiagnosticStatus.OK,
             name='daq_replay', hardware_id=str(self.bag_path),
             message=f'error: {self.error}' if self.error else self._state)
-        per_loop = self.published - self.loops * self.total if self.total else 0
         values = {'bag': str(self.bag_path), 'state': self._state,
                   'published': str(self.published), 'messages_in_bag': str(self.total),
                   'loops': str(self.loops),
-                  'progress': f'{per_loop / self.total:.4f}' if self.total else '0',
+                  'progress': f'{min(self._pass_count / self.total, 1.0):.4f}'
+                              if self.total else '0',
                   'end_of_file': str(self._state == 'end of file').lower()}
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         array = DiagnosticArray(status=[status])

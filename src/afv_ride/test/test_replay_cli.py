@@ -1,0 +1,117 @@
+"""`afv-ride daq replay` end to end: in-process through the entry point and as a subprocess."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+from rclpy.node import Node
+from sensor_msgs.msg import Imu
+
+from afv_dynamics import topics
+from afv_dynamics.nodes.testing import executor_with, ros_context
+from afv_ride.bags import BagWriter, read_messages
+from afv_ride.bags.messages import imu_bytes
+from afv_ride.cli.main import main
+
+T0 = 1_700_000_000_000_000_000
+N = 40
+
+
+@pytest.fixture
+def bag(tmp_path):
+    path = tmp_path / 'daq'
+    with BagWriter(path) as writer:
+        writer.add_topic(topics.DAQ_IMU, 'sensor_msgs/msg/Imu')
+        for i in range(N):
+            stamp = T0 + i * 1_000_000                          # 1 kHz
+            writer.write(topics.DAQ_IMU, stamp, imu_bytes(stamp, 0.1 * i, 'crew_seat'))
+    return path
+
+
+@pytest.fixture
+def guarded_init(monkeypatch):
+    """rclpy.init that refuses to start DDS unless discovery is on the loopback.
+
+    The caller's environment asks for the whole subnet: the replay command must force
+    LOCALHOST itself before rclpy starts (checked here, so that a regression fails the
+    test instead of leaving the loopback).
+    """
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET')
+    seen = []
+    real_init = rclpy.init
+
+    def init(*args, **kwargs):
+        seen.append(os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE'))
+        if seen[-1] != 'LOCALHOST':
+            raise RuntimeError(f'rclpy.init with discovery range {seen[-1]!r}')
+        return real_init(*args, **kwargs)
+    monkeypatch.setattr(rclpy, 'init', init)
+    return seen
+
+
+def test_replay_fast_json_forces_localhost(bag, guarded_init, capsys):
+    code = main(['daq', 'replay', str(bag), '--fast', '--json'])
+    out = capsys.readouterr().out
+    assert guarded_init == ['LOCALHOST']
+    assert code == 0
+    result = json.loads(out)
+    assert result == {'bag': str(bag), 'published': N, 'loops': 0, 'done': True, 'error': None}
+
+
+def test_replay_text_output_and_errors(tmp_path, bag, guarded_init, capsys):
+    assert main(['daq', 'replay', str(bag), '--fast']) == 0
+    assert capsys.readouterr().out.strip() == f'{bag}: {N} messages replayed'
+    missing = tmp_path / 'no_such_bag'
+    assert main(['daq', 'replay', str(missing), '--fast']) == 1
+    err = capsys.readouterr().err
+    assert 'error' in err and str(missing) in err
+    assert main(['daq', 'replay', str(bag), '--rate', '0']) == 2      # refused before ROS
+    assert '--rate' in capsys.readouterr().err
+    assert guarded_init == ['LOCALHOST', 'LOCALHOST']
+
+
+class Listener(Node):
+    def __init__(self, **kwargs):
+        super().__init__('cli_listener', **kwargs)
+        self.raw = []
+        self.create_subscription(Imu, topics.DAQ_IMU, self.raw.append, topics.SIMULATION_CHAIN,
+                                 raw=True)
+
+
+def _afv_ride() -> list[str]:
+    script = Path(sys.executable).with_name('afv-ride')
+    return [str(script)] if script.exists() else [sys.executable, '-m', 'afv_ride.cli.main']
+
+
+def test_replay_cli_subprocess_delivers_the_bag(bag):
+    """The installed command plays the bag to a subscriber in another process."""
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    expected = [raw for *_, raw in read_messages(bag)]
+    with ros_context() as ctx:
+        listener = Listener(context=ctx)
+        with executor_with(ctx, listener) as ex:
+            proc = subprocess.Popen(
+                _afv_ride() + ['daq', 'replay', str(bag), '--fast', '--wait-for-subscribers',
+                               '1', '--json'],
+                env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            try:
+                end = time.monotonic() + 120.0
+                while proc.poll() is None and time.monotonic() < end:
+                    ex.spin_once(timeout_sec=0.02)
+                end = time.monotonic() + 5.0
+                while len(listener.raw) < N and time.monotonic() < end:
+                    ex.spin_once(timeout_sec=0.02)
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+                out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, err
+    result = json.loads(out)
+    assert result['published'] == N and result['done'] is True and result['error'] is None
+    assert listener.raw == expected                      # the bag's bytes, in order
