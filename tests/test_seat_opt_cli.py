@@ -7,7 +7,8 @@ independent simulations as oracles.
 * the before/after figures of the invariant methods: the Fig. 2 equations integrated here
   with scipy's solve_ivp (DOP853) on the closed-form track, not the package's lsim path;
 * comfort: the returned Kp, Cp run again through afv_dynamics.model.simulate on wheel
-  inputs sampled here by hand; the travel is read from 'seat_travel.displacement'.
+  inputs sampled here by hand; the travel is read from 'seat_travel.displacement'; the static
+  sag (m_occupant + m_seat) g / Kp from the masses and g of plausible.yaml typed out here.
 """
 import json
 import math
@@ -91,6 +92,8 @@ def check_before_after(result, nominal_point, optimised_point):
 
 
 NOMINAL = {'ms': 61.0, 'mt': 10.0, 'Cs': 2475.0, 'Ks': 49340.0, 'Kt': 90000.0}   # 3.3.1
+#: plausible.yaml: occupant 4.17 + 15.0 + 5.5 + 36.0 kg, seat 10.0 kg, g = 9.81 m/s^2.
+OCCUPANT, SEAT, G = 4.17 + 15.0 + 5.5 + 36.0, 10.0, 9.81
 
 
 def test_method1_gives_the_papers_numbers_and_its_before_after(capsys, tmp_path):
@@ -175,6 +178,16 @@ def test_comfort_improves_on_nominal_within_the_travel_limit(capsys, tmp_path):
     assert result['preset'] == 'plausible'
     kp, cp = result['seat_stiffness'], result['seat_damping']
     assert (result['Kp'], result['Cp']) == (kp, cp)
+    # headline Ks, Cs of comfort = the optimised seat suspension, not the cushion
+    assert (result['Ks'], result['Cs']) == (kp, cp)
+    assert (result['cushion_stiffness'], result['cushion_damping']) == (49340.0, 2475.0)
+    assert (result['Kth'], result['Cth']) == (49340.0, 2475.0)          # plausible.yaml
+    # default static sag limit 0.075 m of the seat suspension, by hand
+    assert (OCCUPANT + SEAT) * G / kp <= 0.075 * (1 + 1e-12)
+    assert result['static_sag_m']['seat_suspension'] == pytest.approx(
+        (OCCUPANT + SEAT) * G / kp, rel=1e-12)
+    assert result['nominal']['static_sag_m']['seat_suspension'] == pytest.approx(
+        (OCCUPANT + SEAT) * G / 90000.0, rel=1e-12)
     accel, travel = comfort_run_by_hand(kp, cp)
     assert np.abs(travel).max() <= limit * (1 + 1e-6)
     # between the 500 Hz samples the continuous travel peak can only be marginally higher
@@ -203,6 +216,9 @@ def test_comfort_improves_on_nominal_within_the_travel_limit(capsys, tmp_path):
     (['--method', 'comfort', '--base', 'floor'], 'base'),
     (['--method', 'invariant-closed-form', '--ms=-61'], 'ms'),
     (['--method', 'invariant-closed-form', '--duration=-1'], 'duration'),
+    (['--method', 'comfort', '--static-sag-limit=-0.01'], 'static_sag_limit'),
+    (['--method', 'comfort', '--static-sag-limit', '0.075', '--bound-seat-stiffness',
+      '5000,9000'], 'static_sag_limit'),                       # needs Kp >= 9243.6 N/m
 ])
 def test_bad_input_exits_2_naming_the_field(capsys, argv, field):
     assert main(['seat-opt', *argv]) == 2
@@ -234,3 +250,43 @@ def test_pareto_front_of_comfort_against_seat_travel(capsys):
         assert np.abs(travel).max() == pytest.approx(p['travel'], rel=1e-6)
         assert figures(accel, 500.0)['weighted_rms'] == pytest.approx(p['weighted_rms'],
                                                                       rel=1e-6)
+
+
+@pytest.mark.parametrize('limit', [0.1, 0.0])
+def test_static_sag_limit_option_reaches_the_optimiser(capsys, limit):
+    """--static-sag-limit 0.1: Kp >= (m_occ + m_seat) g / 0.1 = 6932.7 N/m by hand; 0 disables
+    the limit and the optimum goes back below it, to the soft end of the default box."""
+    result = run_json(capsys, 'seat-opt', '--method', 'comfort', '--static-sag-limit',
+                      str(limit), '--population', '4', '--generations', '3', '--seed', '3')
+    kp_min = (OCCUPANT + SEAT) * G / 0.1
+    assert result['static_sag_limit_m'] == limit
+    if limit:
+        assert result['Ks'] >= kp_min * (1 - 1e-12)
+        assert result['bounds_info']['seat_stiffness_lower_bound'] == 'static_sag_limit'
+    else:
+        assert result['Ks'] < kp_min
+        assert result['bounds_info']['seat_stiffness_lower_bound'] == 'user'
+    assert result['bounds_info']['user']['seat_stiffness'] == [5000.0, 200000.0]
+
+
+def test_text_output_states_the_preset_or_that_none_is_used(capsys):
+    assert main(['seat-opt', '--method', 'invariant-closed-form', '--base', 'track']) == 0
+    out = capsys.readouterr().out
+    assert 'preset: not used (track applied directly)' in out and 'preset None' not in out
+    assert main(['seat-opt', '--method', 'invariant-closed-form', '--base', 'floor']) == 0
+    assert 'preset: plausible' in capsys.readouterr().out
+
+
+def test_comfort_text_output_names_the_seat_suspension_and_its_sag(capsys):
+    assert main(['seat-opt', '--method', 'comfort', '--population', '4', '--generations', '3',
+                 '--seed', '3']) == 0
+    out = capsys.readouterr().out
+    assert 'Ks = Kp N/m' in out and 'static sag m' in out
+    assert 'Kp lower bound in force: static_sag_limit' in out
+
+
+def test_help_says_what_ks_cs_mean_per_method(capsys):
+    with pytest.raises(SystemExit):
+        main(['seat-opt', '--help'])
+    out = capsys.readouterr().out
+    assert 'CUSHION' in out and 'SEAT SUSPENSION' in out and '--static-sag-limit' in out

@@ -4,8 +4,21 @@ Design variables: seat suspension Kp (``seat_stiffness``, N/m) and Cp (``seat_da
 N s/m), optionally the cushion Kth, Cth (``cushion_stiffness``, ``cushion_damping``),
 each within user bounds. Objective: the ISO 2631-1 Wk-weighted r.m.s. acceleration a_w
 (m/s^2) at the seat (``seat.acceleration``) or the head (``head.acceleration``).
-Constraint: the seat travel (relative seat-to-floor displacement Yp - floor) stays within
-``travel_limit`` (m).
+Constraints:
+
+* the seat travel (relative seat-to-floor displacement Yp - floor) stays within
+  ``travel_limit`` (m). The model is linear about the static equilibrium, so this is the
+  *dynamic* stroke only; gravity does not enter it.
+* the static sag of the seat suspension under the occupant and the seat,
+  (m_occupant + m_seat) g / Kp, stays within ``static_sag_limit`` (m; 0 disables it). The
+  limit applies to the seat suspension (Kp) only: that is the spring whose stroke the
+  travel limit is about. It is imposed exactly, as a lower bound on Kp,
+  Kp >= (m_occupant + m_seat) g / static_sag_limit, combined with the user's bounds (the
+  larger lower bound wins; the result names it in ``bounds_info``). The cushion sag
+  m_occupant g / Kth (the whole occupant rests on the thigh/pelvis-to-seat element) is
+  reported beside it (``static_sag_m``) but not limited. The default 0.075 m is an
+  engineering default, the typical static deflection of a mechanical suspension seat under
+  its occupant, not a value taken from a standard.
 
 Roads:
 
@@ -22,7 +35,10 @@ Roads:
 
 The search runs on log10 of each variable (they span decades) with scipy's seeded
 differential_evolution (constraint by feasibility rules) and a COBYQA polish; the Pareto
-front of a_w against travel uses pymoo's NSGA-II. Every result states the road, speed,
+front of a_w against travel uses pymoo's NSGA-II, in the same box (static-sag bound
+included). The headline ``Ks``, ``Cs`` of a comfort result are the seat suspension Kp, Cp
+(equal to ``seat_stiffness``, ``seat_damping``); the cushion is ``cushion_stiffness``,
+``cushion_damping`` (Kth, Cth). Every result states the road, speed,
 model preset and the improvement over the nominal seat in percent (``improvement_percent``:
 a_w; ``before_after``: peak, r.m.s. and a_w of nominal and optimum and the improvement of
 each). ``peak`` is the peak |a| of the unweighted acceleration on the paper track and, on the
@@ -37,7 +53,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
-from afv_seat_opt.errors import SeatOptError, check_bounds, check_positive
+from afv_seat_opt.errors import SeatOptError, check_bounds, check_nonnegative, check_positive
 
 ROADS = ('paper-track', 'iso8608')
 LOCATIONS = ('seat', 'head')
@@ -47,11 +63,16 @@ SYMBOLS = {'seat_stiffness': 'Kp', 'seat_damping': 'Cp', 'cushion_stiffness': 'K
            'cushion_damping': 'Cth'}
 DEFAULT_BOUNDS = {'seat_stiffness': (5000.0, 200000.0), 'seat_damping': (50.0, 5000.0),
                   'cushion_stiffness': (10000.0, 150000.0), 'cushion_damping': (200.0, 5000.0)}
+#: Engineering default of the seat suspension's static sag limit (m): the typical static
+#: deflection of a mechanical suspension seat under its occupant (not from a standard).
+DEFAULT_STATIC_SAG_LIMIT = 0.075
+#: Relative distance to a bound within which a variable is reported as sitting on it.
+BOUND_TOLERANCE = 1e-6
 
 
 @dataclass
 class ComfortProblem:
-    """What to optimise: model preset, road, speed(s), location, travel limit."""
+    """What to optimise: model preset, road, speed(s), location, travel and static sag limits."""
 
     preset: str = 'plausible'
     road: str = 'paper-track'
@@ -60,6 +81,7 @@ class ComfortProblem:
     road_class: str = 'C'
     location: str = 'seat'
     travel_limit: float = 0.05
+    static_sag_limit: float = DEFAULT_STATIC_SAG_LIMIT
     aggregate: str = 'rms'
     fs: float = 500.0
     settle: float = 3.0
@@ -78,6 +100,7 @@ class ComfortProblem:
         if not self.speeds_kmh:
             raise SeatOptError('speeds_kmh: expected at least one speed')
         self.travel_limit = check_positive(self.travel_limit, 'travel_limit')
+        self.static_sag_limit = check_nonnegative(self.static_sag_limit, 'static_sag_limit')
         self.fs = check_positive(self.fs, 'fs')
         from afv_dynamics.model import load_preset
         self.params = load_preset(self.preset)
@@ -89,7 +112,8 @@ class ComfortProblem:
     def describe(self) -> dict[str, Any]:
         out: dict[str, Any] = {'preset': self.preset, 'road': self.road,
                                'location': f'{self.location}.acceleration',
-                               'travel_limit_m': self.travel_limit}
+                               'travel_limit_m': self.travel_limit,
+                               'static_sag_limit_m': self.static_sag_limit}
         if self.road == 'paper-track':
             out.update(speed_kmh=self.speed_kmh, amplitude_m=0.15, wavelength_m=4.0, cycles=2,
                        domain='time', travel='peak |Yp - floor|')
@@ -104,6 +128,28 @@ class ComfortProblem:
         return {'seat_stiffness': v.seat.stiffness, 'seat_damping': v.seat.damping,
                 'cushion_stiffness': o.thigh_seat.stiffness,
                 'cushion_damping': o.thigh_seat.damping}
+
+    # -- static sag --------------------------------------------------------------------
+    def static_sag(self, values: dict[str, float]) -> dict[str, float]:
+        """Static deflections (m) under gravity: the seat suspension,
+        (m_occupant + m_seat) g / Kp (what ``static_sag_limit`` bounds), the cushion,
+        m_occupant g / Kth, and their sum (the drop of the occupant's seating point)."""
+        o, v = self.params.occupant, self.params.vehicle
+        seat = (o.total_mass + v.seat_mass) * v.gravity / values['seat_stiffness']
+        cushion = o.total_mass * v.gravity / values['cushion_stiffness']
+        return {'seat_suspension': seat, 'cushion': cushion, 'total': seat + cushion}
+
+    def min_seat_stiffness(self) -> float | None:
+        """The least Kp (N/m) whose static sag is within ``static_sag_limit`` (None: no
+        limit). Nudged up by ulps so that the sag computed from it never exceeds the limit."""
+        if not self.static_sag_limit:
+            return None
+        o, v = self.params.occupant, self.params.vehicle
+        weight = (o.total_mass + v.seat_mass) * v.gravity
+        kp = weight / self.static_sag_limit
+        while weight / kp > self.static_sag_limit:
+            kp = math.nextafter(kp, math.inf)
+        return kp
 
     def lags(self, speed_kmh: float) -> np.ndarray:
         x = np.asarray(self.params.vehicle.wheel_positions, dtype=float)
@@ -223,6 +269,65 @@ def _check_variable_bounds(bounds: dict[str, Any] | None, variables) -> dict[str
     return out
 
 
+def _effective_bounds(problem: ComfortProblem, bounds: dict[str, Any] | None,
+                      variables) -> tuple[dict[str, tuple], dict[str, Any]]:
+    """The search box: the user's bounds with the static-sag lower bound on Kp folded in.
+
+    Returns the box and ``bounds_info`` (user box, derived bound, which lower bound of Kp
+    is in force)."""
+    user = _check_variable_bounds(bounds, variables)
+    box = dict(user)
+    kp_min = problem.min_seat_stiffness()
+    info: dict[str, Any] = {
+        'user': {k: list(v) for k, v in user.items()},
+        'static_sag_min_seat_stiffness': kp_min,
+        'static_sag_applies_to': 'seat suspension (Kp)',
+        'seat_stiffness_lower_bound': None}
+    if kp_min is None:
+        if 'seat_stiffness' in box:
+            info['seat_stiffness_lower_bound'] = 'user'
+        return box, info
+    if 'seat_stiffness' in box:
+        low, high = box['seat_stiffness']
+        if kp_min > high:
+            raise SeatOptError(
+                f'static_sag_limit: {problem.static_sag_limit:g} m needs seat_stiffness >= '
+                f'{kp_min:.6g} N/m, above the upper bound bounds.seat_stiffness {high:g}; '
+                f'raise the bound or the limit (0 disables it)')
+        if kp_min > low:
+            box['seat_stiffness'] = (kp_min, high)
+            info['seat_stiffness_lower_bound'] = 'static_sag_limit'
+        else:
+            info['seat_stiffness_lower_bound'] = 'user'
+    else:
+        nominal = problem.nominal()
+        if nominal['seat_stiffness'] < kp_min:
+            sag = problem.static_sag(nominal)['seat_suspension']
+            raise SeatOptError(
+                f'static_sag_limit: the fixed seat_stiffness {nominal["seat_stiffness"]:g} N/m '
+                f'of preset {problem.preset!r} sags {sag:.4g} m, above '
+                f'{problem.static_sag_limit:g} m; optimise seat_stiffness too or relax the '
+                f'limit (0 disables it)')
+    return box, info
+
+
+def _active_bounds(values: dict[str, float], box: dict[str, tuple],
+                   info: dict[str, Any]) -> dict[str, str | None]:
+    """Per variable: None (interior) or which bound it sits on, within BOUND_TOLERANCE."""
+    out: dict[str, str | None] = {}
+    for name, (low, high) in box.items():
+        v = values[name]
+        if v <= low * (1 + BOUND_TOLERANCE):
+            source = (info['seat_stiffness_lower_bound'] if name == 'seat_stiffness'
+                      else 'user')
+            out[name] = f'lower ({source})'
+        elif v >= high * (1 - BOUND_TOLERANCE):
+            out[name] = 'upper (user)'
+        else:
+            out[name] = None
+    return out
+
+
 def _figures_dict(ev: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in ev.items()}
 
@@ -275,15 +380,17 @@ def optimise_comfort(problem: ComfortProblem, bounds: dict[str, Any] | None = No
                      polish: bool = True) -> dict[str, Any]:
     """Minimise a_w subject to travel <= limit; returns a JSON-ready result dict."""
     variables = tuple(variables)
-    box = _check_variable_bounds(bounds, variables)
+    box, bounds_info = _effective_bounds(problem, bounds, variables)
     low = np.log10([box[v][0] for v in variables])
     high = np.log10([box[v][1] for v in variables])
     nominal = problem.nominal()
     cache: dict[tuple, dict] = {}
 
     def values_of(z) -> dict[str, float]:
+        # clipped again in linear space: 10**log10(b) may miss the bound b by an ulp
         z = np.clip(np.asarray(z, float), low, high)
-        return {**nominal, **{v: float(10 ** zi) for v, zi in zip(variables, z)}}
+        return {**nominal, **{v: min(max(float(10 ** zi), box[v][0]), box[v][1])
+                              for v, zi in zip(variables, z)}}
 
     def ev(z) -> dict:
         key = tuple(np.round(np.asarray(z, float), 12))
@@ -311,20 +418,36 @@ def optimise_comfort(problem: ComfortProblem, bounds: dict[str, Any] | None = No
     best_values = values_of(z_best)
     best, base = problem.evaluate(best_values), problem.evaluate(nominal)
     improvement = 100.0 * (base['weighted_rms'] - best['weighted_rms']) / base['weighted_rms']
+    sag_best, sag_nominal = problem.static_sag(best_values), problem.static_sag(nominal)
+    sag_limit = problem.static_sag_limit
+
+    def sag_ok(sag: dict[str, float]) -> bool:
+        return not sag_limit or sag['seat_suspension'] <= sag_limit
+
     out: dict[str, Any] = {
         'method': 'comfort', **problem.describe(),
         'variables': list(variables),
-        'seat_stiffness': best_values['seat_stiffness'], 'seat_damping': best_values['seat_damping'],
+        # headline Ks, Cs of the comfort method: the seat suspension (Kp, Cp)
+        'Ks': best_values['seat_stiffness'], 'Cs': best_values['seat_damping'],
+        'seat_stiffness': best_values['seat_stiffness'],
+        'seat_damping': best_values['seat_damping'],
         'cushion_stiffness': best_values['cushion_stiffness'],
         'cushion_damping': best_values['cushion_damping'],
         **{SYMBOLS[k]: best_values[k] for k in VARIABLE_NAMES},
         'objective': best['weighted_rms'], 'objective_name': 'Wk-weighted r.m.s. (m/s^2)',
-        'feasible': bool(best['travel'] <= limit * (1 + 1e-9)),
-        'figures': _figures_dict(best), 'nominal': {**nominal, 'figures': _figures_dict(base),
-                                                    'feasible': base['travel'] <= limit},
+        'feasible': bool(best['travel'] <= limit * (1 + 1e-9) and sag_ok(sag_best)),
+        'static_sag_m': sag_best,
+        'figures': _figures_dict(best),
+        'nominal': {**nominal, 'figures': _figures_dict(base), 'static_sag_m': sag_nominal,
+                    'feasible': bool(base['travel'] <= limit and sag_ok(sag_nominal))},
         'improvement_percent': improvement,
         'before_after': _before_after(problem, base, best),
-        'bounds': {k: list(v) for k, v in box.items()}, 'seed': seed,
+        'bounds': {k: list(v) for k, v in box.items()}, 'bounds_info': bounds_info,
+        'active_bounds': _active_bounds(best_values, box, bounds_info), 'seed': seed,
+        'note': 'Ks, Cs = seat suspension Kp, Cp (seat_stiffness, seat_damping); the cushion '
+                'Kth, Cth are cushion_stiffness, cushion_damping. static_sag_limit_m applies '
+                'to the seat suspension sag (m_occupant + m_seat) g / Kp; the cushion sag '
+                'm_occupant g / Kth is reported only.',
         'n_evaluations': len(cache), 'history': [{'generation': g, 'best': b}
                                                  for g, b in history],
     }
@@ -340,25 +463,32 @@ def pareto_front(problem: ComfortProblem, bounds: dict[str, Any] | None = None,
     from pymoo.optimize import minimize
 
     variables = tuple(variables)
-    box = _check_variable_bounds(bounds, variables)
+    box, _ = _effective_bounds(problem, bounds, variables)
     low = np.log10([box[v][0] for v in variables])
     high = np.log10([box[v][1] for v in variables])
     nominal = problem.nominal()
+
+    def values_of(z) -> dict[str, float]:
+        return {**nominal, **{v: min(max(float(10 ** zi), box[v][0]), box[v][1])
+                              for v, zi in zip(variables, z)}}
 
     class _Front(ElementwiseProblem):
         def __init__(self) -> None:
             super().__init__(n_var=len(variables), n_obj=2, xl=low, xu=high)
 
         def _evaluate(self, z, out, *args, **kwargs):
-            e = problem.evaluate({**nominal, **{v: 10 ** zi for v, zi in zip(variables, z)}})
+            e = problem.evaluate(values_of(z))
             out['F'] = [e['weighted_rms'], e['travel']]
 
     res = minimize(_Front(), NSGA2(pop_size=population), ('n_gen', generations), seed=seed,
                    verbose=False)
     order = np.argsort(res.F[:, 1])
-    points = [{**{v: float(10 ** res.X[i, j]) for j, v in enumerate(variables)},
-               'weighted_rms': float(res.F[i, 0]), 'travel': float(res.F[i, 1])}
-              for i in order]
+    points = []
+    for i in order:
+        values = values_of(res.X[i])
+        points.append({**{v: values[v] for v in variables},
+                       'static_sag_m': problem.static_sag(values)['seat_suspension'],
+                       'weighted_rms': float(res.F[i, 0]), 'travel': float(res.F[i, 1])})
     return {'method': 'comfort-pareto', **problem.describe(), 'variables': list(variables),
-            'points': points, 'seed': seed, 'population': population,
-            'generations': generations}
+            'points': points, 'bounds': {k: list(v) for k, v in box.items()}, 'seed': seed,
+            'population': population, 'generations': generations}

@@ -6,6 +6,7 @@ entry of :data:`DEFAULTS`; :func:`check_value` is its on-set validation and
 """
 from __future__ import annotations
 
+import difflib
 import json
 import math
 from typing import Any
@@ -27,7 +28,7 @@ DEFAULTS: dict[str, Any] = {
     'generations': 5000, 'restarts': 1, 'seed': 1,
     'preset': 'plausible', 'road': 'paper-track', 'speed_kmh': 40.0,
     'speeds_kmh': [20.0, 30.0, 40.0, 50.0], 'road_class': 'C', 'location': 'seat',
-    'travel_limit': 0.05, 'optimise_cushion': False,
+    'travel_limit': 0.05, 'static_sag_limit': 0.075, 'optimise_cushion': False,
     'bounds_seat_stiffness': [5000.0, 200000.0], 'bounds_seat_damping': [50.0, 5000.0],
     'bounds_cushion_stiffness': [10000.0, 150000.0], 'bounds_cushion_damping': [200.0, 5000.0],
     'comfort_population': 10, 'comfort_generations': 25, 'request_json': '',
@@ -54,6 +55,10 @@ def check_value(name: str, value: Any) -> None:
     elif name in ('ms', 'mt', 'Kt', 'speed_kmh', 'travel_limit'):
         if not (math.isfinite(value) and value > 0):
             raise SeatOptError(f'{name}: expected a positive number, got {value!r}')
+    elif name == 'static_sag_limit':
+        if not (math.isfinite(value) and value >= 0):
+            raise SeatOptError(f'static_sag_limit: expected a number >= 0 (m, 0 disables), '
+                               f'got {value!r}')
     elif name == 'weights':
         w = list(value)
         if len(w) != 4 or any(not math.isfinite(v) or v < 0 for v in w) or not any(w):
@@ -77,15 +82,32 @@ def check_value(name: str, value: Any) -> None:
                 raise SeatOptError(f'request_json: not valid JSON: {exc}') from None
             if not isinstance(tree, dict):
                 raise SeatOptError('request_json: expected a JSON object')
+            unknown = [key for key in tree if key not in REQUEST_KEYS]
+            if unknown:
+                raise SeatOptError(f'request_json: unknown key(s) {_with_hints(unknown)}; '
+                                   f'expected request parameter names')
             for key, item in tree.items():
-                if key in DEFAULTS and key != 'request_json':
-                    check_value(key, item)
+                check_value(key, item)
+
+
+#: The keys ``request_json`` may set: every request parameter but itself.
+REQUEST_KEYS = tuple(name for name in DEFAULTS if name != 'request_json')
+
+
+def _with_hints(keys) -> str:
+    """'metod' (did you mean 'method'?), ... for the unknown ``keys``."""
+    parts = []
+    for key in keys:
+        close = difflib.get_close_matches(str(key), REQUEST_KEYS, n=1)
+        parts.append(f'{key!r}' + (f' (did you mean {close[0]!r}?)' if close else ''))
+    return ', '.join(parts)
 
 
 def request_from_values(values: dict[str, Any]) -> dict[str, Any]:
     """The core request (see :mod:`afv_seat_opt.requests`) from parameter values."""
     values = dict(values)
     if values.get('request_json'):
+        check_value('request_json', values['request_json'])   # unknown keys are refused
         values.update(json.loads(values['request_json']))
     method = values['method']
     req: dict[str, Any] = {'method': method, 'seed': int(values['seed'])}
@@ -107,7 +129,8 @@ def request_from_values(values: dict[str, Any]) -> dict[str, Any]:
                    speed_kmh=float(values['speed_kmh']),
                    speeds_kmh=[float(v) for v in values['speeds_kmh']],
                    road_class=values['road_class'], location=values['location'],
-                   travel_limit=float(values['travel_limit']), variables=names,
+                   travel_limit=float(values['travel_limit']),
+                   static_sag_limit=float(values['static_sag_limit']), variables=names,
                    bounds={k: list(values[f'bounds_{k}']) for k in names},
                    population=int(values['comfort_population']),
                    generations=int(values['comfort_generations']))
@@ -129,12 +152,16 @@ def describe(name: str) -> str:
         'mt': 'method 1: seat (unsprung) mass mt [kg]',
         'Kt': 'method 1: seat spring Kt [N/m]',
         'weights': 'method 2: b1..b4 of eq 18',
-        'travel_limit': 'comfort: seat travel limit |Yp - floor| [m]',
+        'travel_limit': 'comfort: seat travel limit |Yp - floor| [m] (dynamic stroke)',
+        'static_sag_limit': 'comfort: limit of the seat suspension static sag '
+                            '(m_occupant + m_seat) g / Kp [m]; 0.075 is an engineering default '
+                            '(typical mechanical suspension seat), 0 disables',
         'speed_kmh': 'vehicle speed [km/h] (comfort on the paper track; invariant methods: '
                      'the before/after run)',
         'base': "invariant methods: 2-dof base, 'track' (road applied directly, as the paper) "
                 "or 'floor' (chassis floor under the seat from the 14-dof model of preset)",
         'formula': "method 1: 'corrected' ((ms+mt)^4, ERRATA 1) or 'as-printed' ((ms mt)^4)",
         'road_seed': 'invariant methods on iso8608: seed of the road realisation',
-        'request_json': 'optional JSON object overriding any request parameter',
+        'request_json': 'optional JSON object overriding any request parameter (unknown keys '
+                        'are refused)',
     }.get(name, name.replace('_', ' '))

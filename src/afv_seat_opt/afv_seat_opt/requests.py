@@ -14,7 +14,9 @@ A request is a flat dict (every key optional except ``method``):
   :mod:`afv_seat_opt.floor_base`), ``road`` ('paper-track' | 'iso8608'), ``speed_kmh``,
   ``road_class``, ``road_seed``, ``duration`` (s), ``rate`` (Hz).
 * comfort: ``preset``, ``road`` ('paper-track' | 'iso8608'), ``speed_kmh``, ``speeds_kmh``,
-  ``road_class``, ``location`` ('seat' | 'head'), ``travel_limit`` (m), ``variables``,
+  ``road_class``, ``location`` ('seat' | 'head'), ``travel_limit`` (m, dynamic
+  seat-to-floor stroke), ``static_sag_limit`` (m, static sag (m_occupant + m_seat) g / Kp of
+  the seat suspension; default 0.075, an engineering default; 0 disables), ``variables``,
   ``bounds`` {seat_stiffness, seat_damping, cushion_stiffness, cushion_damping: [low, high]},
   ``seed``, ``population``, ``generations``, ``pareto`` (bool). No ``base``: the comfort
   method runs the 14-dof model itself.
@@ -27,8 +29,12 @@ r.m.s. and Wk-weighted r.m.s. of nominal and optimised, improvement of each in p
 For the invariant methods Ks, Cs are the 2-dof thigh/pelvis-to-seat values, i.e. the
 *cushion* (Kth, Cth, ERRATA 11), also given as ``cushion_stiffness``/``cushion_damping``; no
 ``seat_stiffness`` key is set so that the dynamics node does not mistake them for the seat
-suspension. The comfort answer carries ``seat_stiffness``/``seat_damping`` (Kp, Cp), and
-Ks/Cs = Kth/Cth.
+suspension. For the comfort method Ks, Cs are the optimised *seat suspension* Kp, Cp, equal
+to ``seat_stiffness``/``seat_damping`` and ``Kp``/``Cp``; the cushion Kth, Cth are
+``cushion_stiffness``/``cushion_damping`` (the nominal ones unless the cushion was
+optimised). The comfort answer also carries ``static_sag_m`` (seat suspension, cushion,
+total; nominal under ``nominal``), ``bounds`` (the search box), ``bounds_info`` (which
+lower bound of Kp is in force: 'user' or 'static_sag_limit') and ``active_bounds``.
 
 ``run_request(request, series)`` fills the dict ``series`` (if given) with the curves of
 the before/after plot (see :func:`afv_seat_opt.report.series_png`).
@@ -41,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from afv_seat_opt.errors import SeatOptError, check_positive
+from afv_seat_opt.errors import SeatOptError, check_nonnegative, check_positive
 
 METHODS = ('invariant-closed-form', 'invariant-ga', 'comfort')
 
@@ -155,8 +161,8 @@ def _method2(req: dict[str, Any], series: dict[str, Any] | None = None) -> dict[
 
 
 def _comfort(req: dict[str, Any], series: dict[str, Any] | None = None) -> dict[str, Any]:
-    from afv_seat_opt.comfort_opt import (ComfortProblem, comfort_series, optimise_comfort,
-                                          pareto_front)
+    from afv_seat_opt.comfort_opt import (DEFAULT_STATIC_SAG_LIMIT, ComfortProblem,
+                                          comfort_series, optimise_comfort, pareto_front)
     if req.get('base') is not None:
         raise SeatOptError(f"base: only for the invariant methods (the comfort method runs the "
                            f"14-dof model itself), got {req['base']!r}")
@@ -168,12 +174,13 @@ def _comfort(req: dict[str, Any], series: dict[str, Any] | None = None) -> dict[
         speed_kmh=check_positive(req.get('speed_kmh', 40.0), 'speed_kmh'),
         speeds_kmh=tuple(speeds), road_class=str(req.get('road_class', 'C')),
         location=req.get('location', 'seat'),
-        travel_limit=check_positive(req.get('travel_limit', 0.05), 'travel_limit'))
+        travel_limit=check_positive(req.get('travel_limit', 0.05), 'travel_limit'),
+        static_sag_limit=check_nonnegative(
+            req.get('static_sag_limit', DEFAULT_STATIC_SAG_LIMIT), 'static_sag_limit'))
     variables = tuple(req.get('variables', ('seat_stiffness', 'seat_damping')))
     out = optimise_comfort(problem, req.get('bounds'), variables, seed=_int(req, 'seed', 1, 0),
                            population=_int(req, 'population', 10, 2),
                            generations=_int(req, 'generations', 25))
-    out['Ks'], out['Cs'] = out['cushion_stiffness'], out['cushion_damping']
     if req.get('pareto', False):
         out['pareto'] = pareto_front(problem, req.get('bounds'), variables,
                                      seed=_int(req, 'seed', 1, 0))['points']

@@ -6,6 +6,10 @@ from afv_seat_opt.comfort_opt import ComfortProblem, optimise_comfort, road_resp
 from afv_seat_opt.errors import SeatOptError
 
 BOUNDS = {'seat_stiffness': (5000.0, 200000.0), 'seat_damping': (50.0, 5000.0)}
+#: plausible.yaml by hand: occupant head 4.17 + upper torso 15.0 + lower torso 5.5 +
+#: thigh/pelvis 36.0 kg on the cushion (Kth 49340 N/m), plus the seat 10.0 kg on the seat
+#: suspension (Kp 90000 N/m); g = 9.81 m/s^2.
+OCCUPANT, SEAT, G = 4.17 + 15.0 + 5.5 + 36.0, 10.0, 9.81
 
 
 def test_modal_road_response_equals_the_solve_per_frequency():
@@ -29,11 +33,12 @@ def test_comfort_optimum_beats_nominal_respects_travel_and_a_grid():
     assert res['road'] == 'paper-track' and res['speed_kmh'] == 40.0
     assert res['preset'] == 'plausible'
     # independent check: a 7 x 7 log grid over the same bounds, feasible points only
+    # (travel and the default 0.075 m static sag of the seat suspension, by hand)
     best_grid = np.inf
     for kp in np.geomspace(*BOUNDS['seat_stiffness'], 7):
         for cp in np.geomspace(*BOUNDS['seat_damping'], 7):
             e = p.evaluate({**p.nominal(), 'seat_stiffness': kp, 'seat_damping': cp})
-            if e['travel'] <= 0.02:
+            if e['travel'] <= 0.02 and (OCCUPANT + SEAT) * G / kp <= 0.075:
                 best_grid = min(best_grid, e['weighted_rms'])
     assert res['objective'] <= best_grid * 1.001
 
@@ -49,7 +54,8 @@ def test_random_road_result_states_its_road_and_speeds():
 
 @pytest.mark.parametrize('kwargs, field', [({'road': 'moon'}, 'road'),
                                            ({'location': 'foot'}, 'location'),
-                                           ({'travel_limit': -1.0}, 'travel_limit')])
+                                           ({'travel_limit': -1.0}, 'travel_limit'),
+                                           ({'static_sag_limit': -0.01}, 'static_sag_limit')])
 def test_bad_problem_names_the_field(kwargs, field):
     with pytest.raises(SeatOptError, match=field):
         ComfortProblem(**kwargs)
@@ -58,3 +64,82 @@ def test_bad_problem_names_the_field(kwargs, field):
 def test_reversed_bounds_name_the_variable():
     with pytest.raises(SeatOptError, match='seat_damping'):
         optimise_comfort(ComfortProblem(), {'seat_damping': (5000.0, 50.0)})
+
+
+def test_static_sag_limit_keeps_the_optimum_usable():
+    """Default limit 0.075 m: Kp >= (m_occupant + m_seat) g / 0.075 from the preset's masses
+    and g by hand; the unlimited optimum sits on the soft end of the box (below), so the
+    limit is active and the optimum is on the derived bound."""
+    res = optimise_comfort(ComfortProblem(), BOUNDS, seed=3, population=6, generations=8)
+    kp_min = (OCCUPANT + SEAT) * G / 0.075                              # 9243.64 N/m
+    kp, cp = res['seat_stiffness'], res['seat_damping']
+    assert kp >= kp_min * (1 - 1e-12)
+    assert (OCCUPANT + SEAT) * G / kp <= 0.075 * (1 + 1e-12)
+    assert res['static_sag_limit_m'] == 0.075 and res['feasible']
+    assert res['static_sag_m']['seat_suspension'] == pytest.approx((OCCUPANT + SEAT) * G / kp,
+                                                                   rel=1e-12)
+    assert res['static_sag_m']['cushion'] == pytest.approx(OCCUPANT * G / 49340.0, rel=1e-12)
+    assert res['nominal']['static_sag_m']['seat_suspension'] == pytest.approx(
+        (OCCUPANT + SEAT) * G / 90000.0, rel=1e-12)
+    assert res['bounds']['seat_stiffness'][0] == pytest.approx(kp_min, rel=1e-12)
+    assert res['bounds_info']['seat_stiffness_lower_bound'] == 'static_sag_limit'
+    assert res['bounds_info']['user']['seat_stiffness'] == list(BOUNDS['seat_stiffness'])
+    assert kp == pytest.approx(kp_min, rel=1e-6)
+    assert res['active_bounds'] == {'seat_stiffness': 'lower (static_sag_limit)',
+                                    'seat_damping': None}
+    # the bound is binding: the same Cp on a stiffer seat is worse (independent evaluation)
+    p = ComfortProblem()
+    stiffer = p.evaluate({**p.nominal(), 'seat_stiffness': 1.05 * kp, 'seat_damping': cp})
+    assert stiffer['weighted_rms'] > res['objective']
+    # headline Ks, Cs = the seat suspension; the cushion is the preset's, not optimised
+    assert (res['Ks'], res['Cs'], res['Kp'], res['Cp']) == (kp, cp, kp, cp)
+    assert (res['cushion_stiffness'], res['cushion_damping']) == (49340.0, 2475.0)
+
+
+def test_static_sag_limit_is_exactly_a_lower_bound_on_kp():
+    """Limit L == no limit with the user's lower bound of Kp raised to (m_occ + m_seat) g / L
+    by hand (same seed, same box: same search)."""
+    limit = 0.1
+    by_limit = optimise_comfort(ComfortProblem(static_sag_limit=limit), BOUNDS, seed=4,
+                                population=4, generations=4)
+    box = {**BOUNDS, 'seat_stiffness': ((OCCUPANT + SEAT) * G / limit, 200000.0)}
+    by_bound = optimise_comfort(ComfortProblem(static_sag_limit=0.0), box, seed=4,
+                                population=4, generations=4)
+    for key in ('seat_stiffness', 'seat_damping', 'objective'):
+        assert by_limit[key] == pytest.approx(by_bound[key], rel=1e-9), key
+    assert by_limit['bounds_info']['seat_stiffness_lower_bound'] == 'static_sag_limit'
+    assert by_bound['bounds_info']['seat_stiffness_lower_bound'] == 'user'
+
+
+def test_static_sag_limit_zero_gives_the_old_unlimited_optimum():
+    """Disabled: the optimum goes back to the soft end of the user's box (Kp = 5000 N/m,
+    the reviewer's finding) with a sag far past 0.075 m, by hand."""
+    res = optimise_comfort(ComfortProblem(static_sag_limit=0.0), BOUNDS, seed=3, population=6,
+                           generations=8)
+    assert res['seat_stiffness'] == pytest.approx(5000.0, rel=1e-6)
+    assert (OCCUPANT + SEAT) * G / res['seat_stiffness'] == pytest.approx(0.13865, rel=1e-4)
+    assert res['static_sag_m']['seat_suspension'] > 0.075
+    assert res['bounds']['seat_stiffness'] == [5000.0, 200000.0]
+    assert res['bounds_info']['seat_stiffness_lower_bound'] == 'user'
+    assert res['active_bounds']['seat_stiffness'] == 'lower (user)'
+    assert res['static_sag_limit_m'] == 0.0 and res['feasible']
+
+
+def test_a_stiffer_user_bound_wins_over_the_sag_bound():
+    from afv_seat_opt.comfort_opt import _effective_bounds
+    box, info = _effective_bounds(ComfortProblem(), {'seat_stiffness': (20000.0, 200000.0)},
+                                  ('seat_stiffness', 'seat_damping'))
+    assert box['seat_stiffness'] == (20000.0, 200000.0)
+    assert info['seat_stiffness_lower_bound'] == 'user'
+    assert info['static_sag_min_seat_stiffness'] == pytest.approx((OCCUPANT + SEAT) * G / 0.075)
+
+
+@pytest.mark.parametrize('kwargs', [
+    {'bounds': {'seat_stiffness': (5000.0, 9000.0)}},              # 9243.6 N/m needed
+    {'variables': ('seat_damping',), 'limit': 0.005},              # fixed Kp 90000 sags 7.7 mm
+])
+def test_an_unreachable_sag_limit_is_refused_naming_it(kwargs):
+    p = ComfortProblem(static_sag_limit=kwargs.get('limit', 0.075))
+    with pytest.raises(SeatOptError, match='static_sag_limit'):
+        optimise_comfort(p, kwargs.get('bounds'), kwargs.get('variables',
+                                                             ('seat_stiffness', 'seat_damping')))

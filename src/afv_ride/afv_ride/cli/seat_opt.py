@@ -12,14 +12,31 @@ For the invariant methods the 2-dof model of Fig. 2 needs a base motion (``--bas
 floor under the seat computed by the 14-dof model of ``--preset`` on the same road and speed
 (the physically meaningful base: the chassis suspension and track pads filter the road
 first). The comfort method always runs the 14-dof model and takes no ``--base``.
+
+The JSON headline ``Ks``, ``Cs`` (N/m, N s/m) depend on the method: for the invariant methods
+they are the 2-dof Ks, Cs of the paper, i.e. the thigh/pelvis-to-seat *cushion* (ERRATA 11,
+also ``cushion_stiffness``/``cushion_damping``); for comfort they are the optimised *seat
+suspension* Kp, Cp (also ``seat_stiffness``/``seat_damping`` and ``Kp``/``Cp``), the
+cushion being ``cushion_stiffness``/``cushion_damping``.
+
+Comfort keeps the seat usable under gravity: ``--static-sag-limit`` (m, default 0.075, an
+engineering default for a mechanical suspension seat, not a standard; 0 disables) bounds the
+static sag (m_occupant + m_seat) g / Kp of the seat suspension, imposed as the lower bound
+Kp >= (m_occupant + m_seat) g / limit; ``--travel-limit`` bounds the dynamic seat-to-floor
+stroke. The cushion sag m_occupant g / Kth is reported, not limited.
 """
 from __future__ import annotations
 
 import json
 
+import argparse
+
 from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
 
 METHODS = ('invariant-closed-form', 'invariant-ga', 'comfort')
+#: Default of --static-sag-limit (m); the same as afv_seat_opt.comfort_opt's, kept literal so
+#: that ``--help`` needs no import of the optimiser.
+DEFAULT_STATIC_SAG_LIMIT = 0.075
 
 
 def _pair(text: str) -> list[float]:
@@ -32,11 +49,18 @@ def _pair(text: str) -> list[float]:
 def register(sub) -> None:
     p = sub.add_parser(
         'seat-opt', help='optimise the seat suspension (paper methods 1 and 2, comfort)',
-        description='invariant-closed-form: eq 17 (both damping formulas, ERRATA 1). '
-                    'invariant-ga: eqs 18-23 by pymoo GA on log10 F + least-squares polish, '
-                    'beside the paper point (ERRATA 10). comfort: Kp, Cp (and Kth, Cth) '
-                    'minimising the Wk-weighted r.m.s. of the 14-dof model under a '
-                    'seat-travel limit.')
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=(
+            'invariant-closed-form: eq 17 (both damping formulas, ERRATA 1).\n'
+            'invariant-ga: eqs 18-23 by pymoo GA on log10 F + least-squares polish, beside\n'
+            '  the paper point (ERRATA 10).\n'
+            'comfort: Kp, Cp (and Kth, Cth) minimising the Wk-weighted r.m.s. of the 14-dof\n'
+            '  model under a seat-travel limit and a static-sag limit.\n\n'
+            'Ks, Cs of the result (N/m, N s/m):\n'
+            '  invariant methods: the 2-dof Ks, Cs of the paper = the CUSHION\n'
+            '    (thigh/pelvis-to-seat, ERRATA 11), also cushion_stiffness, cushion_damping;\n'
+            '  comfort: the optimised SEAT SUSPENSION Kp, Cp (= seat_stiffness, seat_damping,\n'
+            '    Kp, Cp); the cushion is under cushion_stiffness, cushion_damping.'))
     p.add_argument('--method', choices=METHODS, required=True)
     p.add_argument('--ms', type=float, help='method 1: occupant mass ms (kg), default 61')
     p.add_argument('--mt', type=float, help='method 1: seat mass mt (kg), default 10')
@@ -74,7 +98,15 @@ def register(sub) -> None:
     p.add_argument('--rate', type=float, default=1000.0,
                    help='invariant methods: sample rate of the before/after run (Hz)')
     p.add_argument('--location', choices=('seat', 'head'), default='seat')
-    p.add_argument('--travel-limit', type=float, default=0.05, help='seat travel limit (m)')
+    p.add_argument('--travel-limit', type=float, default=0.05,
+                   help='comfort: limit of the dynamic seat travel |Yp - floor| (m)')
+    p.add_argument('--static-sag-limit', type=float, default=DEFAULT_STATIC_SAG_LIMIT,
+                   metavar='M',
+                   help='comfort: limit of the static sag of the seat suspension, '
+                        '(m_occupant + m_seat) g / Kp (m), imposed as Kp >= '
+                        '(m_occupant + m_seat) g / M; default %(default)s, an engineering '
+                        'default (typical mechanical suspension seat), not a standard; '
+                        '0 disables')
     p.add_argument('--cushion', action='store_true', help='comfort: also optimise Kth, Cth')
     for name in ('seat_stiffness', 'seat_damping', 'cushion_stiffness', 'cushion_damping'):
         p.add_argument(f'--bound-{name.replace("_", "-")}', type=_pair, metavar='LOW,HIGH',
@@ -113,7 +145,8 @@ def build_request(args) -> dict:
             ['cushion_stiffness', 'cushion_damping'] if args.cushion else [])
         req.update(preset=args.preset, road=args.road, speed_kmh=args.speed_kmh,
                    speeds_kmh=args.speeds_kmh, road_class=args.road_class,
-                   location=args.location, travel_limit=args.travel_limit, variables=names,
+                   location=args.location, travel_limit=args.travel_limit,
+                   static_sag_limit=args.static_sag_limit, variables=names,
                    pareto=args.pareto,
                    bounds={k: getattr(args, f'bound_{k}') for k in names
                            if getattr(args, f'bound_{k}') is not None})
@@ -140,7 +173,9 @@ def run(args) -> int:
 
 def _print_before_after(result: dict) -> None:
     block = result['before_after']
-    where = (f"{block['road']} at {block['speed_kmh']} km/h, preset {block['preset']}, "
+    preset = ('preset: not used (track applied directly)' if block.get('base') == 'track'
+              else f"preset: {block['preset']}")
+    where = (f"{block['road']} at {block['speed_kmh']} km/h, {preset}, "
              f"{block['model']}" + (f", base {block['base']}" if block.get('base') else ''))
     print(f"before/after ({block['quantity']}, m/s^2): {where}")
     gain = block['improvement_percent']
@@ -183,12 +218,28 @@ def _print(result: dict) -> None:
               f"{base['base']} ({base['description']}); F of eqs 18-22 (ERRATA 10)")
         _print_before_after(result)
     else:
-        print(json.dumps({k: result[k] for k in ('preset', 'road', 'location', 'travel_limit_m')}))
+        print(json.dumps({k: result[k] for k in ('preset', 'road', 'location', 'travel_limit_m',
+                                                 'static_sag_limit_m')}))
         nom = result['nominal']
         rows = [['nominal', f"{nom['seat_stiffness']:.0f}", f"{nom['seat_damping']:.0f}",
-                 f"{nom['figures']['weighted_rms']:.4f}", f"{nom['figures']['travel']:.4f}"],
+                 f"{nom['figures']['weighted_rms']:.4f}", f"{nom['figures']['travel']:.4f}",
+                 f"{nom['static_sag_m']['seat_suspension']:.4f}"],
                 ['optimum', f"{result['Kp']:.0f}", f"{result['Cp']:.0f}",
-                 f"{result['objective']:.4f}", f"{result['figures']['travel']:.4f}"]]
-        print_table(rows, ['seat', 'Kp N/m', 'Cp N s/m', 'a_w m/s^2', 'travel m'])
+                 f"{result['objective']:.4f}", f"{result['figures']['travel']:.4f}",
+                 f"{result['static_sag_m']['seat_suspension']:.4f}"]]
+        print_table(rows, ['seat suspension', 'Ks = Kp N/m', 'Cs = Cp N s/m', 'a_w m/s^2',
+                           'travel m', 'static sag m'])
+        info = result['bounds_info']
+        kp_low = info['seat_stiffness_lower_bound']
+        if kp_low is not None:
+            derived = info['static_sag_min_seat_stiffness']
+            print(f"Kp lower bound in force: {kp_low}"
+                  + (f" (Kp >= {derived:.0f} N/m from the static sag limit)" if derived else '')
+                  + "; optimum on a bound: "
+                  + (', '.join(f'{k} {v}' for k, v in result['active_bounds'].items() if v)
+                     or 'none'))
+        print(f"cushion Kth {result['cushion_stiffness']:.0f} N/m, Cth "
+              f"{result['cushion_damping']:.0f} N s/m, static sag "
+              f"{result['static_sag_m']['cushion']:.4f} m (not limited)")
         print(f"improvement over the nominal seat: {result['improvement_percent']:.1f} %")
         _print_before_after(result)

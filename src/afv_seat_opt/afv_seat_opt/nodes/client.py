@@ -2,6 +2,7 @@
 
 >>> client = SeatOptimiserClient(node)             # any rclpy node of yours
 >>> client.set_request(executor, method='invariant-ga', seed=3)
+>>> client.get_request(executor, 'method', 'seed')  # -> {'method': 'invariant-ga', 'seed': 3}
 >>> client.optimise(executor)                      # -> (accepted, message)
 >>> client.wait_result(executor, timeout=60.0)     # -> dict from the latched JSON
 """
@@ -12,7 +13,8 @@ import time
 from typing import Any
 
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
+from rcl_interfaces.srv import GetParameters, SetParameters
+from rclpy.parameter import parameter_value_to_python
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -42,6 +44,7 @@ class SeatOptimiserClient:
         self.node = node
         self.results: list[dict[str, Any]] = []
         self._set = node.create_client(SetParameters, f'/{server}/set_parameters')
+        self._get_parameters = node.create_client(GetParameters, f'/{server}/get_parameters')
         self._optimise = node.create_client(Trigger, topics.SEAT_OPTIMISE)
         self._get = node.create_client(Trigger, RESULT_SERVICE)
         node.create_subscription(String, topics.SEAT_PARAMETERS,
@@ -63,6 +66,12 @@ class SeatOptimiserClient:
                                                 for k, v in values.items()])
         res = self._call(executor, self._set, req, timeout)
         return [(r.successful, r.reason) for r in res.results]
+
+    def get_request(self, executor, *names: str, timeout: float = 5.0) -> dict[str, Any]:
+        """The current values of the named request parameters."""
+        res = self._call(executor, self._get_parameters, GetParameters.Request(names=list(names)),
+                         timeout)
+        return {n: parameter_value_to_python(v) for n, v in zip(names, res.values)}
 
     def optimise(self, executor, timeout: float = 5.0) -> tuple[bool, str]:
         res = self._call(executor, self._optimise, Trigger.Request(), timeout)

@@ -11,10 +11,15 @@ Protocol
    from the 14-dof model of ``preset``) with ``preset``, ``road``, ``speed_kmh``,
    ``road_class``, ``road_seed`` for the before/after run of both invariant methods,
    ``preset``, ``road``, ``speed_kmh``, ``speeds_kmh``, ``road_class``, ``location``,
-   ``travel_limit``, ``optimise_cushion``, ``bounds_seat_stiffness`` ..
-   ``bounds_cushion_damping`` (comfort). Each set is validated by the on-set callback and a
-   bad value is refused with a reason naming it (bounds reversed, negative mass, unknown
-   method...). ``request_json`` (a JSON object) may override any of them in one set.
+   ``travel_limit`` (m, dynamic seat-to-floor stroke), ``static_sag_limit`` (m, static sag
+   (m_occupant + m_seat) g / Kp of the seat suspension, imposed as the lower bound
+   Kp >= (m_occupant + m_seat) g / limit; default 0.075 m, an engineering default for a
+   mechanical suspension seat, not a standard; 0 disables), ``optimise_cushion``,
+   ``bounds_seat_stiffness`` .. ``bounds_cushion_damping`` (comfort). Each set is validated
+   by the on-set callback and a bad value is refused with a reason naming it (bounds
+   reversed, negative mass, unknown method...). ``request_json`` (a JSON object) may
+   override any of them in one set; a key that is not a request parameter (a typo such as
+   ``metod``) is refused with a reason naming it.
 2. ``std_srvs/Trigger`` on ``topics.SEAT_OPTIMISE`` starts a run on a worker thread and
    answers at once: ``success=True, message='accepted: run N'``; while a run is going
    ``success=False, message='busy: run N is running'``; a request that fails validation
@@ -24,9 +29,18 @@ Protocol
    with ``topics.LATCHED`` QoS (late joiners get the last one), and is also returned by the
    ``std_srvs/Trigger`` getter ``/seat_optimiser/get_result`` in ``message`` (success False
    while nothing has finished). Every result has ``status`` ('done' | 'error'), ``run_id``,
-   ``method``, ``Ks``, ``Cs``, ``objective``; method 2 adds ``ms``, ``mt``, ``Kt``; comfort
-   adds ``seat_stiffness``, ``seat_damping`` (N/m, N s/m; the keys the dynamics node reads).
-   Invariant-method Ks/Cs are 2-dof cushion values (ERRATA 11) and set no ``seat_*`` key.
+   ``method``, ``Ks``, ``Cs`` (N/m, N s/m), ``objective``; method 2 adds ``ms``, ``mt``,
+   ``Kt``. What Ks, Cs mean depends on the method:
+
+   * invariant methods: the 2-dof Ks, Cs of the paper, i.e. the thigh/pelvis-to-seat
+     *cushion* (ERRATA 11), also ``cushion_stiffness``/``cushion_damping``; no ``seat_*``
+     key is set.
+   * comfort: the optimised *seat suspension* Kp, Cp, equal to ``seat_stiffness``,
+     ``seat_damping`` (the keys the dynamics node reads) and ``Kp``, ``Cp``; the cushion is
+     ``cushion_stiffness``/``cushion_damping`` (Kth, Cth). Comfort also reports
+     ``static_sag_m`` (optimum; nominal under ``nominal``) and which lower bound of Kp was
+     in force (``bounds_info``, ``active_bounds``).
+
    Every done result also states ``road``, ``speed_kmh``, ``preset``, ``improvement_percent``
    and ``before_after`` (see :mod:`afv_seat_opt.requests`).
 
@@ -70,6 +84,9 @@ class SeatOptimiserNode(Node):
             if name in ('ms', 'mt', 'Kt', 'speed_kmh', 'travel_limit'):
                 desc.floating_point_range = [FloatingPointRange(
                     from_value=1e-9, to_value=1e12, step=0.0)]
+            elif name == 'static_sag_limit':
+                desc.floating_point_range = [FloatingPointRange(
+                    from_value=0.0, to_value=1e12, step=0.0)]
             elif name in ('population', 'generations', 'restarts', 'comfort_population',
                           'comfort_generations'):
                 desc.integer_range = [IntegerRange(from_value=1, to_value=100000, step=1)]
@@ -105,7 +122,7 @@ class SeatOptimiserNode(Node):
             try:
                 req = request_from_values(self._values())
                 precheck(req)
-            except (SeatOptError, ValueError, KeyError) as exc:
+            except (SeatOptError, ValueError, KeyError, TypeError) as exc:
                 response.success = False
                 response.message = f'invalid: {exc}'
                 return response
