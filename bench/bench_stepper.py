@@ -41,6 +41,7 @@ from afv_dynamics.model import build_model, load_preset  # noqa: E402
 from afv_dynamics.model.batch import (LiftedPropagator, propagate_fast,  # noqa: E402
                                       simulate_outputs_fast)
 from afv_dynamics.model.stepper import discretise_foh, propagate  # noqa: E402
+from afv_terrain.profiles import make_profile  # noqa: E402
 
 # Paper track (paper-values.yaml road_input): A' = 0.15 m, lambda = 4 m, two cycles of
 # A'/2 (1 - cos), 40 km/h.
@@ -55,13 +56,11 @@ OUTPUT = 'seat.acceleration'
 
 
 def track(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Elevation z(x) (m) and slope dz/dx of the two-cycle cosine track."""
+    """Elevation z(x) (m) and slope dz/dx of the two-cycle cosine track (afv_terrain's)."""
+    profile = make_profile('paper-track', amplitude=AMPLITUDE, wavelength=WAVELENGTH,
+                           cycles=CYCLES)
     x = np.asarray(x, dtype=float)
-    inside = (x >= 0.0) & (x <= CYCLES * WAVELENGTH)
-    k = 2.0 * np.pi / WAVELENGTH
-    z = np.where(inside, 0.5 * AMPLITUDE * (1.0 - np.cos(k * x)), 0.0)
-    dz = np.where(inside, 0.5 * AMPLITUDE * k * np.sin(k * x), 0.0)
-    return z, dz
+    return profile.elevation(x), profile.slope(x)
 
 
 def wheel_inputs(t: np.ndarray, positions: tuple[float, ...]) -> np.ndarray:

@@ -171,16 +171,14 @@ def paper_track_profile(x, amplitude: float = PAPER_TRACK_AMPLITUDE,
                         cycles: int = PAPER_TRACK_CYCLES) -> tuple[np.ndarray, np.ndarray]:
     """(z, dz/dx) of the paper's track: A'/2 (1 - cos(2 pi x / lambda)) for 0 <= x <= n lambda.
 
-    0..A' swing (ERRATA 5: the (1 - cos) form, 0.15 m peak to peak for A' = 0.15 m).
+    0..A' swing (ERRATA 5: the (1 - cos) form, 0.15 m peak to peak for A' = 0.15 m). The
+    profile is the terrain package's, so the 2-dof and 14-dof runs see the same ground.
     """
-    amplitude = check_positive(amplitude, 'amplitude')
-    wavelength = check_positive(wavelength, 'wavelength')
+    from afv_terrain.profiles import CosineBumps
+    track = CosineBumps(check_positive(amplitude, 'amplitude'),
+                        check_positive(wavelength, 'wavelength'), cycles=cycles)
     x = np.asarray(x, dtype=float)
-    inside = (x >= 0.0) & (x <= cycles * wavelength)
-    k = 2.0 * np.pi / wavelength
-    z = np.where(inside, 0.5 * amplitude * (1.0 - np.cos(k * x)), 0.0)
-    dz = np.where(inside, 0.5 * amplitude * k * np.sin(k * x), 0.0)
-    return z, dz
+    return track.elevation(x), track.slope(x)
 
 
 def paper_track_base(t, speed_kmh: float = PAPER_TRACK_SPEED_KMH, delay: float = 0.0,
