@@ -107,3 +107,22 @@ def test_bad_input_is_a_clear_error(capsys, argv, expected):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert expected.lower() in err.lower(), err
+
+
+@pytest.mark.parametrize('argv, expected', [
+    (['dynamics_node', '--ros-args', '-p', 'model_preset:=bogus'], "unknown preset 'bogus'"),
+    (['dynamics_node', '--ros-args', '-p', 'seat_stiffness:=-5.0'], 'seat_stiffness'),
+    (['terrain_node', '--ros-args', '-p', 'speed_kmh:=40'], 'DOUBLE'),
+    (['seat_optimiser_node', '--ros-args', '-p', 'method:=bogus'], 'method'),
+    (['daq_replay_node'], 'bag_path'),
+])
+def test_nodes_refuse_bad_start_parameters_with_one_line(argv, expected):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+    exe = Path(sys.executable).parent / argv[0]
+    done = subprocess.run([str(exe), *argv[1:]], capture_output=True, text=True, timeout=60,
+                          env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'))
+    assert done.returncode == 2, done.stderr
+    assert expected in done.stderr and 'Traceback' not in done.stderr

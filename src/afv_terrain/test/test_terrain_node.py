@@ -140,4 +140,5 @@ def test_main_runs_a_fast_pass_and_exits():
     assert 'run complete: 50 samples' in completed.stderr + completed.stdout
     bad = subprocess.run(command + ['-p', 'profile:=cobbles'], env=env, capture_output=True,
                          text=True, timeout=60)
-    assert bad.returncode == 1 and 'cobbles' in bad.stderr
+    assert bad.returncode == 2 and 'cobbles' in bad.stderr   # bad input: exit 2, one line
+    assert 'Traceback' not in bad.stderr

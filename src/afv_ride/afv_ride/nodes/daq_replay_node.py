@@ -78,6 +78,7 @@ GRAPH_TOPIC_TYPES = {
 
 
 class DaqReplayNode(Node):
+    executable = 'daq_replay_node'
     def __init__(self, **kwargs) -> None:
         super().__init__('daq_replay', **kwargs)
         self.add_on_set_parameters_callback(self._validate)
@@ -345,29 +346,11 @@ class DaqReplayNode(Node):
         super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> None:
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from afv_dynamics.nodes.runner import node_cli
-    args = node_cli(args, __doc__, 'daq_replay_node')
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = DaqReplayNode()
-        while rclpy.ok() and not node.done:
-            rclpy.spin_once(node, timeout_sec=0.1)
-        if node.done:
-            for _ in range(5):      # let the last status go out
-                rclpy.spin_once(node, timeout_sec=0.05)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        code = 1 if node is not None and node.error else 0
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)
+def main(args: list[str] | None = None) -> int:
+    from afv_dynamics.nodes.runner import run_node
+    return run_node(DaqReplayNode, args, until=lambda node: node.done, linger_s=0.25,
+                    exit_code=lambda node: 1 if node.error else 0)
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -55,10 +55,9 @@ from __future__ import annotations
 import threading
 from typing import Any
 
-import rclpy
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -71,6 +70,8 @@ from afv_seat_opt.request_parameters import (DEFAULTS, NODE_NAME, RESULT_SERVICE
 
 class SeatOptimiserNode(Node):
     """Thin ROS wrapper around :func:`afv_seat_opt.requests.run_request`."""
+
+    executable = 'seat_optimiser_node'
 
     def __init__(self, **kwargs) -> None:
         super().__init__(NODE_NAME, **kwargs)
@@ -170,19 +171,8 @@ class SeatOptimiserNode(Node):
         return True
 
 
-def main(args: list[str] | None = None) -> None:
-    from afv_dynamics.nodes.runner import node_cli
-    args = node_cli(args, __doc__, 'seat_optimiser_node')
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SeatOptimiserNode()
-        executor = MultiThreadedExecutor(num_threads=2)
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+def main(args: list[str] | None = None) -> int:
+    from afv_dynamics.nodes.runner import run_node
+    # Two threads: a long optimisation must not block parameter and service calls.
+    return run_node(SeatOptimiserNode, args,
+                    executor=lambda: MultiThreadedExecutor(num_threads=2))

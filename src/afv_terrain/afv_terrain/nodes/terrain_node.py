@@ -24,12 +24,10 @@ from __future__ import annotations
 import math
 import sys
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -89,6 +87,8 @@ _PARAMETERS = (
 
 class TerrainNode(Node):
     """Streams a TerrainRun (core: afv_terrain.run) as JointState messages."""
+
+    executable = 'terrain_node'
 
     def __init__(self, **kwargs) -> None:
         super().__init__('terrain_node', **kwargs)
@@ -272,33 +272,9 @@ class TerrainNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    from afv_dynamics.nodes.runner import node_cli
-    args = node_cli(args, __doc__, 'terrain_node')
-    rclpy.init(args=args)
-    node = None
-    executor = SingleThreadedExecutor()
-    try:
-        node = TerrainNode()
-        executor.add_node(node)
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-            if node.done and node.exit_when_done:
-                steady = Clock(clock_type=ClockType.STEADY_TIME)
-                end = steady.now().nanoseconds + int(LINGER_S * 1e9)
-                while rclpy.ok() and steady.now().nanoseconds < end:
-                    executor.spin_once(timeout_sec=0.05)
-                break
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as exc:
-        print(f'terrain_node: {exc}', file=sys.stderr)
-        return 1
-    finally:
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    from afv_dynamics.nodes.runner import run_node
+    return run_node(TerrainNode, args, until=lambda node: node.done and node.exit_when_done,
+                    linger_s=LINGER_S)
 
 
 if __name__ == '__main__':
