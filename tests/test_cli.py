@@ -126,3 +126,42 @@ def test_nodes_refuse_bad_start_parameters_with_one_line(argv, expected):
                           env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'))
     assert done.returncode == 2, done.stderr
     assert expected in done.stderr and 'Traceback' not in done.stderr
+
+
+def test_ride_refuses_a_bag_that_is_not_a_daq_recording(capsys, tmp_path):
+    model_bag = tmp_path / 'model_run'
+    assert main(['ride', '--duration', '0.3', '--record', str(model_bag), '--json']) == 0
+    capsys.readouterr()
+    out = tmp_path / 'second'
+    assert main(['ride', '--duration', '0.3', '--record', str(out),
+                 '--compare-with', str(model_bag)]) == 2
+    assert '/daq/seat/imu' in capsys.readouterr().err
+    assert not out.exists()                       # nothing recorded for a refused run
+    assert main(['ride', '--duration', '0.3', '--sensor-highpass', '0.5']) == 2
+    assert '--compare-with' in capsys.readouterr().err
+
+
+def test_ride_stopped_by_ctrl_c_leaves_a_readable_bag(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from afv_ride.bags import bag_info
+    bag = tmp_path / 'stopped'
+    proc = subprocess.Popen([str(Path(sys.executable).parent / 'afv-ride'), 'ride', '--realtime',
+                             '--duration', '30', '--record', str(bag)],
+                            env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and not any(bag.glob('*.mcap')):
+        time.sleep(0.1)
+    time.sleep(1.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert 'Traceback' not in err and 'closed and readable' in err
+    info = bag_info(bag)
+    assert info.topics['/dynamics/seat/imu'].message_count > 100

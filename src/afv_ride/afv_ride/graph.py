@@ -14,7 +14,9 @@ compare them at the end (:func:`afv_ride.compare.compare_sources`).
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -95,10 +97,26 @@ class GraphRun:
     counters: dict[str, Any]
     comfort: dict[str, Any]
     recorded: dict[str, int]
+    interrupted: bool = False      # stopped by SIGINT/SIGTERM before the run was complete
 
     @property
     def real_time_factor(self) -> float:
         return self.sim_duration_s / self.wall_s if self.wall_s > 0 else float('inf')
+
+
+def _stop_on_signals() -> tuple[threading.Event, object]:
+    """SIGINT/SIGTERM set an event instead of raising inside a callback, so that a stopped
+    run still closes its bag; returns the event and a function restoring the handlers."""
+    stop = threading.Event()
+    if threading.current_thread() is not threading.main_thread():
+        return stop, lambda: None
+    previous = {sig: signal.signal(sig, lambda *_: stop.set())
+                for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def restore() -> None:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return stop, restore
 
 
 def _make_executor(name: str, ctx: Context):
@@ -159,6 +177,7 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
     if executor not in EXECUTORS:
         raise ValueError(f'executor: expected one of {", ".join(EXECUTORS)}, got {executor!r}')
     localhost_only()
+    stop, restore_signals = _stop_on_signals()
     ctx = Context()
     rclpy.init(args=['--ros-args', '--log-level', log_level], context=ctx,
                domain_id=int(os.environ.get('ROS_DOMAIN_ID', '0')))
@@ -229,7 +248,7 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
             return all(counts.get(t, 0) >= expected for t in (
                 topics.WHEEL_INPUTS, topics.SEAT_IMU, topics.HEAD_IMU))
 
-        while not complete():
+        while not complete() and not stop.is_set():
             if time.monotonic() - start > limit:
                 raise GraphError(
                     f'ride graph: run not complete after {limit:.0f} s: terrain published '
@@ -239,6 +258,8 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
             if first_sample is None and terrain.samples_published:
                 first_sample = time.monotonic()
         wall = time.monotonic() - (first_sample or start)
+        if stop.is_set():
+            expected = dynamics.stream.counters.samples
         dynamics._publish_status(final=True)
         settle = time.monotonic() + 0.2          # let the final status reach the recorder
         while time.monotonic() < settle:
@@ -257,8 +278,9 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
                         wall_s=max(wall, 1e-9),
                         bag_path=None if recorder is None else str(recorder.bag_path),
                         collector=collector, counters=counters, comfort=comfort,
-                        recorded=recorded)
+                        recorded=recorded, interrupted=stop.is_set())
     finally:
         for node in nodes:
             node.destroy_node()
         ctx.try_shutdown()
+        restore_signals()

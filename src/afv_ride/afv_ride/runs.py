@@ -134,6 +134,16 @@ def run_figures(time: np.ndarray, outputs: dict[str, np.ndarray],
     return {label: signal_figures(outputs[name], sample_rate_hz) for label, name in REPORTED}
 
 
+FIGURE_HEADER = ['where', 'peak m/s²', 'rms m/s²', 'Wk rms m/s²', 'VDV m/s^1.75', 'MTVV m/s²']
+
+
+def figure_rows(figures: dict[str, Any]) -> list[list[str]]:
+    """Text-table rows of :func:`run_figures` (same columns for simulate and ride)."""
+    return [[where, f"{f['peak_m_s2']:.4f}", f"{f['rms_m_s2']:.4f}",
+             f"{f['iso2631']['weighted_rms']:.4f}", f"{f['iso2631']['vdv']:.4f}",
+             f"{f['iso2631']['mtvv']:.4f}"] for where, f in figures.items()]
+
+
 def plot_run(path: str, time: np.ndarray, outputs: dict[str, np.ndarray], title: str) -> None:
     """PNG of seat and head vertical acceleration vs time."""
     import matplotlib

@@ -2,11 +2,13 @@
 from __future__ import annotations
 
 import json
+import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
 from afv_ride.cli.common import CliError, add_json_flag, add_preset_option, emit_json, print_table
-from afv_ride.runs import add_run_options, plot_run, run_figures, spec_from_args
+from afv_ride.runs import (FIGURE_HEADER, add_run_options, figure_rows, plot_run, run_figures,
+                           spec_from_args)
 
 DEFAULT_BAG_DIR = Path('bags') / 'runs'
 
@@ -45,8 +47,24 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
+def check_daq_bag(path: str) -> None:
+    """Refuse, before the graph starts, a bag that is not a seat-accelerometer recording."""
+    from afv_dynamics import names
+    from afv_ride.bags import bag_info
+    info = bag_info(path)
+    imu = info.topics.get(names.DAQ_IMU)
+    if imu is None or imu.msgtype != 'sensor_msgs/msg/Imu':
+        raise CliError(f'--compare-with: bag {path} has no sensor_msgs/Imu on {names.DAQ_IMU}; '
+                       "import a recording with 'afv-ride daq import'")
+    others = sorted(set(info.topics) - {names.DAQ_IMU, names.DAQ_STATUS})
+    if others:
+        raise CliError(f'--compare-with: bag {path} also carries {", ".join(others)}; replaying '
+                       'them would feed the live graph twice (a DAQ recording has only '
+                       f'{names.DAQ_IMU})')
+
+
 def run(args) -> int:
-    from afv_ride.graph import run_graph
+    from afv_ride.graph import GraphError, run_graph
 
     spec = spec_from_args(args)
     bag = None
@@ -57,11 +75,23 @@ def run(args) -> int:
     metadata = json.dumps({'command': 'afv-ride ride', **spec.describe()})
     if args.compare_with and bag is None:
         raise CliError('--compare-with records both streams: it cannot be used with --no-record')
+    if args.sensor_highpass is not None and not args.compare_with:
+        raise CliError('--sensor-highpass applies to the comparison: give --compare-with too')
+    if args.compare_with:
+        check_daq_bag(args.compare_with)
     realtime = args.realtime or bool(args.compare_with)
-    result = run_graph(spec, bag_path=None if bag is None else str(bag),
-                       mode='realtime' if realtime else 'fast', run_metadata=metadata,
-                       executor=args.executor, replay_bag=args.compare_with,
-                       log_level='info' if args.verbose else 'warn')
+    try:
+        result = run_graph(spec, bag_path=None if bag is None else str(bag),
+                           mode='realtime' if realtime else 'fast', run_metadata=metadata,
+                           executor=args.executor, replay_bag=args.compare_with,
+                           log_level='info' if args.verbose else 'warn')
+    except GraphError as exc:
+        raise CliError(str(exc)) from None
+    if result.interrupted:
+        print(f'interrupted after {result.samples} samples'
+              + (f'; the bag is closed and readable: {result.bag_path}' if result.bag_path
+                 else ''), file=sys.stderr)
+        return 130
     comparison = None
     if args.compare_with:
         from afv_dynamics import names
@@ -93,11 +123,7 @@ def run(args) -> int:
     print(f'rode {spec.profile} at {spec.speed_kmh:g} km/h for {result.sim_duration_s:.3f} s '
           f'of simulation time ({result.samples} samples) in {result.wall_s:.2f} s wall '
           f'(real-time factor {result.real_time_factor:.2f}), preset {spec.preset}')
-    rows = [[where, f"{f['peak_m_s2']:.4f}", f"{f['rms_m_s2']:.4f}",
-             f"{f['iso2631']['weighted_rms']:.4f}", f"{f['iso2631']['vdv']:.4f}",
-             f"{f['iso2631']['mtvv']:.4f}"] for where, f in figures.items()]
-    print_table(rows, ['where', 'peak m/s²', 'rms m/s²', 'Wk rms m/s²', 'VDV m/s^1.75',
-                       'MTVV m/s²'])
+    print_table(figure_rows(figures), FIGURE_HEADER)
     problems = {k: v for k, v in result.counters.items()
                 if k in ('gaps', 'backwards_stamps', 'rejected_messages') and v}
     if problems:

@@ -2,7 +2,8 @@
 from __future__ import annotations
 
 from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
-from afv_ride.runs import add_run_options, plot_run, run_figures, run_offline, spec_from_args
+from afv_ride.runs import (FIGURE_HEADER, add_run_options, figure_rows, plot_run, run_figures,
+                           run_offline, spec_from_args)
 
 
 def register(sub) -> None:
@@ -30,12 +31,10 @@ def run(args) -> int:
     if args.json:
         emit_json(payload)
         return 0
-    print(f'{spec.profile} at {spec.speed_kmh:g} km/h for {spec.duration_s:g} s, preset '
+    duration = (len(inputs) - 1) / spec.sample_rate_hz     # duration 0 = the whole pass
+    print(f'{spec.profile} at {spec.speed_kmh:g} km/h for {duration:.3f} s, preset '
           f'{spec.preset}, input mode {spec.input_mode}, {len(inputs)} samples')
-    rows = [[label, f"{f['peak_m_s2']:.4f}", f"{f['rms_m_s2']:.4f}",
-             f"{f['iso2631']['weighted_rms']:.4f}", f"{f['iso2631']['vdv']:.4f}"]
-            for label, f in figures.items()]
-    print_table(rows, ['where', 'peak m/s²', 'rms m/s²', 'Wk rms m/s²', 'VDV m/s^1.75'])
+    print_table(figure_rows(figures), FIGURE_HEADER)
     if args.png:
         print(f'plot: {args.png}')
     return 0
