@@ -2,8 +2,10 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
+import pytest
 
 from afv_ride.bags import bag_info, read_imu_series
 from afv_ride.cli.main import main
@@ -44,3 +46,51 @@ def test_recover_cli_on_complete_bag(tmp_path, capsys):
         writer.add_topic('/x', 'std_msgs/msg/String')
     assert main(['daq', 'recover', str(tmp_path / 'b'), '--json']) == 0
     assert json.loads(capsys.readouterr().out)['already_complete'] is True
+
+
+def _option_help(help_text: str, option: str) -> str:
+    """The help paragraph of ``option``, whitespace collapsed."""
+    flat = ' '.join(help_text.split())
+    match = re.search(re.escape(option) + r' \w+ (.*?) --', flat)
+    assert match, help_text
+    return match.group(1)
+
+
+def test_import_help_says_how_the_acceleration_column_is_chosen(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(['daq', 'import', '--help'])
+    assert exit_info.value.code == 0
+    text = _option_help(capsys.readouterr().out, '--value-column')
+    assert '--time-column' in text and 'one-column' in text and 'default: the last' not in text
+    # ... and the behaviour it describes: two columns alone are refused, --time-column or
+    # --value-column (with --rate) picks the acceleration
+    src = tmp_path / 'two.csv'
+    t = np.arange(2000) / 1000.0
+    a = np.sin(2 * np.pi * 5 * t)
+    src.write_text('\n'.join(f'{ti!r},{ai!r}' for ti, ai in zip(t, a)))
+    base = ['daq', 'import', str(src), '--start-time-ns', '0', '--no-progress', '--json']
+    assert main(base + ['--out', str(tmp_path / 'refused')]) == 2
+    assert '2 columns' in capsys.readouterr().err and not (tmp_path / 'refused').exists()
+    assert main(base + ['--out', str(tmp_path / 'timed'), '--time-column']) == 0
+    assert json.loads(capsys.readouterr().out)['sample_rate_hz'] == pytest.approx(1000.0)
+    assert main(base + ['--out', str(tmp_path / 'picked'), '--value-column', '1',
+                        '--rate', '1000']) == 0
+    assert json.loads(capsys.readouterr().out)['sample_count'] == 2000
+
+
+def test_recover_cli_on_intact_bag_reports_its_messages(tmp_path, capsys):
+    from afv_ride.bags import BagWriter
+    from afv_ride.bags.messages import string_bytes
+    with BagWriter(tmp_path / 'b') as writer:
+        writer.add_topic('/x', 'std_msgs/msg/String')
+        writer.add_topic('/y', 'std_msgs/msg/String')
+        for i in range(7):
+            writer.write('/x', 1_000 + i, string_bytes(f'x{i}'))
+        for i in range(3):
+            writer.write('/y', 2_000 + i, string_bytes(f'y{i}'))
+    assert main(['daq', 'recover', str(tmp_path / 'b'), '--json']) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report['already_complete'] is True and report['bytes_lost'] == 0
+    assert report['messages'] == 10 and report['counts'] == {'/x': 7, '/y': 3}
+    assert main(['daq', 'recover', str(tmp_path / 'b')]) == 0
+    assert capsys.readouterr().out.strip() == f'{tmp_path / "b"}: complete (10 messages), nothing to do'

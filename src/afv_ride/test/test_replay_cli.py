@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -64,16 +65,42 @@ def test_replay_fast_json_forces_localhost(bag, guarded_init, capsys):
     assert result == {'bag': str(bag), 'published': N, 'loops': 0, 'done': True, 'error': None}
 
 
+def _one_error_line(err: str) -> str:
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert lines[0].startswith('afv-ride daq: error: '), err
+    return lines[0]
+
+
 def test_replay_text_output_and_errors(tmp_path, bag, guarded_init, capsys):
     assert main(['daq', 'replay', str(bag), '--fast']) == 0
     assert capsys.readouterr().out.strip() == f'{bag}: {N} messages replayed'
     missing = tmp_path / 'no_such_bag'
-    assert main(['daq', 'replay', str(missing), '--fast']) == 1
-    err = capsys.readouterr().err
-    assert 'error' in err and str(missing) in err
+    assert main(['daq', 'replay', str(missing), '--fast']) == 2    # refused before ROS
+    captured = capsys.readouterr()
+    line = _one_error_line(captured.err)
+    assert str(missing) in line and 'does not exist' in line and captured.out == ''
+    not_a_bag = tmp_path / 'not_a_bag'
+    not_a_bag.mkdir()
+    assert main(['daq', 'replay', str(not_a_bag), '--fast', '--json']) == 2
+    captured = capsys.readouterr()
+    assert str(not_a_bag) in _one_error_line(captured.err) and captured.out == ''
     assert main(['daq', 'replay', str(bag), '--rate', '0']) == 2      # refused before ROS
     assert '--rate' in capsys.readouterr().err
-    assert guarded_init == ['LOCALHOST', 'LOCALHOST']
+    assert guarded_init == ['LOCALHOST']            # only the first call started ROS
+
+
+def test_replay_start_offset_beyond_the_bag_is_refused(bag, guarded_init, capsys):
+    # N messages 1 ms apart: the bag spans (N - 1) ms from its first to its last message
+    span_s = (N - 1) * 1e-3
+    assert main(['daq', 'replay', str(bag), '--fast', '--start-offset', '100']) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert '--start-offset 100 s' in line and str(bag) in line and f'{span_s:g} s long' in line
+    assert guarded_init == []                       # refused before ROS started
+    # at the span exactly, the last message (and only it) is played
+    assert main(['daq', 'replay', str(bag), '--fast', '--start-offset', f'{span_s:g}',
+                 '--json']) == 0
+    assert json.loads(capsys.readouterr().out)['published'] == 1
 
 
 class Listener(Node):
@@ -115,3 +142,34 @@ def test_replay_cli_subprocess_delivers_the_bag(bag):
     result = json.loads(out)
     assert result['published'] == N and result['done'] is True and result['error'] is None
     assert listener.raw == expected                      # the bag's bytes, in order
+
+
+def test_replay_cli_sigterm_is_a_clean_stop(bag):
+    """SIGTERM stops a looping replay like Ctrl-C: no traceback, the summary, status 0.
+
+    (Status 0 is the documented result of a stop by signal once the command runs; a
+    SIGTERM that arrives while Python is still importing, before the handler exists,
+    ends the process the default way.)
+    """
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    with ros_context() as ctx:
+        listener = Listener(context=ctx)
+        with executor_with(ctx, listener) as ex:
+            proc = subprocess.Popen(_afv_ride() + ['daq', 'replay', str(bag), '--fast', '--loop'],
+                                    env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                    text=True)
+            try:
+                end = time.monotonic() + 120.0          # running: its messages arrive here
+                while not listener.raw and proc.poll() is None and time.monotonic() < end:
+                    ex.spin_once(timeout_sec=0.02)
+                assert listener.raw and proc.poll() is None, 'the replay did not start'
+                proc.send_signal(signal.SIGTERM)
+                out, err = proc.communicate(timeout=60)
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+                    proc.communicate(timeout=30)
+    assert 'Traceback' not in err and 'error' not in err.lower(), err
+    assert proc.returncode == 0, err
+    published = int(out.strip().removeprefix(f'{bag}: ').removesuffix(' messages replayed'))
+    assert published > N                            # it was looping when stopped

@@ -66,8 +66,14 @@ DEFAULT_BOUNDS = {'seat_stiffness': (5000.0, 200000.0), 'seat_damping': (50.0, 5
 #: Engineering default of the seat suspension's static sag limit (m): the typical static
 #: deflection of a mechanical suspension seat under its occupant (not from a standard).
 DEFAULT_STATIC_SAG_LIMIT = 0.075
-#: Relative distance to a bound within which a variable is reported as sitting on it.
-BOUND_TOLERANCE = 1e-6
+#: A variable is reported as sitting on a bound (``active_bounds``) when it is within this
+#: fraction of the box's width in log10 space of the bound, |log10(v / bound)| <=
+#: BOUND_TOLERANCE * log10(high / low): the search (differential evolution, COBYQA polish)
+#: runs on log10 of the variables and, with the default budget, does not resolve a variable
+#: much finer than that, so an optimum pressed against a bound typically stops short of it
+#: (e.g. Kp = 199989 for the upper bound 200000 N/m). 1 % of the log width is about 3 % of
+#: the value for the default Kp box, 5 % for the Cp box.
+BOUND_TOLERANCE = 0.01
 
 
 @dataclass
@@ -313,15 +319,19 @@ def _effective_bounds(problem: ComfortProblem, bounds: dict[str, Any] | None,
 
 def _active_bounds(values: dict[str, float], box: dict[str, tuple],
                    info: dict[str, Any]) -> dict[str, str | None]:
-    """Per variable: None (interior) or which bound it sits on, within BOUND_TOLERANCE."""
+    """Per variable: None (interior) or which bound it sits on ('lower (user)',
+    'lower (static_sag_limit)', 'upper (user)'), within BOUND_TOLERANCE of the log10 width
+    of the box (the nearer bound wins in a box narrower than twice the tolerance)."""
     out: dict[str, str | None] = {}
     for name, (low, high) in box.items():
         v = values[name]
-        if v <= low * (1 + BOUND_TOLERANCE):
+        tol = BOUND_TOLERANCE * math.log10(high / low)
+        to_low, to_high = math.log10(v / low), math.log10(high / v)
+        if to_low <= tol and to_low <= to_high:
             source = (info['seat_stiffness_lower_bound'] if name == 'seat_stiffness'
                       else 'user')
             out[name] = f'lower ({source})'
-        elif v >= high * (1 - BOUND_TOLERANCE):
+        elif to_high <= tol:
             out[name] = 'upper (user)'
         else:
             out[name] = None
@@ -443,7 +453,8 @@ def optimise_comfort(problem: ComfortProblem, bounds: dict[str, Any] | None = No
         'improvement_percent': improvement,
         'before_after': _before_after(problem, base, best),
         'bounds': {k: list(v) for k, v in box.items()}, 'bounds_info': bounds_info,
-        'active_bounds': _active_bounds(best_values, box, bounds_info), 'seed': seed,
+        'active_bounds': _active_bounds(best_values, box, bounds_info),
+        'active_bounds_tolerance': BOUND_TOLERANCE, 'seed': seed,
         'note': 'Ks, Cs = seat suspension Kp, Cp (seat_stiffness, seat_damping); the cushion '
                 'Kth, Cth are cushion_stiffness, cushion_damping. static_sag_limit_m applies '
                 'to the seat suspension sag (m_occupant + m_seat) g / Kp; the cushion sag '

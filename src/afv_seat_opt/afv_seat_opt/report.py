@@ -115,6 +115,17 @@ def method2_comparison(result: Method2Result, weights=PAPER_WEIGHTS,
     return rows
 
 
+def _draw_curves(ax, t, series: dict[str, np.ndarray], title: str, xlabel: str,
+                 ylabel: str, log: bool) -> None:
+    for label, y in series.items():
+        (ax.loglog if log else ax.plot)(t, y, label=label, lw=1)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+
+
 def before_after_png(path: str, t, series: dict[str, np.ndarray], title: str,
                      xlabel: str = 'time (s)',
                      ylabel: str = 'seat acceleration (m/s$^2$)', log: bool = False) -> None:
@@ -123,21 +134,57 @@ def before_after_png(path: str, t, series: dict[str, np.ndarray], title: str,
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 4))
-    for label, y in series.items():
-        (ax.loglog if log else ax.plot)(t, y, label=label, lw=1)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_title(title, fontsize=9)
-    ax.grid(True, alpha=0.3)
-    ax.legend()
+    _draw_curves(ax, t, series, title, xlabel, ylabel, log)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def series_png(path: str, series: dict[str, Any]) -> None:
-    """:func:`before_after_png` of a ``series`` dict filled by the request layer."""
-    before_after_png(path, series['t'], series['curves'], series['title'],
-                     series.get('xlabel', 'time (s)'),
-                     series.get('ylabel', 'seat acceleration (m/s$^2$)'),
-                     bool(series.get('log', False)))
+def comfort_pareto_series(result: dict[str, Any]) -> dict[str, Any]:
+    """What the Pareto panel draws, from a comfort result with a ``pareto`` front: the front
+    (a_w against travel, sorted by travel), the nominal seat, the chosen optimum (with its
+    feasibility) and the travel limit."""
+    return {'points': [(p['travel'], p['weighted_rms']) for p in result['pareto']],
+            'nominal': (result['nominal']['figures']['travel'],
+                        result['nominal']['figures']['weighted_rms']),
+            'optimum': (result['figures']['travel'], result['objective']),
+            'optimum_feasible': bool(result['feasible']),
+            'travel_limit': result['travel_limit_m'],
+            'quantity': result['location'], 'travel': result.get('travel', 'seat travel')}
+
+
+def _draw_pareto(ax, pareto: dict[str, Any]) -> None:
+    travel, aw = (np.array(v, float) for v in zip(*pareto['points']))
+    ax.plot(travel, aw, 'o-', ms=4, lw=1, label=f'Pareto front (NSGA-II, {len(travel)} points)')
+    ax.plot(*pareto['nominal'], 's', ms=8, color='tab:red', label='nominal seat')
+    ax.plot(*pareto['optimum'], '*', ms=13, color='tab:green',
+            label='chosen optimum' + ('' if pareto['optimum_feasible'] else ' (INFEASIBLE)'))
+    ax.axvline(pareto['travel_limit'], ls='--', color='grey',
+               label=f"travel limit {pareto['travel_limit']:g} m")
+    ax.set_xlabel(f"seat travel, {pareto['travel']} (m)")
+    ax.set_ylabel(f"a_w of {pareto['quantity']} (m/s$^2$)")
+    ax.set_title('comfort against seat travel', fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def series_png(path: str, series: dict[str, Any], pareto: dict[str, Any] | None = None) -> None:
+    """:func:`before_after_png` of a ``series`` dict filled by the request layer.
+
+    With ``pareto`` (:func:`comfort_pareto_series`) the same file gets a second panel below
+    the before/after one: the front a_w against travel, nominal and chosen optimum marked,
+    the travel limit dashed."""
+    args = (series['t'], series['curves'], series['title'], series.get('xlabel', 'time (s)'),
+            series.get('ylabel', 'seat acceleration (m/s$^2$)'), bool(series.get('log', False)))
+    if pareto is None:
+        before_after_png(path, *args)
+        return
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 8))
+    _draw_curves(top, *args)
+    _draw_pareto(bottom, pareto)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

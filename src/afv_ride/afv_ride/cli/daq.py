@@ -1,8 +1,11 @@
 """`afv-ride daq`: import seat-accelerometer recordings into bags, replay them, repair bags.
 
-    afv-ride daq import FILE --out BAG [--rate HZ] [--time-column] [--units m/s2|g|V] ...
+    afv-ride daq import FILE --out BAG [--rate HZ] [--time-column] [--value-column N] ...
     afv-ride daq replay BAG [--rate R] [--fast] [--start-offset S] [--loop] [--restamp]
-    afv-ride daq recover BAG       (a bag whose writer was killed)
+    afv-ride daq recover BAG       (a bag whose writer was killed; an intact one is left alone)
+
+Errors (a missing or unreadable bag, a start offset past the end, ...) are one line
+'afv-ride daq ACTION: error: ...' and exit status 2.
 """
 from __future__ import annotations
 
@@ -25,11 +28,15 @@ def register(sub) -> None:
     imp.add_argument('file', metavar='FILE', help='ASCII/CSV recording')
     imp.add_argument('--out', required=True, metavar='BAG', help='output bag directory (new)')
     imp.add_argument('--rate', type=float, metavar='HZ',
-                     help='sample rate of a one-column file [Hz] (paper: 100000)')
+                     help='sample rate [Hz] of a file without a time column (paper: 100000)')
     imp.add_argument('--time-column', action='store_true',
-                     help='the first column is time [s], the last the acceleration')
+                     help='the first column is time [s]; the acceleration is the last column '
+                          'unless --value-column says otherwise')
     imp.add_argument('--value-column', type=int, metavar='N',
-                     help='0-based column of the acceleration (default: the last)')
+                     help='0-based column of the acceleration. Without it: a one-column file '
+                          'is the acceleration (give --rate); with --time-column the last '
+                          'column is; a file of several columns needs --time-column and/or '
+                          '--value-column (refused otherwise)')
     imp.add_argument('--units', default='m/s2', choices=['m/s2', 'g', 'V'],
                      help='units of the acceleration column (default m/s2)')
     imp.add_argument('--sensitivity-mv-per-g', type=float, metavar='X',
@@ -61,10 +68,12 @@ def register(sub) -> None:
     rep.add_argument('--fast', action='store_true',
                      help='as fast as possible on simulation time (publishes /clock)')
     rep.add_argument('--start-offset', type=float, default=0.0, metavar='S',
-                     help='skip the first S seconds')
+                     help='skip the first S seconds (at most the bag\'s duration, first to '
+                          'last message)')
     rep.add_argument('--loop', action='store_true',
                      help='start again at the end (/clock and restamped stamps keep increasing; '
-                          'without --restamp the recorded stamps repeat)')
+                          'without --restamp the recorded stamps repeat); stop with Ctrl-C or '
+                          'SIGTERM (clean stop: summary printed, exit status 0)')
     rep.add_argument('--restamp', action='store_true',
                      help='re-base header stamps to the graph clock: play start + bag time / '
                           'rate (the /clock value with --fast)')
@@ -104,21 +113,103 @@ def run_import(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Name (and logger name) of the replay node; its log lines are left to this command.
+REPLAY_NODE_NAME = 'daq_replay'
+
+
+def _check_replay_bag(args: argparse.Namespace):
+    """What can be refused before ROS starts: a missing, unreadable or empty bag, or a
+    ``--start-offset`` past its last message. Raises (one line, exit 2); returns the info."""
+    from afv_ride.bags import bag_info
+    info = bag_info(args.bag)      # BagNotFoundError / BagTruncatedError name the bag
+    if not info.message_count:
+        raise CliError(f'bag {args.bag} has no messages')
+    span_ns = info.end_ns - info.start_ns
+    if int(round(args.start_offset * 1e9)) > span_ns:   # the node's rounding and its >=
+        raise CliError(f'--start-offset {args.start_offset:g} s is beyond the end of bag '
+                       f'{args.bag}: it is {info.duration_s:.6g} s long (first to last '
+                       f'message), so nothing would be replayed')
+    return info
+
+
+class _StopSignals:
+    """SIGINT and SIGTERM raise ``KeyboardInterrupt`` once, in the main thread, while active.
+
+    rclpy's own handlers are not installed (``SignalHandlerOptions.NO``): they shut the
+    context down from the signal, under a timer callback that is still publishing (the
+    SIGTERM traceback). Here the context stays valid until the node is destroyed and
+    rclpy shut down. ``stopping`` set: later signals are ignored (clean-up runs to its end).
+    """
+
+    def __init__(self) -> None:
+        self.stopping = False
+        self._previous: dict = {}
+
+    def _handler(self, signum, frame) -> None:     # noqa: ARG002 - signal handler signature
+        if not self.stopping:
+            self.stopping = True
+            raise KeyboardInterrupt
+
+    def __enter__(self) -> '_StopSignals':
+        import signal
+        import threading
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._previous[sig] = signal.signal(sig, self._handler)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import signal
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+
+
 def run_replay(args: argparse.Namespace) -> int:
+    """Play the bag; Ctrl-C and SIGTERM stop it cleanly (summary printed, exit status 0).
+
+    A signal before ROS starts (while the bag is checked) ends the command like Ctrl-C
+    anywhere else in ``afv-ride`` (status 130, no traceback). Errors: one line, exit 2;
+    with ``--json`` the result document (with its ``error``) is printed first.
+    """
     if not 0.01 <= args.rate <= 1000.0:
         raise CliError(f'--rate must be in [0.01, 1000], got {args.rate:g}')
     if args.start_offset < 0.0:
         raise CliError(f'--start-offset must be >= 0 s, got {args.start_offset:g}')
+    with _StopSignals() as signals:
+        info = _check_replay_bag(args)
+        result = _replay(args, info, signals)
+    if args.json:
+        emit_json(result)
+    if result['error']:
+        raise CliError(result['error'])
+    if not args.json:
+        print(f'{args.bag}: {result["published"]} messages replayed')
+    return 0
+
+
+def _replay(args: argparse.Namespace, info, signals: _StopSignals) -> dict:
     from afv_dynamics.nodes.runner import localhost_only
     localhost_only()        # DDS on the loopback, whatever the caller's environment
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rclpy.logging import LoggingSeverity, get_logger_level, set_logger_level
     from rclpy.parameter import Parameter
+    from rclpy.signals import SignalHandlerOptions
 
     from afv_ride.nodes.daq_replay_node import DaqReplayNode
-    rclpy.init(args=[])
+
+    if not args.json:
+        print(f'replaying {args.bag}: {info.message_count} messages, {info.duration_s:.6g} s, '
+              f'on {", ".join(info.topics)}'
+              + (' (fast, publishing /clock)' if args.fast else f' at {args.rate:g}x'),
+              file=sys.stderr)
     node = None
+    log_level = None
     try:
+        rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+        # the node logs its start, end and errors; this command reports them once itself
+        log_level = get_logger_level(REPLAY_NODE_NAME)
+        set_logger_level(REPLAY_NODE_NAME, LoggingSeverity.FATAL)
         node = DaqReplayNode(parameter_overrides=[
             Parameter('bag_path', value=str(args.bag)), Parameter('rate', value=float(args.rate)),
             Parameter('fast', value=bool(args.fast)),
@@ -132,32 +223,35 @@ def run_replay(args: argparse.Namespace) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        signals.stopping = True
         result = {'bag': str(args.bag), 'published': node.published if node else 0,
                   'loops': node.loops if node else 0, 'done': bool(node and node.done),
-                  'error': node.error if node else 'node not created'}
+                  'error': node.error if node else None}
         if node is not None:
-            node.destroy_node()
+            node.destroy_node()         # before the context goes
         rclpy.try_shutdown()
-    if args.json:
-        emit_json(result)
-    elif result['error']:
-        print(f'afv-ride daq replay: error: {result["error"]}', file=sys.stderr)
-    else:
-        print(f'{args.bag}: {result["published"]} messages replayed')
-    return 1 if result['error'] else 0
+        if log_level is not None:
+            set_logger_level(REPLAY_NODE_NAME, log_level)
+    return result
 
 
 def run_recover(args: argparse.Namespace) -> int:
-    from afv_ride.bags import recover_bag
+    from afv_ride.bags import bag_info, recover_bag
     report = recover_bag(args.bag)
+    if report.already_complete:     # nothing recovered: report what the intact bag holds
+        info = bag_info(report.path)
+        counts = {topic: t.message_count for topic, t in info.topics.items()}
+        messages = info.message_count
+    else:
+        counts, messages = dict(report.counts), report.message_count
     payload = {'bag': str(report.path), 'already_complete': report.already_complete,
-               'messages': report.message_count, 'counts': report.counts,
+               'messages': messages, 'counts': counts,
                'chunks': report.chunks_recovered, 'bytes_lost': report.bytes_lost,
                'original_file': str(report.original_file)}
     if args.json:
         emit_json(payload)
     elif report.already_complete:
-        print(f'{report.path}: complete, nothing to do')
+        print(f'{report.path}: complete ({messages} messages), nothing to do')
     else:
         print(f'{report.path}: {report.message_count} messages in {report.chunks_recovered} '
               f'chunks recovered, {report.bytes_lost} bytes at the end lost; the damaged file '

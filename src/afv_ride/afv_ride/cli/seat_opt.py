@@ -27,8 +27,6 @@ stroke. The cushion sag m_occupant g / Kth is reported, not limited.
 """
 from __future__ import annotations
 
-import json
-
 import argparse
 
 from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
@@ -111,10 +109,14 @@ def register(sub) -> None:
     for name in ('seat_stiffness', 'seat_damping', 'cushion_stiffness', 'cushion_damping'):
         p.add_argument(f'--bound-{name.replace("_", "-")}', type=_pair, metavar='LOW,HIGH',
                        dest=f'bound_{name}')
-    p.add_argument('--pareto', action='store_true', help='comfort: NSGA-II front too')
+    p.add_argument('--pareto', action='store_true',
+                   help='comfort: also the NSGA-II front of a_w against seat travel (a table '
+                        'in the text output, "pareto" in the JSON, a panel of --png)')
     p.add_argument('--png', metavar='FILE',
                    help='before/after plot of the seat acceleration, nominal vs optimised '
-                        '(Figs 8(a) and 9); a PSD for comfort on iso8608')
+                        '(Figs 8(a) and 9); a PSD for comfort on iso8608. With --pareto the '
+                        'same FILE gets a second panel below: the front, a_w vs travel, '
+                        'with the nominal seat, the chosen optimum and the travel limit marked')
     add_json_flag(p)
     p.set_defaults(func=run)
 
@@ -161,8 +163,9 @@ def run(args) -> int:
     series: dict | None = {} if args.png else None
     result = run_request(build_request(args), series)
     if args.png:
-        from afv_seat_opt.report import series_png
-        series_png(args.png, series)
+        from afv_seat_opt.report import comfort_pareto_series, series_png
+        series_png(args.png, series,
+                   comfort_pareto_series(result) if result.get('pareto') else None)
         result['png'] = args.png
     if args.json:
         emit_json(result)
@@ -171,7 +174,7 @@ def run(args) -> int:
     return 0
 
 
-def _print_before_after(result: dict) -> None:
+def _print_before_after(result: dict, plot_line: bool = True) -> None:
     block = result['before_after']
     preset = ('preset: not used (track applied directly)' if block.get('base') == 'track'
               else f"preset: {block['preset']}")
@@ -184,7 +187,7 @@ def _print_before_after(result: dict) -> None:
     rows.append(['improvement %'] + [('-' if gain[k] is None else f'{gain[k]:.1f}')
                                      for k in ('peak', 'rms', 'weighted_rms')])
     print_table(rows, ['', 'peak', 'r.m.s.', 'Wk r.m.s.'])
-    if result.get('png'):
+    if plot_line and result.get('png'):
         print(f"plot: {result['png']}")
 
 
@@ -218,28 +221,97 @@ def _print(result: dict) -> None:
               f"{base['base']} ({base['description']}); F of eqs 18-22 (ERRATA 10)")
         _print_before_after(result)
     else:
-        print(json.dumps({k: result[k] for k in ('preset', 'road', 'location', 'travel_limit_m',
-                                                 'static_sag_limit_m')}))
-        nom = result['nominal']
-        rows = [['nominal', f"{nom['seat_stiffness']:.0f}", f"{nom['seat_damping']:.0f}",
-                 f"{nom['figures']['weighted_rms']:.4f}", f"{nom['figures']['travel']:.4f}",
-                 f"{nom['static_sag_m']['seat_suspension']:.4f}"],
-                ['optimum', f"{result['Kp']:.0f}", f"{result['Cp']:.0f}",
-                 f"{result['objective']:.4f}", f"{result['figures']['travel']:.4f}",
-                 f"{result['static_sag_m']['seat_suspension']:.4f}"]]
-        print_table(rows, ['seat suspension', 'Ks = Kp N/m', 'Cs = Cp N s/m', 'a_w m/s^2',
-                           'travel m', 'static sag m'])
-        info = result['bounds_info']
-        kp_low = info['seat_stiffness_lower_bound']
-        if kp_low is not None:
-            derived = info['static_sag_min_seat_stiffness']
-            print(f"Kp lower bound in force: {kp_low}"
-                  + (f" (Kp >= {derived:.0f} N/m from the static sag limit)" if derived else '')
-                  + "; optimum on a bound: "
-                  + (', '.join(f'{k} {v}' for k, v in result['active_bounds'].items() if v)
-                     or 'none'))
-        print(f"cushion Kth {result['cushion_stiffness']:.0f} N/m, Cth "
-              f"{result['cushion_damping']:.0f} N s/m, static sag "
-              f"{result['static_sag_m']['cushion']:.4f} m (not limited)")
-        print(f"improvement over the nominal seat: {result['improvement_percent']:.1f} %")
-        _print_before_after(result)
+        _print_comfort(result)
+
+
+#: Relative slack of the limits, the same as the core's ``feasible`` flag.
+_LIMIT_SLACK = 1e-9
+
+
+def _violations(result: dict) -> list[str]:
+    """The limits the comfort optimum breaks, each with by how much."""
+    out = []
+    travel, limit = result['figures']['travel'], result['travel_limit_m']
+    if travel > limit * (1 + _LIMIT_SLACK):
+        out.append(f"seat travel {travel:.4g} m > travel limit {limit:.4g} m, by "
+                   f"{travel - limit:.4g} m (+{100 * (travel - limit) / limit:.0f} %)")
+    sag, sag_limit = result['static_sag_m']['seat_suspension'], result['static_sag_limit_m']
+    if sag_limit and sag > sag_limit * (1 + _LIMIT_SLACK):
+        out.append(f"static sag {sag:.4g} m > static sag limit {sag_limit:.4g} m, by "
+                   f"{sag - sag_limit:.4g} m (+{100 * (sag - sag_limit) / sag_limit:.0f} %)")
+    return out
+
+
+def _on_bounds(result: dict) -> str:
+    """'Kp on the upper bound 200000 N/m (user), ...' or 'none'."""
+    from afv_seat_opt.comfort_opt import SYMBOLS
+    named = []
+    for name, where in result['active_bounds'].items():
+        if not where:
+            continue
+        side, source = where.split(' ', 1)
+        value = result['bounds'][name][0 if side == 'lower' else 1]
+        unit = 'N/m' if name.endswith('stiffness') else 'N s/m'
+        named.append(f"{SYMBOLS[name]} = {result[name]:.6g} on the {side} bound "
+                     f"{value:.6g} {unit} {source}")
+    return ', '.join(named) or 'none'
+
+
+def _print_comfort(result: dict) -> None:
+    from afv_seat_opt.comfort_opt import SYMBOLS
+    speed = (f"{result['speed_kmh']:g} km/h" if 'speed_kmh' in result and
+             not isinstance(result['speed_kmh'], list) else
+             f"{', '.join(f'{v:g}' for v in result['speeds_kmh'])} km/h")
+    sag_limit = result['static_sag_limit_m']
+    print(f"comfort: minimise a_w of {result['location']}, {result['road']} at {speed}, "
+          f"preset {result['preset']}; travel limit {result['travel_limit_m']:g} m "
+          f"({result['travel']}), static sag limit "
+          + (f"{sag_limit:g} m" if sag_limit else 'off'))
+    broken = _violations(result)
+    if not result['feasible']:
+        nominal = result['nominal']
+        print('WARNING: no feasible seat within the bounds: the search found none; the '
+              'optimum below is the least-violating seat found and breaks a limit: '
+              + ('; '.join(broken) if broken else "see 'feasible' in --json")
+              + ('' if nominal['feasible'] else
+                 f"; the nominal seat is infeasible too (travel "
+                 f"{nominal['figures']['travel']:.4g} m)")
+              + '. Relax --travel-limit/--static-sag-limit or widen the bounds.')
+    nom = result['nominal']
+    rows = [['nominal', f"{nom['seat_stiffness']:.0f}", f"{nom['seat_damping']:.0f}",
+             f"{nom['figures']['weighted_rms']:.4f}", f"{nom['figures']['travel']:.4f}",
+             f"{nom['static_sag_m']['seat_suspension']:.4f}"],
+            ['optimum' + ('' if result['feasible'] else ' (INFEASIBLE)'),
+             f"{result['Kp']:.0f}", f"{result['Cp']:.0f}",
+             f"{result['objective']:.4f}", f"{result['figures']['travel']:.4f}",
+             f"{result['static_sag_m']['seat_suspension']:.4f}"]]
+    print_table(rows, ['seat suspension', 'Ks = Kp N/m', 'Cs = Cp N s/m', 'a_w m/s^2',
+                       'travel m', 'static sag m'])
+    info = result['bounds_info']
+    kp_low = info['seat_stiffness_lower_bound']
+    if kp_low is not None:
+        derived = info['static_sag_min_seat_stiffness']
+        print(f"Kp lower bound in force: {kp_low}"
+              + (f" (Kp >= {derived:.0f} N/m from the static sag limit)" if derived else ''))
+    print(f"optimum on a bound (within {100 * result['active_bounds_tolerance']:g} % of the "
+          f"log10 width of the box): {_on_bounds(result)}")
+    print(f"cushion Kth {result['cushion_stiffness']:.0f} N/m, Cth "
+          f"{result['cushion_damping']:.0f} N s/m, static sag "
+          f"{result['static_sag_m']['cushion']:.4f} m (not limited)")
+    print(f"improvement over the nominal seat: {result['improvement_percent']:.1f} %"
+          + ('' if result['feasible'] else ' (INFEASIBLE optimum, see the WARNING)'))
+    _print_before_after(result, plot_line=False)
+    if result.get('pareto'):
+        variables = result['variables']
+        print(f"Pareto front (NSGA-II, a_w against travel, sorted by travel, "
+              f"{len(result['pareto'])} points):")
+        rows = [[str(n)] + [f'{p[v]:.0f}' for v in variables]
+                + [f"{p['weighted_rms']:.4f}", f"{p['travel']:.4f}",
+                   'yes' if p['travel'] <= result['travel_limit_m'] else 'no']
+                for n, p in enumerate(result['pareto'], 1)]
+        units = {v: 'N/m' if v.endswith('stiffness') else 'N s/m' for v in variables}
+        print_table(rows, ['#'] + [f'{SYMBOLS[v]} {units[v]}' for v in variables]
+                    + ['a_w m/s^2', 'travel m', 'within travel limit'])
+    if result.get('png'):
+        print(f"plot: {result['png']}"
+              + (' (before/after above, Pareto front below)' if result.get('pareto') else ''))
