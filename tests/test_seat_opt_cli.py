@@ -10,8 +10,11 @@ independent simulations as oracles.
   inputs sampled here by hand; the travel is read from 'seat_travel.displacement'; the static
   sag (m_occupant + m_seat) g / Kp from the masses and g of plausible.yaml typed out here.
 """
+import contextlib
+import io
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -233,10 +236,32 @@ def test_malformed_bounds_are_refused_by_the_parser(capsys):
     assert '--bound-kt' in capsys.readouterr().err
 
 
-def test_pareto_front_of_comfort_against_seat_travel(capsys):
+def run_quietly(argv):
+    """main(argv) with stdout captured (for module-scoped fixtures): (status, stdout)."""
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        status = main(argv)
+    return status, buffer.getvalue()
+
+
+PARETO = ['seat-opt', '--method', 'comfort', '--pareto', '--population', '8',
+          '--generations', '4', '--seed', '5']
+
+
+@pytest.fixture(scope='module')
+def pareto_runs(tmp_path_factory):
+    """The same seeded --pareto run twice: JSON, and text with --png."""
+    status, text = run_quietly(PARETO + ['--json'])
+    assert status == 0
+    png = tmp_path_factory.mktemp('pareto') / 'front.png'
+    status, out = run_quietly(PARETO + ['--png', str(png)])
+    assert status == 0
+    return json.loads(text), out, png
+
+
+def test_pareto_front_of_comfort_against_seat_travel(pareto_runs):
     """NSGA-II front: mutually non-dominated, a real trade-off, each point re-run by hand."""
-    result = run_json(capsys, 'seat-opt', '--method', 'comfort', '--pareto',
-                      '--population', '8', '--generations', '4', '--seed', '5')
+    result = pareto_runs[0]
     points = result['pareto']
     assert len(points) >= 2
     f = np.array([[p['weighted_rms'], p['travel']] for p in points])
@@ -283,6 +308,132 @@ def test_comfort_text_output_names_the_seat_suspension_and_its_sag(capsys):
     out = capsys.readouterr().out
     assert 'Ks = Kp N/m' in out and 'static sag m' in out
     assert 'Kp lower bound in force: static_sag_limit' in out
+    # text mode prints no JSON; a feasible result has no warning
+    assert not any(line.lstrip().startswith('{') for line in out.splitlines())
+    assert 'WARNING' not in out
+
+
+def test_pareto_front_is_a_text_table_and_a_png_panel(pareto_runs):
+    """Text: one row per JSON point (index, Kp, Cp, a_w, travel, within the 0.05 m default
+    travel limit), in the JSON order; no JSON in the text. PNG: a real PNG, two panels
+    stacked (before/after above, front below: taller than wide, 8 x 8 in at 120 dpi)."""
+    result, out, png = pareto_runs
+    lines = [line.split() for line in out.splitlines()]
+    start = next(i for i, line in enumerate(out.splitlines())
+                 if line.startswith('Pareto front'))
+    assert f"{len(result['pareto'])} points" in out.splitlines()[start]
+    assert lines[start + 1] == ['#', 'Kp', 'N/m', 'Cp', 'N', 's/m', 'a_w', 'm/s^2', 'travel',
+                                'm', 'within', 'travel', 'limit']
+    rows = lines[start + 3:start + 3 + len(result['pareto'])]
+    for n, (row, p) in enumerate(zip(rows, result['pareto']), 1):
+        assert row == [str(n), f"{p['seat_stiffness']:.0f}", f"{p['seat_damping']:.0f}",
+                       f"{p['weighted_rms']:.4f}", f"{p['travel']:.4f}",
+                       'yes' if p['travel'] <= 0.05 else 'no'], (n, row)
+    assert not any(line.lstrip().startswith(('{', '[')) for line in out.splitlines())
+    data = png.read_bytes()
+    assert data[:8] == PNG_MAGIC and data[12:16] == b'IHDR'
+    width, height = int.from_bytes(data[16:20], 'big'), int.from_bytes(data[20:24], 'big')
+    assert (width, height) == (960, 960)
+    assert f'plot: {png} (before/after above, Pareto front below)' in out
+
+
+#: --travel-limit 1 mm: below what any seat in the box reaches on the paper track (the
+#: nominal seat travels 6 mm); seeded, small budget.
+INFEASIBLE = ['seat-opt', '--method', 'comfort', '--travel-limit', '0.001', '--population',
+              '4', '--generations', '6', '--seed', '3']
+
+
+@pytest.fixture(scope='module')
+def infeasible_runs():
+    status, text = run_quietly(INFEASIBLE + ['--json'])
+    assert status == 0
+    status, out = run_quietly(INFEASIBLE)
+    assert status == 0                       # infeasible is a result, not an error
+    return json.loads(text), out
+
+
+def test_comfort_text_warns_when_the_travel_limit_cannot_be_met(infeasible_runs):
+    """The optimum re-run by hand breaks the 1 mm limit: the text says so in a WARNING line
+    with the travel and the excess (4 significant digits); the JSON keeps feasible false."""
+    result, out = infeasible_runs
+    assert result['feasible'] is False
+    _, travel = comfort_run_by_hand(result['Kp'], result['Cp'])
+    peak = float(np.abs(travel).max())
+    assert peak > 0.001
+    _, nominal_travel = comfort_run_by_hand(90000.0, 400.0)
+    assert np.abs(nominal_travel).max() > 0.001            # the nominal seat breaks it too
+    assert (OCCUPANT + SEAT) * G / result['Kp'] <= 0.075   # the static sag is within its limit
+    warnings = [line for line in out.splitlines() if line.startswith('WARNING')]
+    assert len(warnings) == 1
+    assert warnings[0].startswith('WARNING: no feasible seat within the bounds:')
+    found = re.search(r'seat travel ([0-9.e-]+) m > travel limit ([0-9.e-]+) m, by '
+                      r'([0-9.e-]+) m \(\+(\d+) %\)', warnings[0])
+    assert found, warnings[0]
+    assert float(found[1]) == pytest.approx(peak, rel=1e-3)
+    assert float(found[2]) == 0.001
+    assert float(found[3]) == pytest.approx(peak - 0.001, rel=2e-3)
+    assert int(found[4]) == pytest.approx(100 * (peak - 0.001) / 0.001, abs=1)
+    assert 'static sag' not in warnings[0] and 'nominal seat is infeasible too' in warnings[0]
+    assert 'optimum (INFEASIBLE)' in out
+    assert re.search(r'improvement over the nominal seat: [0-9.-]+ % \(INFEASIBLE', out)
+    assert not any(line.lstrip().startswith('{') for line in out.splitlines())
+
+
+def on_bound_by_hand(value, low, high):
+    """'lower', 'upper' or None: within 1 % of the box's log10 width of a bound."""
+    tol = 0.01 * math.log10(high / low)
+    if math.log10(value / low) <= tol:
+        return 'lower'
+    return 'upper' if math.log10(high / value) <= tol else None
+
+
+def test_an_optimum_close_to_its_bounds_is_reported_on_them(infeasible_runs):
+    """The review's case: an optimum pressed against the box stops short of the bounds
+    (here Kp a little under 200000 N/m, Cp a little over 50 N s/m) and was reported as
+    'none'. Each variable by hand against the box (Kp from the 0.075 m static sag by hand up
+    to 200000, Cp 50..5000): the text names exactly the bounds it is within 1 % of."""
+    result, out = infeasible_runs
+    kp_min = (OCCUPANT + SEAT) * G / 0.075
+    boxes = {'Kp': (kp_min, 200000.0, 'N/m'), 'Cp': (50.0, 5000.0, 'N s/m')}
+    line = next(line for line in out.splitlines() if line.startswith('optimum on a bound'))
+    assert line.startswith('optimum on a bound (within 1 % of the log10 width of the box):')
+    near_not_on = 0
+    for symbol, (low, high, unit) in boxes.items():
+        value = result[symbol]
+        side = on_bound_by_hand(value, low, high)
+        if side is None:
+            assert f'{symbol} =' not in line
+            continue
+        bound = low if side == 'lower' else high
+        near_not_on += abs(value - bound) > 1e-6 * bound
+        source = 'static_sag_limit' if (symbol, side) == ('Kp', 'lower') else 'user'
+        found = re.search(rf'{symbol} = ([0-9.e+]+) on the {side} bound ([0-9.e+]+) '
+                          rf'{unit} \({source}\)', line)
+        assert found, line
+        assert float(found[1]) == pytest.approx(value, rel=1e-5)
+        assert float(found[2]) == pytest.approx(bound, rel=1e-5)
+    assert near_not_on >= 1          # the case the old 1e-6 relative tolerance missed
+    assert result['active_bounds_tolerance'] == 0.01
+
+
+def test_an_optimum_forced_onto_bounds_names_them(capsys):
+    """Cp capped at 300 N s/m and Kp floored by the 0.075 m static sag: the optimum sits on
+    both, and re-run by hand, moving either inwards (stiffer Kp, softer Cp) worsens a_w."""
+    assert main(['seat-opt', '--method', 'comfort', '--bound-seat-damping', '50,300',
+                 '--population', '4', '--generations', '3', '--seed', '3']) == 0
+    out = capsys.readouterr().out
+    line = next(line for line in out.splitlines() if line.startswith('optimum on a bound'))
+    kp_min = (OCCUPANT + SEAT) * G / 0.075
+    kp = re.search(r'Kp = ([0-9.e+]+) on the lower bound ([0-9.e+]+) N/m \(static_sag_limit\)',
+                   line)
+    cp = re.search(r'Cp = ([0-9.e+]+) on the upper bound 300 N s/m \(user\)', line)
+    assert kp and cp, line
+    assert float(kp[2]) == pytest.approx(kp_min, rel=1e-5)
+    kp, cp = float(kp[1]), float(cp[1])
+    aw = figures(comfort_run_by_hand(kp, cp)[0], 500.0)['weighted_rms']
+    assert figures(comfort_run_by_hand(1.05 * kp, cp)[0], 500.0)['weighted_rms'] > aw
+    assert figures(comfort_run_by_hand(kp, 0.95 * cp)[0], 500.0)['weighted_rms'] > aw
+    assert 'WARNING' not in out
 
 
 def test_help_says_what_ks_cs_mean_per_method(capsys):
@@ -290,3 +441,4 @@ def test_help_says_what_ks_cs_mean_per_method(capsys):
         main(['seat-opt', '--help'])
     out = capsys.readouterr().out
     assert 'CUSHION' in out and 'SEAT SUSPENSION' in out and '--static-sag-limit' in out
+    assert 'second panel' in ' '.join(out.split())
