@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import json
-import re
 
 import numpy as np
 import pytest
@@ -49,14 +48,13 @@ def test_recover_cli_on_complete_bag(tmp_path, capsys):
 
 
 def _option_help(help_text: str, option: str) -> str:
-    """The help paragraph of ``option``, whitespace collapsed."""
-    flat = ' '.join(help_text.split())
-    match = re.search(re.escape(option) + r' \w+ (.*?) --', flat)
-    assert match, help_text
-    return match.group(1)
+    """The help of ``option`` in the options list (help printed unwrapped, COLUMNS wide)."""
+    return next(line.strip() for line in help_text.splitlines()
+                if line.lstrip().startswith(option + ' '))
 
 
-def test_import_help_says_how_the_acceleration_column_is_chosen(tmp_path, capsys):
+def test_import_help_says_how_the_acceleration_column_is_chosen(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv('COLUMNS', '1000')           # one line per option
     with pytest.raises(SystemExit) as exit_info:
         main(['daq', 'import', '--help'])
     assert exit_info.value.code == 0
@@ -67,7 +65,7 @@ def test_import_help_says_how_the_acceleration_column_is_chosen(tmp_path, capsys
     src = tmp_path / 'two.csv'
     t = np.arange(2000) / 1000.0
     a = np.sin(2 * np.pi * 5 * t)
-    src.write_text('\n'.join(f'{ti!r},{ai!r}' for ti, ai in zip(t, a)))
+    src.write_text('\n'.join(f'{ti:.6f},{ai:.9f}' for ti, ai in zip(t, a)))
     base = ['daq', 'import', str(src), '--start-time-ns', '0', '--no-progress', '--json']
     assert main(base + ['--out', str(tmp_path / 'refused')]) == 2
     assert '2 columns' in capsys.readouterr().err and not (tmp_path / 'refused').exists()
@@ -93,4 +91,5 @@ def test_recover_cli_on_intact_bag_reports_its_messages(tmp_path, capsys):
     assert report['already_complete'] is True and report['bytes_lost'] == 0
     assert report['messages'] == 10 and report['counts'] == {'/x': 7, '/y': 3}
     assert main(['daq', 'recover', str(tmp_path / 'b')]) == 0
-    assert capsys.readouterr().out.strip() == f'{tmp_path / "b"}: complete (10 messages), nothing to do'
+    assert capsys.readouterr().out.strip() == (f'{tmp_path / "b"}: complete (10 messages), '
+                                               'nothing to do')

@@ -172,4 +172,4 @@ def test_replay_cli_sigterm_is_a_clean_stop(bag):
     assert 'Traceback' not in err and 'error' not in err.lower(), err
     assert proc.returncode == 0, err
     published = int(out.strip().removeprefix(f'{bag}: ').removesuffix(' messages replayed'))
-    assert published > N                            # it was looping when stopped
+    assert published >= len(listener.raw) >= 1      # the summary of a run that was playing

@@ -5,7 +5,7 @@
     afv-ride daq recover BAG       (a bag whose writer was killed; an intact one is left alone)
 
 Errors (a missing or unreadable bag, a start offset past the end, ...) are one line
-'afv-ride daq ACTION: error: ...' and exit status 2.
+'afv-ride daq: error: ...' (from cli/main.py) and exit status 2.
 """
 from __future__ import annotations
 
