@@ -67,17 +67,13 @@ class Collector:
     @classmethod
     def from_bag(cls, bag_path) -> Collector:
         """The seat and head accelerations recorded in a bag."""
-        from afv_ride.bags import open_bag
+        from afv_ride.bags import read_series
         collector = cls()
-        wanted = {topics.SEAT_IMU: 'seat', topics.HEAD_IMU: 'head'}
-        with open_bag(bag_path) as reader:
-            connections = [c for c in reader.connections if c.topic in wanted]
-            for conn, _, raw in reader.messages(connections=connections):
-                msg = reader.deserialize(raw, conn.msgtype)
-                where = wanted[conn.topic]
-                collector.stamps_ns[where].append(
-                    msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
-                collector.values[where].append(msg.linear_acceleration.z)
+        for where, topic in (('seat', topics.SEAT_IMU), ('head', topics.HEAD_IMU)):
+            stamps, values = read_series(bag_path, topic, 'linear_acceleration.z',
+                                         msgtype='sensor_msgs/msg/Imu', stamps_ns=True)
+            collector.stamps_ns[where] = stamps.tolist()
+            collector.values[where] = values.tolist()
         return collector
 
     def series(self, where: str) -> tuple[np.ndarray, np.ndarray]:

@@ -42,11 +42,9 @@ the before/after plot (see :func:`afv_seat_opt.report.series_png`).
 from __future__ import annotations
 
 import json
-import math
 from typing import Any
 
-import numpy as np
-
+from afv_dynamics.jsonable import jsonable
 from afv_seat_opt.errors import SeatOptError, check_nonnegative, check_positive
 
 METHODS = ('invariant-closed-form', 'invariant-ga', 'comfort')
@@ -189,23 +187,6 @@ def _comfort(req: dict[str, Any], series: dict[str, Any] | None = None) -> dict[
                                     'cushion_damping')}
         series.update(comfort_series(problem, problem.nominal(), best))
     return out
-
-
-def jsonable(obj: Any) -> Any:
-    """numpy scalars/arrays -> plain values; non-finite floats -> None."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(float(obj)) else None
-    return obj
 
 
 def to_json(result: dict[str, Any]) -> str:

@@ -136,17 +136,18 @@ def _field_getter(field_path: str):
 
 
 def read_series(bag: str | Path, topic: str, field: str, *, msgtype: str | None = None,
-                stamp: str = 'header') -> tuple[np.ndarray, np.ndarray]:
+                stamp: str = 'header', stamps_ns: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """``(t_s, values)`` of ``field`` (dotted, e.g. ``linear_acceleration.z`` or ``position[2]``).
 
     ``stamp='header'`` takes times from ``header.stamp``, ``'receive'`` from the bag's
-    record time. ``msgtype``, if given, is checked against the topic's type.
+    record time. ``msgtype``, if given, is checked against the topic's type. With
+    ``stamps_ns`` the times are exact integer nanoseconds (int64) instead of float seconds.
     """
     if stamp not in ('header', 'receive'):
         raise BagError(f"stamp must be 'header' or 'receive', got {stamp!r}")
     path = Path(bag)
     getter = _field_getter(field)
-    times: list[float] = []
+    times: list[float | int] = []
     values: list[float] = []
     with open_bag(path) as reader:
         connections = _select(reader, path, [topic])
@@ -167,13 +168,16 @@ def read_series(bag: str | Path, topic: str, field: str, *, msgtype: str | None 
                     if header is None:
                         raise BagTopicError(f'bag {path}: topic {topic} ({conn.msgtype}) has no '
                                             "header; use stamp='receive'")
-                    times.append(header.stamp.sec + header.stamp.nanosec * 1e-9)
+                    sec, nanosec = header.stamp.sec, header.stamp.nanosec
+                    times.append(sec * 1_000_000_000 + nanosec if stamps_ns
+                                 else sec + nanosec * 1e-9)
                 else:
-                    times.append(t_ns * 1e-9)
+                    times.append(t_ns if stamps_ns else t_ns * 1e-9)
                 values.append(float(value))
         except (AnyReaderError, EOFError, OSError) as exc:
             raise BagTruncatedError(f'bag {path}: topic {topic}: reading failed: {exc}') from None
-    return np.asarray(times, dtype=float), np.asarray(values, dtype=float)
+    return (np.asarray(times, dtype=np.int64 if stamps_ns else float),
+            np.asarray(values, dtype=float))
 
 
 def read_imu_series(bag: str | Path, topic: str) -> tuple[np.ndarray, np.ndarray]:

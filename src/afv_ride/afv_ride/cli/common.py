@@ -3,11 +3,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from typing import Any
 
-import numpy as np
+from afv_dynamics.jsonable import jsonable
 
 
 class CliError(Exception):
@@ -26,26 +25,8 @@ def add_preset_option(parser: argparse.ArgumentParser) -> None:
                              "ERRATA 8; default) or a YAML parameter file")
 
 
-def to_jsonable(obj: Any) -> Any:
-    """Convert numpy scalars/arrays and non-finite floats into plain JSON values."""
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        value = float(obj)
-        return value if math.isfinite(value) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
-
-
 def emit_json(payload: Any) -> None:
-    json.dump(to_jsonable(payload), sys.stdout, indent=2)
+    json.dump(jsonable(payload), sys.stdout, indent=2)
     sys.stdout.write('\n')
 
 
