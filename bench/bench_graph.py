@@ -7,13 +7,18 @@
    Baselines measured in the same run: (a) the raw rclpy pub/sub throughput of one
    small message type in one process, from which the best possible real-time factor
    for the graph's message count follows; (b) the model core alone (offline batch).
-2. End-to-end latency terrain -> seat acceleration in real-time mode: a probe node
-   timestamps each wheel input and the seat acceleration of the same stamp as it
-   receives them (median and p99).
+2. Latency terrain -> seat acceleration in real-time mode, per real-time tick size
+   (terrain ``realtime_batch``, samples per tick): a probe node in the graph takes the wall
+   time at which it receives the seat acceleration of each sample. End-to-end = that time
+   minus the sample's stamp (its due time on the wall clock: includes the wait in the
+   terrain's tick, transport, the model step); in-graph = that time minus the time the
+   probe received the wheel input of the same stamp (the old measure, without the tick
+   wait). Median and p99 of each, against the target (<= 0.5 ms median, <= 1 ms p99).
 3. Where the time goes: a profiled fast run, its time split by category.
 
-Run:  .venv/bin/python bench/bench_graph.py [--duration 6] [--repeats 2]
-DDS stays on the loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST); the domain is
+Run:  .venv/bin/python bench/bench_graph.py [--duration 6] [--repeats 2] [--ticks 1 2 5 10]
+      [--latency-duration 4] [--no-profile]
+DDS stays on the loopback (afv_dynamics.executables.localhost_only); the domain is
 ROS_DOMAIN_ID or 77.
 """
 from __future__ import annotations
@@ -27,7 +32,9 @@ import tempfile
 import time
 from pathlib import Path
 
-os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+from afv_dynamics.executables import localhost_only  # stdlib only: before rclpy loads
+
+localhost_only()              # the loopback Fast DDS profile
 os.environ.setdefault('ROS_DOMAIN_ID', '77')
 
 import numpy as np  # noqa: E402
@@ -42,6 +49,8 @@ from afv_ride.graph import run_graph  # noqa: E402
 from afv_ride.runs import RunSpec, run_offline  # noqa: E402
 
 TARGET_RTF = 5.0
+TARGET_LATENCY_MEDIAN_S = 0.5e-3
+TARGET_LATENCY_P99_S = 1.0e-3
 
 
 def raw_throughput(n: int = 20000) -> float:
@@ -90,9 +99,11 @@ def fast_runs(spec: RunSpec, repeats: int) -> list[tuple[str, float, int]]:
     return rows
 
 
-def latency(spec: RunSpec) -> np.ndarray:
+def latency(spec: RunSpec, realtime_batch: int) -> tuple[np.ndarray, np.ndarray]:
+    """(end-to-end, in-graph) latencies (s) of every sample of a real-time run."""
     seen_input: dict[int, int] = {}
-    latencies: list[int] = []
+    end_to_end: list[int] = []
+    in_graph: list[int] = []
 
     def probe(ctx):
         node = rclpy.create_node('bench_latency_probe', context=ctx)
@@ -101,17 +112,30 @@ def latency(spec: RunSpec) -> np.ndarray:
             seen_input[stamp_to_ns(msg.header.stamp)] = time.perf_counter_ns()
 
         def on_seat(msg: Imu) -> None:
-            sent = seen_input.pop(stamp_to_ns(msg.header.stamp), None)
-            if sent is not None:
-                latencies.append(time.perf_counter_ns() - sent)
+            now_wall, now = time.time_ns(), time.perf_counter_ns()
+            stamp_ns = stamp_to_ns(msg.header.stamp)
+            # Real-time stamps are the samples' due times on the system clock.
+            end_to_end.append(now_wall - stamp_ns)
+            received = seen_input.pop(stamp_ns, None)
+            if received is not None:
+                in_graph.append(now - received)
 
         node.create_subscription(JointState, topics.WHEEL_INPUTS, on_input,
                                  topics.SIMULATION_CHAIN)
         node.create_subscription(Imu, topics.SEAT_IMU, on_seat, topics.SIMULATION_CHAIN)
         return [node]
 
-    run_graph(spec, bag_path=None, mode='realtime', extra_nodes=probe)
-    return np.array(latencies) * 1e-9
+    run_graph(spec, bag_path=None, mode='realtime', extra_nodes=probe,
+              terrain_parameters={'realtime_batch': realtime_batch})
+    return np.array(end_to_end) * 1e-9, np.array(in_graph) * 1e-9
+
+
+def latency_rows(spec: RunSpec, ticks: list[int]) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    return [(batch, *latency(spec, batch)) for batch in ticks]
+
+
+def _us(seconds: float) -> str:
+    return f'{seconds * 1e6:6.0f} us'
 
 
 CATEGORIES = (
@@ -159,6 +183,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--duration', type=float, default=6.0, help='simulated seconds per run')
     parser.add_argument('--repeats', type=int, default=2)
+    parser.add_argument('--ticks', type=int, nargs='+', default=[1, 2, 5, 10],
+                        help='real-time tick sizes (terrain realtime_batch) to measure')
+    parser.add_argument('--latency-duration', type=float, default=4.0,
+                        help='simulated seconds per real-time latency run')
+    parser.add_argument('--no-profile', action='store_true', help='skip the profiled run')
     args = parser.parse_args()
     spec = RunSpec(duration_s=args.duration)
     samples = int(round(args.duration * spec.sample_rate_hz))
@@ -183,11 +212,26 @@ def main() -> None:
         bound = throughput / (per_sample * spec.sample_rate_hz)
         verdict = 'PASS' if rtf >= TARGET_RTF else 'MISS'
         print(f'{label:30s} {rtf:6.2f} {rtf / TARGET_RTF:8.2f}x {rtf / bound:11.2f}x  {verdict}')
-    lat = latency(RunSpec(duration_s=min(args.duration, 4.0)))
     print()
-    print(f'end-to-end latency terrain -> seat acceleration (real-time mode, {lat.size} samples): '
-          f'median {np.median(lat) * 1e6:.0f} us, p99 {np.percentile(lat, 99) * 1e6:.0f} us, '
-          f'max {lat.max() * 1e6:.0f} us')
+    rate = spec.sample_rate_hz
+    print(f'latency terrain -> seat acceleration, real-time mode, '
+          f'{args.latency_duration:g} s at {rate:g} Hz per tick size (target: median <= '
+          f'{TARGET_LATENCY_MEDIAN_S * 1e3:g} ms, p99 <= {TARGET_LATENCY_P99_S * 1e3:g} ms, '
+          'end to end):')
+    print(f'{"realtime_batch":>14s} {"tick":>7s} {"samples":>7s}  {"end-to-end median/p99/max":>27s}'
+          f'  {"in-graph median/p99":>20s}')
+    for batch, e2e, inside in latency_rows(RunSpec(duration_s=args.latency_duration),
+                                           args.ticks):
+        verdict = ('PASS' if np.median(e2e) <= TARGET_LATENCY_MEDIAN_S
+                   and np.percentile(e2e, 99) <= TARGET_LATENCY_P99_S else 'MISS')
+        print(f'{batch:14d} {batch / rate * 1e3:5.1f}ms {e2e.size:7d}  '
+              f'{_us(np.median(e2e))} / {_us(np.percentile(e2e, 99))} / {_us(e2e.max())}  '
+              f'{_us(np.median(inside))} / {_us(np.percentile(inside, 99))}  {verdict}')
+    fast_rtf = max(rtf for _, rtf, _ in rows)
+    print(f'fast mode in the same run: best real-time factor {fast_rtf:.2f} '
+          f'({"PASS" if fast_rtf >= TARGET_RTF else "MISS"} against >= {TARGET_RTF:g})')
+    if args.no_profile:
+        return
     print()
     print('where the time goes (profiled fast run with recorder, share of Python-visible time):')
     for name, share in profile(spec):

@@ -38,7 +38,7 @@ def main() -> None:
     problem.evaluate(problem.nominal())   # warm-up: imports and the track inputs
     one_comfort = _time(lambda: problem.evaluate(problem.nominal()), 5)
     t0 = time.perf_counter()
-    c = optimise_comfort(problem, seed=1)
+    c = optimise_comfort(problem)          # seed 1: the request default
     wall = time.perf_counter() - t0
     print(f'comfort Kp, Cp on the paper track 40 km/h ({problem.preset}): {wall:.2f} s '
           f'(target < 60 s), {c["n_evaluations"]} evaluations, a_w {c["objective"]:.4f} m/s^2, '

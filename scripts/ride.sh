@@ -5,6 +5,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/setup.sh
-export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# DDS on the loopback (the project's Fast DDS profile unless the caller set one)
+eval "$(.venv/bin/python -m afv_dynamics.executables)"
 export MPLBACKEND=Agg
 exec .venv/bin/afv-ride ride "$@"

@@ -16,7 +16,7 @@ want="$(cat requirements.txt src/*/setup.py src/*/setup.cfg src/*/package.xml | 
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     .venv/bin/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
     # Editable installs: console scripts land in .venv/bin (setup.cfg's lib/<pkg> paths are for colcon).
-    for pkg in afv_dynamics afv_terrain afv_seat_opt afv_ride; do
+    for pkg in afv_interfaces afv_dynamics afv_terrain afv_seat_opt afv_ride; do
         .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e "src/$pkg"
     done
     echo "$want" > "$stamp"

@@ -4,8 +4,13 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/setup.sh
-# DDS stays on the loopback; this run gets its own domain (tests derive theirs from it).
-export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# DDS stays on the loopback: the project's Fast DDS profile unless the caller set one
+# (afv_dynamics.executables.localhost_only, which every test and executable applies too);
+# this run gets its own domain (tests derive theirs from it).
+eval "$(.venv/bin/python -m afv_dynamics.executables)"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 80) + 10 ))}"
 export MPLBACKEND=Agg
-exec .venv/bin/python -m pytest -q -p no:cacheprovider src/afv_dynamics/test src/afv_terrain/test src/afv_seat_opt/test src/afv_ride/test tests "$@"
+.venv/bin/python -m pytest -q -p no:cacheprovider src/afv_interfaces/test src/afv_dynamics/test src/afv_terrain/test src/afv_seat_opt/test src/afv_ride/test tests "$@"
+# Then the tests that need no ROS 2 under Python 3.12, as on a real Jazzy install
+# (skipped, with a line saying so, where no Python 3.12 is to be had).
+bash scripts/test-py312.sh "$@"

@@ -81,13 +81,13 @@ def test_ride_json_equals_offline_simulation(capsys, tmp_path):
 
 
 def test_seat_opt_method1_reproduces_the_paper(capsys):
-    result = run_json(capsys, 'seat-opt', '--method', 'invariant-closed-form')
+    result = run_json(capsys, 'seat-opt', 'invariant-closed-form')
     assert result['Ks'] == pytest.approx(10891.0, abs=0.5)     # section 4.4.1
     assert result['Cs'] == pytest.approx(806.94, abs=0.01)
 
 
 def test_seat_opt_method2_beats_the_papers_point(capsys):
-    result = run_json(capsys, 'seat-opt', '--method', 'invariant-ga', '--seed', '2')
+    result = run_json(capsys, 'seat-opt', 'invariant-ga', '--seed', '2')
     assert {'ms', 'mt', 'Cs', 'Ks', 'Kt', 'objective'} <= set(result)
     assert result['objective'] < 2.85e39 / 1e10                  # ERRATA 10
     assert 60 <= result['ms'] <= 62 and 72000 <= result['Kt'] <= 108000
@@ -100,8 +100,9 @@ def test_seat_opt_method2_beats_the_papers_point(capsys):
     (['freqresp', '--input', 'wheel_9'], 'wheel_9'),
     (['simulate', '--profile', 'csv'], '--csv'),
     (['simulate', '--duration', '1e9'], 'duration'),
-    (['simulate', '--seat-stiffness', '-5'], 'seat_stiffness'),
-    (['seat-opt', '--method', 'invariant-ga', '--bound-ks', '50000,40000'], 'ks'),
+    (['simulate', '--seat-stiffness', '-5'], '--seat-stiffness'),
+    (['seat-opt', 'invariant-ga', '--cushion-stiffness-bounds-n-per-m', '50000', '40000'],
+     'cushion_stiffness_bounds'),
 ])
 def test_bad_input_is_a_clear_error(capsys, argv, expected):
     assert main(argv) == 2
@@ -109,6 +110,7 @@ def test_bad_input_is_a_clear_error(capsys, argv, expected):
     assert expected.lower() in err.lower(), err
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize('argv, expected', [
     (['dynamics_node', '--ros-args', '-p', 'model_preset:=bogus'], "unknown preset 'bogus'"),
     (['dynamics_node', '--ros-args', '-p', 'seat_stiffness:=-5.0'], 'seat_stiffness'),
@@ -142,26 +144,49 @@ def test_ride_refuses_a_bag_that_is_not_a_daq_recording(capsys, tmp_path):
 
 
 def test_ride_stopped_by_ctrl_c_leaves_a_readable_bag(tmp_path):
+    """SIGINT once seat accelerations are flowing (seen by a subscriber of our own): exit 130,
+    no traceback, and a closed bag whose counts a second reader (mcap) confirms."""
     import os
     import signal
     import subprocess
     import sys
-    import time
     from pathlib import Path
 
+    import rclpy
+    from mcap.reader import make_reader
+    from sensor_msgs.msg import Imu
+
+    from afv_dynamics import topics
+    from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
     from afv_ride.bags import bag_info
     bag = tmp_path / 'stopped'
     proc = subprocess.Popen([str(Path(sys.executable).parent / 'afv-ride'), 'ride', '--realtime',
                              '--duration', '30', '--record', str(bag)],
                             env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline and not any(bag.glob('*.mcap')):
-        time.sleep(0.1)
-    time.sleep(1.5)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=30)
+    try:
+        with ros_context() as ctx:
+            seen = []
+            probe = rclpy.create_node('ctrl_c_probe', context=ctx)
+            probe.create_subscription(Imu, topics.SEAT_IMU, seen.append,
+                                      topics.SIMULATION_CHAIN)
+            with executor_with(ctx, probe) as ex:
+                assert spin_until(ex, lambda: len(seen) >= 200 or proc.poll() is not None,
+                                  120.0), 'no seat acceleration within 120 s'
+        assert proc.poll() is None, proc.communicate()
+    finally:
+        proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert 'Traceback' not in err and 'closed and readable' in err
     info = bag_info(bag)
-    assert info.topics['/dynamics/seat/imu'].message_count > 100
+    recorded = info.topics['/dynamics/seat/imu'].message_count
+    assert recorded >= 1
+    [mcap_file] = bag.glob('*.mcap')
+    with open(mcap_file, 'rb') as stream:
+        channels = {c.id: c.topic for c in make_reader(stream).get_summary().channels.values()}
+        stream.seek(0)
+        counted = sum(1 for _, channel, _ in make_reader(stream).iter_messages()
+                      if channel.topic == '/dynamics/seat/imu')
+    assert '/dynamics/seat/imu' in channels.values()
+    assert counted == recorded

@@ -1,9 +1,13 @@
-"""The colcon workspace builds the four ament_python packages; installed executables run."""
+"""The colcon workspace builds the five ament_python packages; installed executables run."""
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.ros     # colcon and the ROS 2 wheels: CPython 3.11 here
 
 REPO = Path(__file__).resolve().parents[1]
 COLCON = Path(sys.executable).parent / 'colcon'
@@ -21,14 +25,15 @@ def test_colcon_build_installs_runnable_executables(tmp_path):
          '--build-base', str(tmp_path / 'build'), '--install-base', str(tmp_path / 'install')],
         cwd=REPO / 'ros2_ws', capture_output=True, text=True, timeout=300)
     assert build.returncode == 0, build.stdout + build.stderr
-    assert 'Summary: 4 packages finished' in build.stdout, build.stdout
+    assert 'Summary: 5 packages finished' in build.stdout, build.stdout
     install = tmp_path / 'install'
     site = [str(p) for p in sorted(install.glob('*/lib/python3.11/site-packages'))]
     # Only the installed copies, not the editable sources (PYTHONPATH comes first).
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(site),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    for package, names in EXECUTABLES.items():
+    for package in ('afv_interfaces', *EXECUTABLES):
         assert (install / package / 'share' / package / 'package.xml').is_file()
+    for package, names in EXECUTABLES.items():
         for name in names:
             exe = install / package / 'lib' / package / name
             assert exe.is_file(), exe
@@ -45,3 +50,7 @@ def test_colcon_build_installs_runnable_executables(tmp_path):
     probe = subprocess.run([sys.executable, '-c', 'import afv_dynamics; print(afv_dynamics.__file__)'],
                            env=env, capture_output=True, text=True)
     assert str(install) in probe.stdout
+    # ... and the loopback Fast DDS profile, which the installed executables point DDS at
+    profile = subprocess.run([sys.executable, '-m', 'afv_dynamics.executables'], env=dict(
+        env, FASTRTPS_DEFAULT_PROFILES_FILE=''), capture_output=True, text=True)
+    assert f"FASTRTPS_DEFAULT_PROFILES_FILE={install}" in profile.stdout, profile.stdout

@@ -8,11 +8,12 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / 'src'
 ROS_PACKAGES = {'rclpy', 'std_msgs', 'sensor_msgs', 'geometry_msgs', 'diagnostic_msgs',
                 'std_srvs', 'rcl_interfaces', 'builtin_interfaces', 'rosgraph_msgs',
-                'afv_dynamics', 'afv_terrain', 'afv_seat_opt', 'afv_ride'}
+                'afv_interfaces', 'afv_dynamics', 'afv_terrain', 'afv_seat_opt', 'afv_ride'}
 LIBRARIES = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
              'matplotlib': 'python3-matplotlib', 'tqdm': 'python3-tqdm',
              'rosbags': 'python3-rosbags-pip', 'mcap': 'python3-mcap-pip',
-             'mcap_ros2': 'python3-mcap-ros2-support-pip', 'pymoo': 'python3-pymoo-pip'}
+             'mcap_ros2': 'python3-mcap-ros2-support-pip', 'pymoo': 'python3-pymoo-pip',
+             'foxglove': 'python3-foxglove-sdk-pip'}
 
 
 def imported_roots(package_dir: Path) -> set[str]:

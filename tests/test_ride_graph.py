@@ -93,6 +93,27 @@ def _wait_for_line(proc, text, timeout):
     raise AssertionError(f'no line with {text!r} within {timeout} s: {lines}')
 
 
+def _recorder_reports(counts, timeout):
+    """Wait until a recorder's /diagnostics status shows at least ``counts`` per topic."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+    seen: dict[str, int] = {}
+
+    def on_status(msg):
+        for status in msg.status:
+            if status.name.endswith(': bag'):
+                seen.update({v.key: int(v.value) for v in status.values if v.value.isdigit()})
+    with ros_context() as ctx:
+        probe = rclpy.create_node('recorder_probe', context=ctx)
+        probe.create_subscription(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS, on_status,
+                                  topics.STATUS)
+        with executor_with(ctx, probe) as ex:
+            return spin_until(ex, lambda: all(seen.get(t, 0) >= n for t, n in counts.items()),
+                              timeout)
+
+
 def test_graph_as_separate_processes(tmp_path):
     """terrain, dynamics and recorder as three processes, as the README shows."""
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -115,7 +136,9 @@ def test_graph_as_separate_processes(tmp_path):
              '-p', 'exit_when_done:=true'],
             env=env, capture_output=True, text=True, timeout=60)
         assert terrain.returncode == 0, terrain.stdout + terrain.stderr
-        time.sleep(1.5)
+        # Stop only once the recorder says (on /diagnostics) that the whole run is written.
+        want = {topics.WHEEL_INPUTS: 1000, topics.SEAT_IMU: 1000}
+        assert _recorder_reports(want, 60.0), f'recorder never reported {want}'
     finally:
         for proc in (dynamics, recorder):
             proc.send_signal(signal.SIGINT)

@@ -15,12 +15,13 @@ import io
 import json
 import math
 import re
+import sys
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from afv_ride.cli.main import main
+from afv_ride.cli.main import build_parser, main
 
 V = 40.0 / 3.6               # m/s, the paper's 40 km/h
 A, LAMBDA = 0.15, 4.0        # the paper's track: two waves A/2 (1 - cos), 0..0.15 m
@@ -75,7 +76,8 @@ def check_before_after(result, nominal_point, optimised_point):
     interpolation error of the base is at most max|xr''| dt^2 / 8 ~ 2.8e-6 m, which Kt/mt
     turns into ~0.026 m/s^2 of seat acceleration, about 1e-3 of the ~30 m/s^2 peak: hence
     rel 2e-3 on every figure (the error is second order in dt), and 0.1 percentage points on
-    the improvement, where most of it cancels."""
+    the improvement, where most of it cancels.
+    """
     block = result['before_after']
     rate = 1000.0
     t = np.arange(round((2 * LAMBDA / V + 3.0) * rate)) / rate
@@ -101,7 +103,7 @@ OCCUPANT, SEAT, G = 4.17 + 15.0 + 5.5 + 36.0, 10.0, 9.81
 
 def test_method1_gives_the_papers_numbers_and_its_before_after(capsys, tmp_path):
     png = tmp_path / 'method1.png'
-    result = run_json(capsys, 'seat-opt', '--method', 'invariant-closed-form', '--png', str(png))
+    result = run_json(capsys, 'seat-opt', 'invariant-closed-form', '--png', str(png))
     assert result['Ks'] == pytest.approx(10890.70, abs=0.005)      # section 4.4.1: 10891
     assert result['Cs'] == pytest.approx(806.94, abs=0.005)        # section 4.4.1: 806.94
     assert result['formula'] == 'corrected'
@@ -110,7 +112,7 @@ def test_method1_gives_the_papers_numbers_and_its_before_after(capsys, tmp_path)
 
 
 def test_method1_as_printed(capsys):
-    result = run_json(capsys, 'seat-opt', '--method', 'invariant-closed-form',
+    result = run_json(capsys, 'seat-opt', 'invariant-closed-form',
                       '--formula', 'as-printed')
     # eq 17 as printed, Cs = sqrt(Kt ms^3 mt (ms + 2 mt) / (ms mt)^4), by hand
     assert result['Cs'] == pytest.approx(math.sqrt(90000 * 61 ** 3 * 10 * 81 / 610 ** 4),
@@ -133,7 +135,7 @@ def objective_by_hand(ms, mt, cs, ks, kt):
 
 def test_method2_beats_the_papers_point_and_reports_its_before_after(capsys, tmp_path):
     png = tmp_path / 'method2.png'
-    result = run_json(capsys, 'seat-opt', '--method', 'invariant-ga', '--seed', '2',
+    result = run_json(capsys, 'seat-opt', 'invariant-ga', '--seed', '2',
                       '--png', str(png))
     assert {'ms', 'mt', 'Cs', 'Ks', 'Kt', 'objective'} <= set(result)
     point = {k: result[k] for k in ('ms', 'mt', 'Cs', 'Ks', 'Kt')}
@@ -149,19 +151,20 @@ def test_method2_beats_the_papers_point_and_reports_its_before_after(capsys, tmp
 
 
 def test_method1_on_the_floor_base_states_the_preset(capsys):
-    result = run_json(capsys, 'seat-opt', '--method', 'invariant-closed-form',
+    result = run_json(capsys, 'seat-opt', 'invariant-closed-form',
                       '--base', 'floor', '--preset', 'plausible')
     block = result['before_after']
     assert result['base'] == 'floor' and result['preset'] == 'plausible'
     assert block['base_description']['seat_x_m'] == 0.0
     # the chassis filters the track: the seat on the floor sees far less than on the track
-    track = run_json(capsys, 'seat-opt', '--method', 'invariant-closed-form')
+    track = run_json(capsys, 'seat-opt', 'invariant-closed-form')
     assert block['nominal']['peak'] < 0.5 * track['before_after']['nominal']['peak']
 
 
 def comfort_run_by_hand(kp, cp, rate=500.0, settle=3.0):
     """14-dof run of the plausible preset with seat Kp, Cp on the paper track at 40 km/h,
-    every wheel on the same ground lag_i = (x_1 - x_i)/V later: seat acceleration and travel."""
+    every wheel on the same ground lag_i = (x_1 - x_i)/V later: seat acceleration and travel.
+    """
     from afv_dynamics.model import build_model, load_preset, simulate
     params = load_preset('plausible').with_seat(kp, cp)
     x = np.asarray(params.vehicle.wheel_positions)
@@ -174,7 +177,7 @@ def comfort_run_by_hand(kp, cp, rate=500.0, settle=3.0):
 def test_comfort_improves_on_nominal_within_the_travel_limit(capsys, tmp_path):
     png = tmp_path / 'comfort.png'
     limit = 0.02
-    result = run_json(capsys, 'seat-opt', '--method', 'comfort', '--travel-limit', str(limit),
+    result = run_json(capsys, 'seat-opt', 'comfort', '--travel-limit-m', str(limit),
                       '--population', '4', '--generations', '3', '--seed', '3',
                       '--png', str(png))
     assert result['road'] == 'paper-track' and result['speed_kmh'] == 40.0
@@ -212,28 +215,38 @@ def test_comfort_improves_on_nominal_within_the_travel_limit(capsys, tmp_path):
 
 
 @pytest.mark.parametrize('argv, field', [
-    (['--method', 'invariant-ga', '--bound-ks', '50000,40000'], 'bounds.Ks'),
-    (['--method', 'invariant-ga', '--bound-ms=-1,62'], 'bounds.ms'),
-    (['--method', 'comfort', '--bound-seat-damping', '5000,50'], 'bounds.seat_damping'),
-    (['--method', 'comfort', '--bound-seat-stiffness', '0,1000'], 'bounds.seat_stiffness'),
-    (['--method', 'comfort', '--base', 'floor'], 'base'),
-    (['--method', 'invariant-closed-form', '--ms=-61'], 'ms'),
-    (['--method', 'invariant-closed-form', '--duration=-1'], 'duration'),
-    (['--method', 'comfort', '--static-sag-limit=-0.01'], 'static_sag_limit'),
-    (['--method', 'comfort', '--static-sag-limit', '0.075', '--bound-seat-stiffness',
-      '5000,9000'], 'static_sag_limit'),                       # needs Kp >= 9243.6 N/m
+    (['invariant-ga', '--cushion-stiffness-bounds-n-per-m', '50000', '40000'],
+     'cushion_stiffness_bounds_n_per_m: lower bound 50000 is above upper bound 40000'),
+    (['invariant-ga', '--occupant-mass-bounds-kg', '-1', '62'], 'occupant_mass_bounds_kg'),
+    (['invariant-ga', '--weights', '0', '0', '0', '0'], 'weights'),
+    (['comfort', '--seat-damping-bounds-n-s-per-m', '5000', '50'],
+     'seat_damping_bounds_n_s_per_m'),
+    (['comfort', '--seat-stiffness-bounds-n-per-m', '0', '1000'],
+     'seat_stiffness_bounds_n_per_m'),
+    (['invariant-closed-form', '--occupant-mass-kg=-61'], 'occupant_mass_kg'),
+    (['invariant-closed-form', '--duration-s=-1'], 'duration_s'),
+    (['comfort', '--static-sag-limit-m=-0.01'], 'static_sag_limit_m'),
+    (['comfort', '--static-sag-limit-m', '0.075', '--seat-stiffness-bounds-n-per-m',
+      '5000', '9000'], 'static_sag_limit_m'),                  # needs Kp >= 9243.6 N/m
 ])
 def test_bad_input_exits_2_naming_the_field(capsys, argv, field):
     assert main(['seat-opt', *argv]) == 2
     err = capsys.readouterr().err
-    assert field in err, err
+    assert field in err and len(err.strip().splitlines()) == 1, err
 
 
-def test_malformed_bounds_are_refused_by_the_parser(capsys):
+@pytest.mark.parametrize('argv, option', [
+    (['invariant-ga', '--seat-stiffness-bounds-n-per-m', '72000'],
+     '--seat-stiffness-bounds-n-per-m'),                      # one number, two expected
+    (['comfort', '--base', 'floor'], '--base'),     # the comfort method has no 2-dof base
+    (['invariant-ga', '--algorithm', 'pso'], '--algorithm'),
+    (['comfort', '--population', '2.5'], '--population'),
+])
+def test_malformed_options_are_refused_by_the_parser(capsys, argv, option):
     with pytest.raises(SystemExit) as done:
-        main(['seat-opt', '--method', 'invariant-ga', '--bound-kt', '72000'])
+        main(['seat-opt', *argv])
     assert done.value.code == 2
-    assert '--bound-kt' in capsys.readouterr().err
+    assert option in capsys.readouterr().err
 
 
 def run_quietly(argv):
@@ -244,7 +257,7 @@ def run_quietly(argv):
     return status, buffer.getvalue()
 
 
-PARETO = ['seat-opt', '--method', 'comfort', '--pareto', '--population', '8',
+PARETO = ['seat-opt', 'comfort', '--pareto', '--population', '8',
           '--generations', '4', '--seed', '5']
 
 
@@ -280,8 +293,9 @@ def test_pareto_front_of_comfort_against_seat_travel(pareto_runs):
 @pytest.mark.parametrize('limit', [0.1, 0.0])
 def test_static_sag_limit_option_reaches_the_optimiser(capsys, limit):
     """--static-sag-limit 0.1: Kp >= (m_occ + m_seat) g / 0.1 = 6932.7 N/m by hand; 0 disables
-    the limit and the optimum goes back below it, to the soft end of the default box."""
-    result = run_json(capsys, 'seat-opt', '--method', 'comfort', '--static-sag-limit',
+    the limit and the optimum goes back below it, to the soft end of the default box.
+    """
+    result = run_json(capsys, 'seat-opt', 'comfort', '--static-sag-limit-m',
                       str(limit), '--population', '4', '--generations', '3', '--seed', '3')
     kp_min = (OCCUPANT + SEAT) * G / 0.1
     assert result['static_sag_limit_m'] == limit
@@ -295,15 +309,15 @@ def test_static_sag_limit_option_reaches_the_optimiser(capsys, limit):
 
 
 def test_text_output_states_the_preset_or_that_none_is_used(capsys):
-    assert main(['seat-opt', '--method', 'invariant-closed-form', '--base', 'track']) == 0
+    assert main(['seat-opt', 'invariant-closed-form', '--base', 'track']) == 0
     out = capsys.readouterr().out
     assert 'preset: not used (track applied directly)' in out and 'preset None' not in out
-    assert main(['seat-opt', '--method', 'invariant-closed-form', '--base', 'floor']) == 0
+    assert main(['seat-opt', 'invariant-closed-form', '--base', 'floor']) == 0
     assert 'preset: plausible' in capsys.readouterr().out
 
 
 def test_comfort_text_output_names_the_seat_suspension_and_its_sag(capsys):
-    assert main(['seat-opt', '--method', 'comfort', '--population', '4', '--generations', '3',
+    assert main(['seat-opt', 'comfort', '--population', '4', '--generations', '3',
                  '--seed', '3']) == 0
     out = capsys.readouterr().out
     assert 'Ks = Kp N/m' in out and 'static sag m' in out
@@ -316,7 +330,8 @@ def test_comfort_text_output_names_the_seat_suspension_and_its_sag(capsys):
 def test_pareto_front_is_a_text_table_and_a_png_panel(pareto_runs):
     """Text: one row per JSON point (index, Kp, Cp, a_w, travel, within the 0.05 m default
     travel limit), in the JSON order; no JSON in the text. PNG: a real PNG, two panels
-    stacked (before/after above, front below: taller than wide, 8 x 8 in at 120 dpi)."""
+    stacked (before/after above, front below: taller than wide, 8 x 8 in at 120 dpi).
+    """
     result, out, png = pareto_runs
     lines = [line.split() for line in out.splitlines()]
     start = next(i for i, line in enumerate(out.splitlines())
@@ -325,7 +340,7 @@ def test_pareto_front_is_a_text_table_and_a_png_panel(pareto_runs):
     assert lines[start + 1] == ['#', 'Kp', 'N/m', 'Cp', 'N', 's/m', 'a_w', 'm/s^2', 'travel',
                                 'm', 'within', 'travel', 'limit']
     rows = lines[start + 3:start + 3 + len(result['pareto'])]
-    for n, (row, p) in enumerate(zip(rows, result['pareto']), 1):
+    for n, (row, p) in enumerate(zip(rows, result['pareto'], strict=True), 1):
         assert row == [str(n), f"{p['seat_stiffness']:.0f}", f"{p['seat_damping']:.0f}",
                        f"{p['weighted_rms']:.4f}", f"{p['travel']:.4f}",
                        'yes' if p['travel'] <= 0.05 else 'no'], (n, row)
@@ -339,7 +354,7 @@ def test_pareto_front_is_a_text_table_and_a_png_panel(pareto_runs):
 
 #: --travel-limit 1 mm: below what any seat in the box reaches on the paper track (the
 #: nominal seat travels 6 mm); seeded, small budget.
-INFEASIBLE = ['seat-opt', '--method', 'comfort', '--travel-limit', '0.001', '--population',
+INFEASIBLE = ['seat-opt', 'comfort', '--travel-limit-m', '0.001', '--population',
               '4', '--generations', '6', '--seed', '3']
 
 
@@ -354,7 +369,8 @@ def infeasible_runs():
 
 def test_comfort_text_warns_when_the_travel_limit_cannot_be_met(infeasible_runs):
     """The optimum re-run by hand breaks the 1 mm limit: the text says so in a WARNING line
-    with the travel and the excess (4 significant digits); the JSON keeps feasible false."""
+    with the travel and the excess (4 significant digits); the JSON keeps feasible false.
+    """
     result, out = infeasible_runs
     assert result['feasible'] is False
     _, travel = comfort_run_by_hand(result['Kp'], result['Cp'])
@@ -391,7 +407,8 @@ def test_an_optimum_close_to_its_bounds_is_reported_on_them(infeasible_runs):
     """The review's case: an optimum pressed against the box stops short of the bounds
     (here Kp a little under 200000 N/m, Cp a little over 50 N s/m) and was reported as
     'none'. Each variable by hand against the box (Kp from the 0.075 m static sag by hand up
-    to 200000, Cp 50..5000): the text names exactly the bounds it is within 1 % of."""
+    to 200000, Cp 50..5000): the text names exactly the bounds it is within 1 % of.
+    """
     result, out = infeasible_runs
     kp_min = (OCCUPANT + SEAT) * G / 0.075
     boxes = {'Kp': (kp_min, 200000.0, 'N/m'), 'Cp': (50.0, 5000.0, 'N s/m')}
@@ -418,8 +435,9 @@ def test_an_optimum_close_to_its_bounds_is_reported_on_them(infeasible_runs):
 
 def test_an_optimum_forced_onto_bounds_names_them(capsys):
     """Cp capped at 300 N s/m and Kp floored by the 0.075 m static sag: the optimum sits on
-    both, and re-run by hand, moving either inwards (stiffer Kp, softer Cp) worsens a_w."""
-    assert main(['seat-opt', '--method', 'comfort', '--bound-seat-damping', '50,300',
+    both, and re-run by hand, moving either inwards (stiffer Kp, softer Cp) worsens a_w.
+    """
+    assert main(['seat-opt', 'comfort', '--seat-damping-bounds-n-s-per-m', '50', '300',
                  '--population', '4', '--generations', '3', '--seed', '3']) == 0
     out = capsys.readouterr().out
     line = next(line for line in out.splitlines() if line.startswith('optimum on a bound'))
@@ -440,5 +458,49 @@ def test_help_says_what_ks_cs_mean_per_method(capsys):
     with pytest.raises(SystemExit):
         main(['seat-opt', '--help'])
     out = capsys.readouterr().out
-    assert 'CUSHION' in out and 'SEAT SUSPENSION' in out and '--static-sag-limit' in out
-    assert 'second panel' in ' '.join(out.split())
+    assert 'CUSHION' in out and 'SEAT SUSPENSION' in out
+    assert all(method in out for method in ('invariant-closed-form', 'invariant-ga', 'comfort'))
+    with pytest.raises(SystemExit):
+        main(['seat-opt', 'comfort', '--help'])
+    out = ' '.join(capsys.readouterr().out.split())
+    assert '--static-sag-limit-m' in out and 'second panel' in out
+    assert '(default: 0.075)' in out and '[m]' in out          # from the settings' spec
+
+
+class Terminal(io.StringIO):
+    """A stream that says it is a terminal."""
+
+    def isatty(self):
+        return True
+
+
+@pytest.mark.parametrize('stdout_tty, stderr_tty, json_flag, wanted', [
+    (True, True, False, True), (False, True, False, False), (True, False, False, False),
+    (True, True, True, False)])
+def test_a_progress_bar_only_for_a_terminal(stdout_tty, stderr_tty, json_flag, wanted):
+    from afv_ride.cli.seat_opt import progress_bar_wanted
+    streams = [Terminal() if tty else io.StringIO() for tty in (stdout_tty, stderr_tty)]
+    args = build_parser().parse_args(
+        ['seat-opt', 'invariant-closed-form'] + (['--json'] if json_flag else []))
+    assert progress_bar_wanted(args, *streams) is wanted
+
+
+@pytest.mark.parametrize('json_flag', [False, True])
+def test_seat_opt_on_a_terminal_draws_its_progress_bar_on_stderr(monkeypatch, json_flag):
+    """On a terminal the bar (tqdm) goes to stderr, the result to stdout; with --json, or
+    when stdout is not a terminal (every other test here), stderr stays empty.
+    """
+    out, err = Terminal(), Terminal()
+    monkeypatch.setattr(sys, 'stdout', out)
+    monkeypatch.setattr(sys, 'stderr', err)
+    assert main(['seat-opt', 'invariant-closed-form'] + (['--json'] if json_flag else [])) == 0
+    if json_flag:
+        assert err.getvalue() == '' and json.loads(out.getvalue())['Ks'] > 0
+    else:
+        assert 'seat-opt invariant-closed-form: 0 evaluations' in err.getvalue()
+        assert 'method 1 (eq 17)' in out.getvalue() and 'evaluations' not in out.getvalue()
+
+
+def test_seat_opt_not_on_a_terminal_prints_no_bar(capsys):
+    assert main(['seat-opt', 'invariant-closed-form']) == 0
+    assert capsys.readouterr().err == ''

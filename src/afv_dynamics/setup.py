@@ -8,7 +8,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={'': ['*.yaml', '*.csv', '*.json', 'presets/*.yaml', 'data/*.csv', 'data/*.json']},
+    package_data={'': ['*.yaml', '*.csv', '*.json', '*.xml', 'presets/*.yaml', 'data/*.csv',
+                       'data/*.json']},
     include_package_data=True,
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
@@ -24,7 +25,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'dynamics_node = afv_dynamics.nodes.dynamics_node:main',
+            'dynamics_node = afv_dynamics.entry_points:dynamics_node',
         ],
     },
 )

@@ -24,9 +24,10 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'afv-ride = afv_ride.cli.main:main',
-            'recorder_node = afv_ride.nodes.recorder_node:main',
-            'daq_replay_node = afv_ride.nodes.daq_replay_node:main',
+            'afv-ride = afv_ride.entry_points:afv_ride',
+            'recorder_node = afv_ride.entry_points:recorder_node',
+            'daq_replay_node = afv_ride.entry_points:daq_replay_node',
+            'live_view = afv_ride.entry_points:live_view',
         ],
     },
 )

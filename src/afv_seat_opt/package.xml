@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>afv_interfaces</exec_depend>
   <exec_depend>afv_dynamics</exec_depend>
   <exec_depend>afv_terrain</exec_depend>
   <exec_depend>std_msgs</exec_depend>

@@ -19,12 +19,14 @@ setup(
     zip_safe=False,
     maintainer='AFV Ride developers',
     maintainer_email='afv-ride@example.com',
-    description='Crew-seat suspension optimisation: 2-dof occupant-seat model, Invariant Points methods 1 and 2, ISO 2631-1 comfort optimisation, and the optimiser node.',
+    description='Crew-seat suspension optimisation: 2-dof occupant-seat model, Invariant '
+                'Points methods 1 and 2, ISO 2631-1 comfort optimisation, and the optimiser '
+                'node.',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'seat_optimiser_node = afv_seat_opt.nodes.seat_optimiser_node:main',
+            'seat_optimiser_node = afv_seat_opt.entry_points:seat_optimiser_node',
         ],
     },
 )

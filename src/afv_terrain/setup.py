@@ -24,7 +24,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'terrain_node = afv_terrain.nodes.terrain_node:main',
+            'terrain_node = afv_terrain.entry_points:terrain_node',
         ],
     },
 )

@@ -15,10 +15,13 @@ DYNAMICS_DIAGNOSTICS = '/diagnostics'        # diagnostic_msgs/DiagnosticArray
 DAQ_IMU = '/daq/seat/imu'                    # sensor_msgs/Imu, measured seat acceleration
 DAQ_STATUS = '/daq/status'                   # diagnostic_msgs/DiagnosticArray
 SEAT_PARAMETERS = '/seat_optimiser/result'   # std_msgs/String (JSON), latched
+SEAT_OPTIMISER_PROGRESS = '/seat_optimiser/progress'  # diagnostic_msgs/DiagnosticArray, STATUS
 CLOCK = '/clock'                             # rosgraph_msgs/Clock
 
 # --- services -------------------------------------------------------------
 SEAT_OPTIMISE = '/seat_optimiser/optimise'   # see afv_seat_opt.nodes.seat_optimiser_node
+SEAT_OPTIMISER_CANCEL = '/seat_optimiser/cancel'          # std_srvs/Trigger
+SEAT_OPTIMISER_GET_RESULT = '/seat_optimiser/get_result'  # std_srvs/Trigger
 
 WHEEL_NAMES = tuple(f'wheel_{i}' for i in range(1, 8))
 FRAME_CHASSIS = 'base_link'      # chassis frame at the c.g., x forward, z up (REP 103)

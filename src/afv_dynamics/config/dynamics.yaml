@@ -10,4 +10,5 @@ dynamics:
     state_divisor: 10           # state and body accelerations every N samples
     comfort_period_s: 1.0       # comfort and diagnostics period (s of input time)
     idle_reset_s: 2.0           # idle wall time that ends a run (0 = never)
+    max_lag_s: 0.05             # real-time runs: warn when outputs lag the wall clock more
     use_optimiser_result: false # take Kp, Cp from /seat_optimiser/result

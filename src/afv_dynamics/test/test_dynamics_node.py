@@ -122,22 +122,43 @@ def test_seat_parameters_apply_at_the_next_run(graph):
     np.testing.assert_allclose(got, np.r_[first, second], atol=1e-9 * np.abs(got).max())
 
 
+def _rosout_of(node, of) -> list[str]:
+    """The log lines of node ``of`` as they reach /rosout, collected by ``node``."""
+    from rcl_interfaces.msg import Log
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    logs: list[str] = []
+    node.create_subscription(
+        Log, '/rosout', lambda m: logs.append(m.msg) if m.name == of.get_name() else None,
+        QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                   durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    return logs
+
+
 def test_optimiser_result_is_picked_up_when_asked(graph):
+    """Each result is delivered before the next is sent (the topic is latched, depth 1):
+    evidence of delivery is the node's own log line on /rosout."""
     import json
 
     from std_msgs.msg import String
     ex, dyn, probe = graph
+    logs = _rosout_of(probe.node, dyn)
     assert dyn.set_parameters([Parameter('use_optimiser_result', value=True)])[0].successful
     pub = probe.node.create_publisher(String, topics.SEAT_PARAMETERS, topics.LATCHED)
-    pub.publish(String(data=json.dumps({'status': 'error', 'seat_stiffness': 1.0})))
+    before = dyn.get_parameter('seat_stiffness').value
+
+    def deliver(payload: str, log_text: str) -> None:
+        seen = len(logs)
+        pub.publish(String(data=payload))
+        assert spin_until(ex, lambda: any(log_text in m for m in logs[seen:]), 10.0), logs
+
+    deliver(json.dumps({'status': 'error', 'seat_stiffness': 1.0}), "status 'error'")
+    assert dyn.get_parameter('seat_stiffness').value == before     # an error carries no seat
     pub.publish(String(data=json.dumps({'status': 'done', 'seat_stiffness': 42000.0,
                                         'seat_damping': 900.0})))
     assert spin_until(ex, lambda: dyn.get_parameter('seat_stiffness').value == 42000.0, 5.0)
     assert dyn.get_parameter('seat_damping').value == 900.0
-    pub.publish(String(data='{not json'))          # logged, ignored, node alive
-    pub.publish(String(data=json.dumps({'status': 'done', 'seat_damping': -5.0})))
-    for _ in range(20):
-        ex.spin_once(timeout_sec=0.02)
+    deliver('{not json', 'not usable JSON')                          # logged, node alive
+    deliver(json.dumps({'status': 'done', 'seat_damping': -5.0}), 'optimiser result rejected')
     assert dyn.get_parameter('seat_damping').value == 900.0
 
 
@@ -226,10 +247,11 @@ def test_terrain_restart_starts_a_new_run_from_rest(graph):
         probe.send(int(stamps[k]), disp[k], vel[k])
     assert spin_until(ex, lambda: len(probe.seat) == 60, 10.0)
     # The terrain restarts: its 'started' status carries the first stamp of the new run.
+    # Send the next samples only once the node has taken it (its log line says so).
+    logs = _rosout_of(probe.node, dyn)
     status_pub.publish(diagnostic_array(int(stamps[60]), [diagnostic_status(
         'terrain', 'terrain', DiagnosticStatus.OK, 'started', {})]))
-    for _ in range(10):
-        ex.spin_once(timeout_sec=0.01)
+    assert spin_until(ex, lambda: any('terrain started a new run' in m for m in logs), 10.0)
     for k in range(60, 120):
         probe.send(int(stamps[k]), disp[k], vel[k])
     assert spin_until(ex, lambda: len(probe.seat) == 120, 10.0)

@@ -10,13 +10,18 @@ With ``replay_bag`` the DAQ replay node plays a seat-accelerometer recording bes
 the simulation (real-time mode only: both streams are stamped on the same wall
 clock, the replay with ``restamp``), the recorder keeps both, and the caller can
 compare them at the end (:func:`afv_ride.compare.compare_sources`).
+
+A run is complete when the dynamics node has stepped, and the recorder (or the collector)
+has received, every sample the terrain announced. A run whose consumers stop making
+progress after the terrain is done (samples lost on the way) ends as incomplete: the
+result says what is missing (:attr:`GraphRun.incomplete`) instead of passing the part seen
+off as the run. In realtime mode the result carries the dynamics node's lag behind the
+wall clock (:attr:`GraphRun.lag`).
 """
 from __future__ import annotations
 
 import os
-import signal
 import sys
-import threading
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -32,8 +37,9 @@ from sensor_msgs.msg import Imu
 from afv_dynamics import topics
 from afv_dynamics.nodes.dynamics_node import DynamicsNode
 from afv_dynamics.nodes.messages import stamp_to_ns
+from afv_dynamics.executables import StopRequest
 from afv_dynamics.nodes.runner import localhost_only
-from afv_ride.runs import RunSpec
+from afv_ride.runs import TERRAIN_FIELDS, RunSpec
 from afv_terrain.nodes.terrain_node import TerrainNode
 
 RECORDED_TOPICS = (topics.WHEEL_INPUTS, topics.SEAT_IMU, topics.HEAD_IMU,
@@ -46,8 +52,32 @@ RECORDED_TOPICS = (topics.WHEEL_INPUTS, topics.SEAT_IMU, topics.HEAD_IMU,
 EXECUTORS = {'events': EventsExecutor, 'single': SingleThreadedExecutor}
 
 
+#: After the terrain is done, consumers making no progress for this long (steady s) and
+#: this many executor spins have lost samples: the run ends as incomplete.
+STALL_S = 3.0
+STALL_SPINS = 100
+
+
 class GraphError(RuntimeError):
     """The graph did not complete its run."""
+
+
+def incomplete_reason(expected: int, stepped: int, runs: int, received: dict[str, int]
+                      ) -> str | None:
+    """What is missing from a run of ``expected`` samples (None: nothing).
+
+    ``stepped``: samples the dynamics node integrated in its current run; ``runs``: runs it
+    started (more than one means the model restarted from rest part-way); ``received``:
+    messages per topic the recorder or collector got.
+    """
+    missing = []
+    if stepped < expected:
+        missing.append(f'the dynamics node stepped {stepped} of {expected} samples')
+    if runs > 1:
+        missing.append(f'the dynamics node restarted its run {runs - 1} time(s) part-way')
+    missing += [f'{topic}: {count} of {expected} messages received'
+                for topic, count in received.items() if count < expected]
+    return '; '.join(missing) or None
 
 
 @dataclass
@@ -85,7 +115,7 @@ class Collector:
 class GraphRun:
     """What a completed graph run reports."""
 
-    samples: int
+    samples: int                   # samples the figures are of (the run's, when complete)
     sim_duration_s: float
     wall_s: float
     bag_path: str | None
@@ -94,25 +124,37 @@ class GraphRun:
     comfort: dict[str, Any]
     recorded: dict[str, int]
     interrupted: bool = False      # stopped by SIGINT/SIGTERM before the run was complete
+    incomplete: str | None = None  # what is missing when the run ended short (None: complete)
+    completeness: dict[str, Any] = field(default_factory=dict)   # the dynamics node's view
+    lag: dict[str, Any] = field(default_factory=dict)            # real-time lag (LagSummary)
+    live: dict[str, int] = field(default_factory=dict)   # messages sent to viewers, per topic
+
+    @property
+    def complete(self) -> bool:
+        return self.incomplete is None and not self.interrupted
 
     @property
     def real_time_factor(self) -> float:
         return self.sim_duration_s / self.wall_s if self.wall_s > 0 else float('inf')
 
 
-def _stop_on_signals() -> tuple[threading.Event, object]:
+def _stop_on_signals() -> tuple[StopRequest, object]:
     """SIGINT/SIGTERM set an event instead of raising inside a callback, so that a stopped
-    run still closes its bag; returns the event and a function restoring the handlers."""
-    stop = threading.Event()
-    if threading.current_thread() is not threading.main_thread():
-        return stop, lambda: None
-    previous = {sig: signal.signal(sig, lambda *_: stop.set())
-                for sig in (signal.SIGINT, signal.SIGTERM)}
+    run still closes its bag; returns the event and a function restoring the handlers.
 
-    def restore() -> None:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-    return stop, restore
+    The process's stop signals (:class:`afv_dynamics.executables.StopRequest`): once a
+    signal stopped the run, the ones that follow do not interrupt the caller either (the
+    ``afv-ride ride`` message saying where the bag is).
+    """
+    stop = StopRequest()
+    return stop, stop.release
+
+
+def _wait_for_viewer(ex, bridge, stop: StopRequest) -> None:
+    """Spin until a live viewer is subscribed to a channel (or a stop signal came)."""
+    bridge.discover()
+    while not stop.is_set() and not bridge.viewer_ready():
+        ex.spin_once(timeout_sec=0.05)
 
 
 def _make_executor(name: str, ctx: Context):
@@ -134,10 +176,8 @@ def _terrain_overrides(spec: RunSpec, mode: str) -> list[Parameter]:
                  Parameter('sample_rate_hz', value=float(spec.sample_rate_hz)),
                  Parameter('model_preset', value=spec.preset),
                  Parameter('mode', value=mode), Parameter('start_delay_s', value=0.3)]
-    names = {'amplitude': 'amplitude', 'wavelength': 'wavelength', 'road_class': 'iso_class',
-             'seed': 'seed', 'path': 'csv_path'}
     for key, value in spec.profile_options.items():
-        overrides.append(Parameter(names[key], value=value))
+        overrides.append(Parameter(TERRAIN_FIELDS[key], value=value))
     if mode == 'fast':
         # Ticks as often as the executor allows; flow control sets the pace.
         overrides += [Parameter('fast_period_s', value=0.0), Parameter('fast_batch', value=100)]
@@ -160,10 +200,22 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
               timeout_s: float | None = None, max_backlog: int = 200,
               run_metadata: str = '{}', executor: str = 'events',
               replay_bag: str | None = None, extra_nodes=None,
-              log_level: str = 'warn') -> GraphRun:
+              log_level: str = 'warn', replay_accept_partial: bool = False,
+              live=None, live_wait: bool = False,
+              terrain_parameters: dict | None = None) -> GraphRun:
     """Ride ``spec`` through the composed graph; record every topic to ``bag_path``.
 
+    ``terrain_parameters``: more terrain node parameters, e.g. ``{'realtime_batch': 10}``
+    (bench/bench_graph.py sweeps the real-time tick size with it).
+
+    ``replay_accept_partial``: play ``replay_bag`` even if it is marked as partial (an
+    interrupted import; see :mod:`afv_ride.bags.completeness`).
+
     ``extra_nodes(ctx)`` may return more nodes to spin in the same executor (probes).
+
+    ``live``: an :class:`afv_ride.live.LiveServer` (started and stopped by the caller) that
+    serves every topic of the graph while it runs (:mod:`afv_ride.nodes.live_view_node`);
+    with ``live_wait`` the terrain starts only once a viewer has subscribed to a channel.
     """
     if mode not in ('fast', 'realtime'):
         raise ValueError(f"mode: expected 'fast' or 'realtime', got {mode!r}")
@@ -172,6 +224,7 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
                          'and needs a bag to record both streams')
     if executor not in EXECUTORS:
         raise ValueError(f'executor: expected one of {", ".join(EXECUTORS)}, got {executor!r}')
+    spec.validate()     # the whole run, before any node or bag exists (what the nodes check)
     localhost_only()
     stop, restore_signals = _stop_on_signals()
     ctx = Context()
@@ -208,15 +261,31 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
             from afv_ride.nodes.daq_replay_node import DaqReplayNode
             replay = DaqReplayNode(context=ctx, parameter_overrides=[
                 Parameter('bag_path', value=str(replay_bag)), Parameter('rate', value=1.0),
-                Parameter('restamp', value=True), Parameter('wait_for_subscribers', value=1)])
+                Parameter('restamp', value=True), Parameter('wait_for_subscribers', value=1),
+                Parameter('accept_partial', value=bool(replay_accept_partial))])
             nodes.append(replay)
         if extra_nodes is not None:
             nodes.extend(extra_nodes(ctx))
-        terrain = TerrainNode(context=ctx, parameter_overrides=_terrain_overrides(spec, mode))
+        bridge = None
+        if live is not None:
+            from afv_ride.nodes.live_view_node import LiveViewNode
+            bridge = LiveViewNode(server=live, context=ctx)
+            nodes.append(bridge)
+        ex = _make_executor(executor, ctx)
+        for node in nodes:
+            ex.add_node(node)
+        if bridge is not None and live_wait:
+            _wait_for_viewer(ex, bridge, stop)
+        terrain = TerrainNode(context=ctx, parameter_overrides=_terrain_overrides(spec, mode) + [
+            Parameter(name, value=value) for name, value in (terrain_parameters or {}).items()])
         nodes.append(terrain)
+        ex.add_node(terrain)
         expected = terrain.run.sample_count
         if expected is None:
             raise ValueError('duration: an endless road needs a duration > 0 s for a ride run')
+        # In one process the graph knows the run; the terrain's 'started' status says the
+        # same, but a status delivered after the first samples must not leave it unknown.
+        dynamics.announce_run(expected, mode)
         if mode == 'fast':
             # Keep the terrain a bounded number of samples ahead of every consumer.
             def credit() -> int:
@@ -226,24 +295,28 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
                     consumed = len(collector.values['head'])
                 return max_backlog - (terrain.samples_published - consumed)
             terrain.flow_control = credit
-        ex = _make_executor(executor, ctx)
-        for node in nodes:
-            ex.add_node(node)
         if recorder is not None:   # discover every publisher before the first sample
             recorder._discover()
+        if bridge is not None:     # and serve them
+            bridge.discover()
         limit = timeout_s if timeout_s is not None else 60.0 + 20.0 * spec.duration_s
         start = time.monotonic()
         first_sample = None        # wall time when the terrain started streaming
 
-        def complete() -> bool:
-            if not terrain.done or (replay is not None and not replay.done):
-                return False
+        def received() -> dict[str, int]:
             if recorder is None:
-                return len(collector.values['head']) >= expected
+                return {topics.HEAD_IMU: len(collector.values['head'])}
             counts = recorder.message_counts
-            return all(counts.get(t, 0) >= expected for t in (
-                topics.WHEEL_INPUTS, topics.SEAT_IMU, topics.HEAD_IMU))
+            return {t: counts.get(t, 0)
+                    for t in (topics.WHEEL_INPUTS, topics.SEAT_IMU, topics.HEAD_IMU)}
 
+        def producers_done() -> bool:
+            return terrain.done and (replay is None or replay.done)
+
+        def complete() -> bool:
+            return producers_done() and all(n >= expected for n in received().values())
+
+        progress, last_progress, idle_spins = None, time.monotonic(), 0
         while not complete() and not stop.is_set():
             if time.monotonic() - start > limit:
                 raise GraphError(
@@ -253,6 +326,14 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
             ex.spin_once(timeout_sec=0.05)
             if first_sample is None and terrain.samples_published:
                 first_sample = time.monotonic()
+            seen = (dynamics.stream.counters.samples, tuple(received().values()))
+            if seen != progress:
+                progress, last_progress, idle_spins = seen, time.monotonic(), 0
+            elif producers_done():
+                idle_spins += 1
+                # Both bounds: a loaded machine that starves this loop is not a stall.
+                if idle_spins >= STALL_SPINS and time.monotonic() - last_progress > STALL_S:
+                    break       # samples were lost: incomplete_reason() says which
         wall = time.monotonic() - (first_sample or start)
         if stop.is_set():
             expected = dynamics.stream.counters.samples
@@ -262,6 +343,10 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
             ex.spin_once(timeout_sec=0.02)
         counters = dynamics.stream.counters.as_dict()
         comfort = dynamics.stream.comfort()
+        completeness = dynamics.completeness()
+        lag = dynamics.lag_summary().as_dict()
+        incomplete = None if stop.is_set() else incomplete_reason(
+            expected, completeness.samples_seen, dynamics.stream.counters.runs, received())
         if replay is not None and replay.error:
             raise GraphError(f'DAQ replay failed: {replay.error}')
         recorded = {}
@@ -270,11 +355,17 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
             recorded = recorder.message_counts
             collector = Collector.from_bag(recorder.bag_path)
         ex.shutdown()
-        return GraphRun(samples=expected, sim_duration_s=(expected - 1) / spec.sample_rate_hz,
+        samples = expected
+        if incomplete is not None:      # the figures are of what reached the collector
+            samples = len(collector.values['seat'])
+        return GraphRun(samples=samples,
+                        sim_duration_s=max(samples - 1, 0) / spec.sample_rate_hz,
                         wall_s=max(wall, 1e-9),
                         bag_path=None if recorder is None else str(recorder.bag_path),
                         collector=collector, counters=counters, comfort=comfort,
-                        recorded=recorded, interrupted=stop.is_set())
+                        recorded=recorded, interrupted=stop.is_set(), incomplete=incomplete,
+                        completeness=completeness.as_dict(), lag=lag,
+                        live={} if bridge is None else dict(bridge.forwarded))
     finally:
         for node in nodes:
             node.destroy_node()

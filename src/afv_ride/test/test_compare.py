@@ -8,9 +8,19 @@ import pytest
 from scipy import signal
 
 from afv_dynamics.comfort import weighting_response
-from afv_ride.compare import (AccelerationSignal, CompareError, SignalSourceError,
-                              apply_highpass, compare_signals, estimate_lag, parabolic_offset,
-                              read_text_signal, signal_figures)
+from afv_ride.compare import (
+    MIN_PEAK_CORRELATION,
+    MIN_PEAK_RATIO,
+    AccelerationSignal,
+    CompareError,
+    SignalSourceError,
+    apply_highpass,
+    compare_signals,
+    estimate_lag,
+    parabolic_offset,
+    read_text_signal,
+    signal_figures,
+)
 
 RATE = 1000.0
 
@@ -22,8 +32,8 @@ def transient(t, delay=0.0):
     return envelope * (np.sin(2 * np.pi * 3.0 * s) + 0.5 * np.sin(2 * np.pi * 7.3 * s))
 
 
-def sig(t, x, name='x'):
-    return AccelerationSignal(t, x, source=name)
+def sig(t, x, name='x', clock=None):
+    return AccelerationSignal(t, x, source=name, clock=clock)
 
 
 def test_sinusoid_rms_peak_crest_factor():
@@ -47,12 +57,13 @@ def test_weighted_rms_of_a_sinusoid_is_the_analogue_wk_gain(rate):
 def test_signal_against_itself():
     t = np.arange(0, 3.0, 1 / RATE)
     x = transient(t)
-    result = compare_signals(sig(t, x, 'a'), sig(t, x, 'b'))
+    result = compare_signals(sig(t, x, 'a', 'one clock'), sig(t, x, 'b', 'one clock'))
     assert result.correlation == pytest.approx(1.0, abs=1e-12)
     assert result.difference_rms == pytest.approx(0.0, abs=1e-9)
     assert result.weighted_rms_ratio == pytest.approx(1.0, abs=1e-12)
     assert result.lag_s == pytest.approx(0.0, abs=1e-6)
-    assert result.stamp_alignment == 'absolute'
+    assert result.stamp_alignment == 'absolute' and 'one clock' in result.stamp_reason
+    assert result.alignment_confident
 
 
 @pytest.mark.parametrize('delay', [0.01234, -0.0271, 0.1005])
@@ -104,8 +115,84 @@ def test_disjoint_stamps_line_up_the_starts():
 
 def test_partial_overlap_uses_the_common_interval():
     t = np.arange(0, 3.0, 1 / RATE)
-    result = compare_signals(sig(t + 0.5, transient(t)), sig(t, transient(t)), align=False)
+    result = compare_signals(sig(t + 0.5, transient(t)), sig(t, transient(t)), align=False,
+                             stamps='absolute')
     assert result.start_s == pytest.approx(0.5) and result.end_s == pytest.approx(2.999)
+
+
+def test_overlapping_stamps_are_no_clock_unless_the_sources_say_so():
+    """A starts 1 s after B on its stamps, but nothing says they share a clock: the first
+    samples are lined up and the content gives the lag (0.02 s), not the stamps (1.02 s).
+    """
+    t = np.arange(0, 3.0, 1 / RATE)
+    a, b = transient(t, 0.02), transient(t)
+    unknown = compare_signals(sig(t + 1.0, a), sig(t, b))
+    assert unknown.stamp_alignment == 'start' and 'no clock' in unknown.stamp_reason
+    assert unknown.stamp_offset_s == pytest.approx(1.0)
+    assert unknown.lag_s == pytest.approx(0.02, abs=0.05 / RATE)
+    shared = compare_signals(sig(t + 1.0, a, clock='run 7'), sig(t, b, clock='run 7'))
+    assert shared.stamp_alignment == 'absolute' and shared.stamp_offset_s == 0.0
+    assert shared.lag_s == pytest.approx(1.02, abs=0.05 / RATE)
+    # one clock, but disjoint stamp ranges: nothing to compare on it, so the starts
+    apart = compare_signals(sig(t + 10.0, a, clock='run 7'), sig(t, b, clock='run 7'))
+    assert apart.stamp_alignment == 'start' and 'do not overlap' in apart.stamp_reason
+    assert apart.lag_s == pytest.approx(0.02, abs=0.05 / RATE)
+
+
+def test_no_align_is_confident_only_on_a_known_clock():
+    t = np.arange(0, 3.0, 1 / RATE)
+    x = transient(t)
+    assert not compare_signals(sig(t, x), sig(t, x), align=False).alignment_confident
+    for result in (compare_signals(sig(t, x, clock='c'), sig(t, x, clock='c'), align=False),
+                   compare_signals(sig(t, x), sig(t, x), align=False, stamps='start')):
+        assert result.alignment_confident and '--no-align' in result.alignment_reason
+
+
+def doublet(t, centre, width=0.05):
+    """Zero-mean pulse: one positive correlation peak with itself, no side peaks."""
+    s = (t - centre) / width
+    return s * np.exp(-s ** 2)
+
+
+@pytest.mark.parametrize('echo', [0.5, 0.95])
+def test_peak_correlation_and_ratio_to_an_echo(echo):
+    """B = pulse + echo * pulse D later, A = the pulse: the Pearson correlation is
+    1 / sqrt(1 + echo^2) at lag 0 and echo / sqrt(1 + echo^2) at lag -D, ratio 1 / echo.
+    """
+    t = np.arange(0, 4.0, 1 / RATE)
+    spacing = 0.8
+    a = doublet(t, 1.5)
+    b = doublet(t, 1.5) + echo * doublet(t, 1.5 + spacing)
+    estimate = estimate_lag(a, b, RATE)
+    assert estimate.lag_s == pytest.approx(0.0, abs=0.05 / RATE)
+    assert estimate.peak_correlation == pytest.approx(1 / math.hypot(1, echo), rel=1e-3)
+    assert estimate.peak_ratio == pytest.approx(1 / echo, rel=1e-3)
+    assert estimate.next_peak_lag_s == pytest.approx(-spacing, abs=1.0 / RATE)
+    confident, reason = estimate.judge()
+    assert confident == (1 / echo >= MIN_PEAK_RATIO)
+    assert confident or 'ambiguous' in reason
+
+
+def test_a_tone_is_ambiguous_unless_the_search_is_narrowed():
+    t = np.arange(0, 10.0, 1 / RATE)
+    tone = lambda delay: np.sin(2 * np.pi * 2.0 * (t - delay))   # noqa: E731
+    free = compare_signals(sig(t, tone(0.01)), sig(t, tone(0.0)))
+    assert not free.alignment_confident and 'ambiguous' in free.alignment_reason
+    assert free.alignment_peak_ratio == pytest.approx(1.0, abs=0.01)
+    # within a quarter period of 0 the tone has one peak only
+    narrow = compare_signals(sig(t, tone(0.01)), sig(t, tone(0.0)), max_lag_s=0.1)
+    assert narrow.alignment_confident and narrow.lag_s == pytest.approx(0.01, abs=0.05 / RATE)
+
+
+def test_unrelated_noise_is_not_confidently_aligned():
+    rng = np.random.default_rng(5)
+    sos = signal.butter(4, [0.5, 30.0], btype='bandpass', output='sos', fs=RATE)
+    t = np.arange(0, 10.0, 1 / RATE)
+    a, b = (signal.sosfilt(sos, rng.standard_normal(t.size)) for _ in range(2))
+    result = compare_signals(sig(t, a), sig(t, b))
+    assert not result.alignment_confident
+    assert result.lag_correlation < MIN_PEAK_CORRELATION
+    assert 'correlation' in result.alignment_reason
 
 
 def test_parabolic_offset_of_a_parabola():
@@ -121,13 +208,31 @@ def test_lag_search_limit_is_reported():
         return s * np.exp(-s ** 2)
     limited = estimate_lag(pulse(0.3), pulse(0.0), RATE, max_lag_s=0.1)
     assert limited.at_search_limit and abs(limited.lag_s) == pytest.approx(0.1)
+    assert not limited.judge(0.1)[0] and '--max-lag' in limited.judge(0.1)[1]
     free = estimate_lag(pulse(0.3), pulse(0.0), RATE, max_lag_s=None)
     assert not free.at_search_limit and free.lag_s == pytest.approx(0.3, abs=1e-5)
+    assert free.judge()[0]
+
+
+def test_records_of_different_lengths_and_starts():
+    """A is a 2 s piece of the 3 s B, cut 0.7 s in: the lag is found at any offset."""
+    t = np.arange(0, 3.0, 1 / RATE)
+    b = transient(t)
+    piece = slice(700, 2700)
+    estimate = estimate_lag(0.5 * b[piece], b, RATE)
+    assert estimate.lag_s == pytest.approx(-0.7, abs=0.05 / RATE)
+    assert estimate.peak_correlation == pytest.approx(1.0, abs=1e-9)
+    result = compare_signals(sig(t[piece] + 50.0, 0.5 * b[piece]), sig(t, b))
+    assert result.stamp_alignment == 'start'      # first samples lined up, then A leads by 0.7 s
+    assert result.lag_s == pytest.approx(-0.7, abs=0.05 / RATE)
+    assert result.start_s == pytest.approx(0.7) and result.sample_count == 2000
+    assert result.weighted_rms_ratio == pytest.approx(0.5, rel=1e-3)
 
 
 def test_highpass_phase_lead_biases_the_lag_unless_b_is_filtered_too():
-    """a = HP(b) delayed by d. For a steady tone at f a first-order high-pass at f_c leads by
-    atan(f_c / f) / (2 pi f), so the raw lag is d minus that lead."""
+    """A = HP(b) delayed by d. For a steady tone at f a first-order high-pass at f_c leads by
+    atan(f_c / f) / (2 pi f), so the raw lag is d minus that lead.
+    """
     t = np.arange(0, 20.0, 1 / RATE)
     f, cutoff, delay = 2.0, 0.5, 0.010
     sos = signal.butter(1, cutoff, btype='highpass', output='sos', fs=RATE)

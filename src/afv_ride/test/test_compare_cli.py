@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -19,8 +20,8 @@ def burst(t):
     return envelope * (np.sin(2 * np.pi * 3.0 * t) + 0.4 * np.sin(2 * np.pi * 9.0 * t))
 
 
-def write_bag(path, topics: dict[str, np.ndarray], start_ns: int = 0):
-    with BagWriter(path) as writer:
+def write_bag(path, topics: dict[str, np.ndarray], start_ns: int = 0, custom_data=None):
+    with BagWriter(path, custom_data=custom_data) as writer:
         for topic in topics:
             writer.add_topic(topic, IMU_TYPE)
         for topic, values in topics.items():
@@ -96,3 +97,65 @@ def test_csv_against_bag(bags, tmp_path, capsys):
     assert out['weighted_rms_ratio'] == pytest.approx(gain, rel=1e-3)
     assert main(['compare', str(tmp_path / 'missing.csv'), str(csv)]) == 2
     assert 'missing.csv' in capsys.readouterr().err
+
+
+def test_stamps_are_one_clock_only_when_the_bags_say_so(tmp_path, capsys):
+    """Overlapping stamps 0.3 s apart: one clock within one bag or one graph run (run_id in
+    run_metadata), else the first samples are lined up (the lag is then the content's).
+    """
+    t = np.arange(0, 1.5, 1 / RATE)
+    delay, apart_ns = 0.0203, 300_000_000
+    same = write_bag(tmp_path / 'same', {'/a/imu': burst(t - delay), '/b/imu': burst(t)})
+    out = run_json(capsys, same, same, '--topic-a', '/a/imu', '--topic-b', '/b/imu')
+    assert out['stamp_alignment'] == 'absolute' and 'the bag' in out['stamp_reason']
+    assert out['lag_s'] == pytest.approx(delay, abs=0.05 / RATE)
+
+    def pair(name, run_a, run_b):
+        meta = [None if r is None else {'run_metadata': json.dumps({'run_id': r})}
+                for r in (run_a, run_b)]
+        return (write_bag(tmp_path / f'{name}_a', {'/daq/seat/imu': burst(t - delay)},
+                          EPOCH_NS + apart_ns, meta[0]),
+                write_bag(tmp_path / f'{name}_b', {'/daq/seat/imu': burst(t)}, EPOCH_NS,
+                          meta[1]))
+    one_run = run_json(capsys, *pair('run', 'ride-7', 'ride-7'))
+    assert one_run['stamp_alignment'] == 'absolute' and "'ride-7'" in one_run['stamp_reason']
+    assert one_run['lag_s'] == pytest.approx(0.3 + delay, abs=0.05 / RATE)
+    for name, runs in (('none', (None, None)), ('other', ('ride-7', 'ride-8'))):
+        out = run_json(capsys, *pair(name, *runs))
+        assert out['stamp_alignment'] == 'start'
+        assert out['lag_s'] == pytest.approx(delay, abs=0.05 / RATE)
+    told = run_json(capsys, *pair('told', None, None), '--stamps', 'absolute')
+    assert told['lag_s'] == pytest.approx(0.3 + delay, abs=0.05 / RATE)
+
+
+def test_text_output_says_how_sure_the_alignment_is(bags, capsys):
+    daq, sim, _, _ = bags
+    assert main(['compare', str(daq), str(sim), '--strict']) == 0
+    text = capsys.readouterr().out
+    assert 'first samples lined up' in text and 'alignment: confident: peak correlation' in text
+
+
+@pytest.mark.parametrize('kind', ['csv', 'bag'])
+def test_a_huge_value_is_refused_in_one_line(tmp_path, capsys, kind):
+    """1e160 m/s^2 (squares overflow): one line naming the source and the value, exit 2,
+    no numpy warning.
+    """
+    t = np.arange(0, 1.5, 1 / RATE)
+    values = burst(t)
+    values[700] = 1e160
+    if kind == 'csv':
+        huge = tmp_path / 'huge.csv'
+        np.savetxt(huge, np.column_stack([t, values]), delimiter=',', header='time_s,accel',
+                   comments='')
+    else:
+        huge = write_bag(tmp_path / 'huge', {'/daq/seat/imu': values})
+    normal = write_bag(tmp_path / 'normal', {'/dynamics/seat/imu': burst(t)})
+    for argv in ([huge, normal], [normal, huge]):
+        with warnings.catch_warnings():
+            warnings.simplefilter('error')       # any RuntimeWarning fails the test
+            assert main(['compare', *map(str, argv)]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == ''
+        lines = captured.err.strip().splitlines()
+        assert len(lines) == 1 and 'afv-ride compare: error:' in lines[0]
+        assert str(huge) in lines[0] and '1e+160' in lines[0] and 't = 0.7 s' in lines[0]

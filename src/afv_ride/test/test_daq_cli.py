@@ -93,3 +93,29 @@ def test_recover_cli_on_intact_bag_reports_its_messages(tmp_path, capsys):
     assert main(['daq', 'recover', str(tmp_path / 'b')]) == 0
     assert capsys.readouterr().out.strip() == (f'{tmp_path / "b"}: complete (10 messages), '
                                                'nothing to do')
+
+
+def test_import_cli_refuses_values_beyond_the_range_in_one_line(tmp_path, capsys):
+    src = tmp_path / 'seat.txt'
+    x = [repr(float(v)) for v in 0.5 * np.sin(2 * np.pi * 5 * np.arange(2000) / 1000.0)]
+    x[41] = '1e160'
+    src.write_text('\n'.join(x) + '\n')
+    base = ['daq', 'import', str(src), '--rate', '1000', '--no-progress']
+    assert main(base + ['--out', str(tmp_path / 'b1')]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f'afv-ride daq: error: {src}, line 42: '
+                                                   "column 1: '1e160' is beyond")
+    x[41] = '12.5'                   # g: beyond a declared 10 g sensor
+    src.write_text('\n'.join(x) + '\n')
+    assert main(base + ['--out', str(tmp_path / 'b2'), '--units', 'g', '--full-scale', '10']) == 2
+    assert "line 42: column 1: '12.5' is beyond the declared sensor range 10 g" in \
+        capsys.readouterr().err
+    assert not (tmp_path / 'b1').exists() and not (tmp_path / 'b2').exists()
+    # within the range: imported, and the report and the bag say it is complete
+    assert main(base + ['--out', str(tmp_path / 'b3'), '--units', 'g', '--full-scale', '20',
+                        '--json']) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report['completeness'] == 'complete' and report['samples_expected'] == 2000
+    custom = bag_info(tmp_path / 'b3').custom_data
+    assert custom['completeness'] == 'complete' and custom['samples_written'] == '2000'
+    assert custom['full_scale'] == '20.0'

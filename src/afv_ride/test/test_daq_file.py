@@ -8,6 +8,7 @@ import warnings
 import numpy as np
 import pytest
 
+from afv_ride.bags import read_imu_series
 from afv_ride.daq import (STANDARD_GRAVITY, DaqError, DaqFileError, DaqWarning, ImportOptions,
                           import_recording, scale_to_si)
 from afv_ride.daq.ascii_file import detect_layout, read_file, scan_file
@@ -298,3 +299,132 @@ def test_nothing_dropped_warning_free_file(tmp_path):
         warnings.simplefilter('error')
         scan = scan_file(f, sample_rate_hz=1000.0)
     assert scan.sample_count == 1000 and scan.max_abs == 1.0
+
+
+# --- silent cases of issue 8: each one a clear error, a warning or the right result ------------
+
+SINE = [repr(float(v)) for v in 0.5 * np.sin(2 * np.pi * 5 * np.arange(200) / 1000.0)]
+
+
+@pytest.mark.parametrize('encoding', ['utf-8-sig', 'utf-16'])
+def test_byte_order_mark_keeps_the_first_sample(tmp_path, encoding):
+    f = tmp_path / 'bom.txt'
+    f.write_text('\n'.join(SINE) + '\n', encoding=encoding)      # the BOM, then the 1st sample
+    scan, _, x = read_file(f, sample_rate_hz=1000.0)
+    assert scan.layout.header_lines == 0 and scan.sample_count == len(SINE)
+    np.testing.assert_array_equal(x, [float(v) for v in SINE])
+    # two columns with a header line, through the importer
+    f = tmp_path / 'bom.csv'
+    f.write_text('0.0,1.5\n' + '\n'.join(f'{i / 1000!r},{v}' for i, v in enumerate(SINE[1:], 1)),
+                 encoding=encoding)
+    report = import_recording(f, tmp_path / f'bag_{encoding}', ImportOptions(
+        time_column=True, recording_start_ns=0, progress=False, remove_offset=False))
+    assert report.sample_count == len(SINE) and report.header_lines == 0
+
+
+def _import_error(tmp_path, lines, name='rec.txt', **options):
+    f = _write(tmp_path / name, lines)
+    options.setdefault('sample_rate_hz', 1000.0)
+    options.setdefault('recording_start_ns', 0)
+    bag = tmp_path / f'bag_{name}'
+    with pytest.raises(DaqFileError) as info:
+        import_recording(f, bag, ImportOptions(progress=False, **options))
+    assert not bag.exists()             # refused before a bag exists (or the bag removed)
+    return info.value
+
+
+def test_huge_finite_value_is_refused_with_file_line_and_value(tmp_path):
+    lines = list(SINE)
+    lines[6] = '1e160'                   # line 7
+    err = _import_error(tmp_path, lines)
+    assert err.line == 7 and "rec.txt, line 7: column 1: '1e160' is beyond any accelerometer" \
+        in str(err) and '2e+06 m/s^2' in str(err)
+    # in g the limit is 2e6 / g0 = 203943 g: 3e5 g is refused, 1e5 g is a (huge) reading
+    lines[6] = '3e5'
+    assert "'3e5' is beyond" in str(_import_error(tmp_path, lines, 'g.txt', units='g'))
+    lines[6] = '1e5'
+    f = _write(tmp_path / 'ok_g.txt', lines)
+    import_recording(f, tmp_path / 'ok_g', ImportOptions(sample_rate_hz=1000.0, units='g',
+                                                         recording_start_ns=0, progress=False))
+    # a declared sensor range (file units) is the limit when given
+    lines[6] = '-50.5'
+    err = _import_error(tmp_path, lines, 'range.txt', units='g', full_scale=50.0)
+    assert err.line == 7 and "'-50.5' is beyond the declared sensor range 50 g" in str(err)
+    # only the acceleration column is limited, not time
+    t = [f'{1e7 + i / 1000:.3f},{v}' for i, v in enumerate(SINE)]
+    t[9] = t[9].split(',')[0] + ',-7e6'
+    err = _import_error(tmp_path, t, 'timed.csv', sample_rate_hz=None, time_column=True)
+    assert err.line == 10 and "column 2: '-7e6' is beyond" in str(err)
+
+
+def test_too_few_samples_for_the_filter_names_the_file(tmp_path):
+    err = _import_error(tmp_path, SINE[:12], 'short.txt')
+    assert str(err).startswith(f'{tmp_path / "short.txt"}: 12 samples are too few for the '
+                               'order-4 zero-phase low-pass (it needs at least 16)')
+
+
+def test_a_long_bad_line_is_quoted_cut_to_80_characters(tmp_path):
+    long_line = ','.join(['0.125'] * 1000)                   # 5999 characters, 1000 fields
+    err = _import_error(tmp_path, ['0.0,1.0', '0.001,1.0', long_line, '0.003,1.0'], 'long.csv',
+                        sample_rate_hz=None, time_column=True)
+    assert err.line == 3 and '1000 fields, expected 2' in str(err)
+    assert f"{long_line[:80]!r}... ({len(long_line)} characters)" in str(err)
+    assert len(str(err)) < 250
+    word = 'x' * 500
+    err = _import_error(tmp_path, ['1.0', '2.0', word, '3.0'], 'word.txt')
+    assert f"column 1: {word[:80]!r}... (500 characters) is not a number" in str(err)
+
+
+def test_mixed_field_counts_in_one_block_are_not_paired_up(tmp_path):
+    # 3 + 1 fields add up to 2 + 2: each line's count is checked, not the block's total
+    f = _write(tmp_path / 'mixed.txt', ['0.5 1.0', '0.6 1.5', '0.25 2.0 3.0', '4.0', '0.7 5.0'])
+    err = _scan_error(f, sample_rate_hz=1000.0, value_column=1)
+    assert err.line == 3 and "3 fields, expected 2 (as on line 1): '0.25 2.0 3.0'" in str(err)
+
+
+def test_decimal_commas_are_named(tmp_path):
+    f = _write(tmp_path / 'de.csv', ['Zeit;Beschleunigung', '0,000;0,25', '0,001;-0,5'])
+    with pytest.raises(DaqFileError, match=r'de.csv: no numeric data line.*line 2 has numbers '
+                                           r'with decimal commas'):
+        detect_layout(f)
+    f = _write(tmp_path / 'late.csv', ['0.000;0.25', '0.001;-0.5', '0.002;0,75'])
+    err = _scan_error(f, time_column=True)
+    assert err.line == 3 and "'0,75' is not a number (a decimal comma?" in str(err)
+    # one column of decimal-comma numbers reads as two columns of integers: said so
+    f = _write(tmp_path / 'one.txt', ['0,25', '-0,5', '1,75'])
+    err = _scan_error(f, sample_rate_hz=1000.0)
+    assert 'only comma-separated integers' in str(err) and 'decimal commas' in str(err)
+    scan = scan_file(f, sample_rate_hz=1000.0, value_column=1)
+    [warning] = scan.warnings
+    assert warning.line == 1 and 'decimal commas' in str(warning)
+
+
+def test_time_column_in_seconds_since_1970(tmp_path):
+    t0 = 1_700_000_000.0
+    lines = [f'{t0 + i / 1000:.3f},{v}' for i, v in enumerate(SINE)]
+    err = _import_error(tmp_path, lines, 'epoch.csv', sample_rate_hz=None, time_column=True,
+                        recording_start_ns=None)
+    assert err.line == 1 and 'outside ROS 2 time' in str(err) and '--start-time-ns 0' in str(err)
+    report = import_recording(_write(tmp_path / 'epoch.csv', lines), tmp_path / 'abs',
+                              ImportOptions(time_column=True, recording_start_ns=0,
+                                            progress=False))
+    t, _ = read_imu_series(report.bag, report.topic)
+    assert t[0] == pytest.approx(t0, abs=1e-6) and len(t) == len(SINE)
+
+
+def test_an_error_while_writing_removes_the_half_written_bag(tmp_path, monkeypatch):
+    from afv_ride.daq import importer
+    real = importer.BagWriter.write_block
+    calls = []
+
+    def failing(self, topic, stamps, data, size):      # the disk fills after 50 messages
+        real(self, topic, stamps[:50 - len(calls)], data[:(50 - len(calls)) * size], size)
+        calls.extend(stamps)
+        if len(calls) > 50:
+            raise OSError('disk full (injected)')
+    monkeypatch.setattr(importer.BagWriter, 'write_block', failing)
+    f = _write(tmp_path / 'ok.txt', SINE)
+    with pytest.raises(OSError, match='injected'):
+        import_recording(f, tmp_path / 'bag', ImportOptions(sample_rate_hz=1000.0,
+                                                            progress=False))
+    assert len(calls) > 50 and not (tmp_path / 'bag').exists()

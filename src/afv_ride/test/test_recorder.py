@@ -1,11 +1,14 @@
-"""Recorder node in-process: N Imu messages in, the same N serialized messages in the bag."""
+"""Recorder node: N Imu messages in, the same N serialized messages in the bag; its clock,
+its refusals of bad parameters and its clean end on a stop signal.
+"""
 from __future__ import annotations
 
 import json
 import os
+import re
 import signal
-import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
@@ -16,10 +19,12 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
 from afv_dynamics import topics
-from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+from afv_dynamics.nodes.testing import LoggedProcess, executor_with, ros_context, spin_until
 from afv_ride.bags import bag_info
 from afv_ride.bags.messages import imu_bytes, string_bytes
 from afv_ride.nodes.recorder_node import RecorderNode, compatible_qos, message_class
+
+VENV_BIN = Path(sys.executable).parent
 
 
 def _mcap_messages(bag):
@@ -101,28 +106,67 @@ def test_qos_rule_and_type_import():
         message_class('nope_msgs/msg/X')
 
 
+def test_discovery_runs_on_the_steady_clock_with_sim_time_and_no_clock(tmp_path):
+    # Fast mode: /clock starts only once the recorder has subscribed, so the discovery
+    # timer must not wait for simulation time. Nothing publishes /clock here.
+    bag = tmp_path / 'sim'
+    with ros_context() as ctx:
+        from rclpy.node import Node
+        talker = Node('sim_talker', context=ctx)
+        pub = talker.create_publisher(Imu, topics.DAQ_IMU, topics.SIMULATION_CHAIN)
+        recorder = RecorderNode(context=ctx, parameter_overrides=[
+            Parameter('bag_path', value=str(bag)), Parameter('topics', value=[topics.DAQ_IMU]),
+            Parameter('discovery_period_s', value=0.05), Parameter('use_sim_time', value=True)])
+        with executor_with(ctx, talker, recorder) as ex:
+            assert spin_until(ex, lambda: recorder.recorded_topics == [topics.DAQ_IMU],
+                              timeout=20.0), 'the recorder never discovered the publisher'
+            assert recorder.get_clock().now().nanoseconds == 0    # sim time: no /clock yet
+            assert spin_until(ex, lambda: pub.get_subscription_count() > 0, timeout=10.0)
+            raw = imu_bytes(5 * 10**9, 1.5, 'crew_seat')
+            pub.publish(raw)
+            assert spin_until(ex, lambda: recorder.message_counts.get(topics.DAQ_IMU) == 1,
+                              timeout=10.0)
+            recorder.close()
+    assert [d for _, _, d in _mcap_messages(bag)] == [raw]
+
+
+#: (parameter override, parameter the one-line refusal must name)
+BAD_PARAMETERS = [('bag_path:=5', 'bag_path'), ('topics:=notalist', 'topics'),
+                  ('discovery_period_s:=-1.0', 'discovery_period_s'),
+                  ('run_metadata:=[1]', 'run_metadata'), ("topics:=['no_slash']", 'no_slash')]
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('override,named', BAD_PARAMETERS, ids=[n for n, _ in BAD_PARAMETERS])
+def test_bad_parameter_is_refused_in_one_line_and_leaves_no_bag(tmp_path, override, named):
+    bag = tmp_path / 'never'
+    args = ['-p', override] + ([] if override.startswith('bag_path') else
+                               ['-p', f'bag_path:={bag}'])
+    with LoggedProcess([VENV_BIN / 'recorder_node', '--ros-args', *args], cwd=tmp_path,
+                       env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')) as proc:
+        status = proc.wait(timeout=120)
+    err = proc.stderr.strip()
+    assert status == 2, proc.text
+    assert len(err.splitlines()) == 1 and err.startswith('recorder_node: error: '), err
+    assert named in err and 'Traceback' not in proc.text
+    assert sorted(p.name for p in tmp_path.iterdir()) == []       # no bag, not even default
+
+
+@pytest.mark.ros
 @pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT], ids=['SIGTERM', 'SIGINT'])
-def test_recorder_main_closes_the_bag_on_signal(tmp_path, sig):
+def test_recorder_main_closes_the_bag_on_signal_without_an_error(tmp_path, sig):
     bag = tmp_path / 'signalled'
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    proc = subprocess.Popen(
-        [sys.executable, '-m', 'afv_ride.nodes.recorder_node', '--ros-args',
-         '-p', f'bag_path:={bag}', '-p', 'run_metadata:=\'{"run": "signal"}\''],
-        stderr=subprocess.PIPE, text=True, env=env)
-    try:
-        seen = []
-        for line in proc.stderr:            # wait for the node to be up (ends at EOF)
-            seen.append(line)
-            if 'recording into' in line:
-                break
-        proc.send_signal(sig)
-        rest = proc.stderr.read()
-        proc.wait(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    assert (bag / 'metadata.yaml').exists(), (proc.returncode, seen, rest)
+    with LoggedProcess([VENV_BIN / 'recorder_node', '--ros-args', '-p', f'bag_path:={bag}',
+                        '-p', 'run_metadata:=\'{"run": "signal"}\''], env=env) as proc:
+        assert proc.wait_for_line(r'recording into', timeout=120), proc.text
+        proc.signal(sig)
+        status = proc.wait(timeout=60)
+    assert status == 0, proc.text
+    assert proc.wait_for_line(rf'bag {bag} closed', timeout=0), proc.text
+    # "Failed to publish log message to rosout" and the like: a normal end says no error
+    assert not re.search(r'Failed|Error|error|Traceback|Exception', proc.text), proc.text
+    assert (bag / 'metadata.yaml').exists()
     info = bag_info(bag)
     assert info.message_count == 0 and json.loads(info.custom_data['run_metadata']) == {
         'run': 'signal'}

@@ -15,7 +15,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
 from afv_dynamics import topics
-from afv_dynamics.nodes.testing import executor_with, ros_context
+from afv_dynamics.executables import PROFILE_VARIABLE, dds_is_loopback
+from afv_dynamics.nodes.testing import LoggedProcess, executor_with, ros_context
 from afv_ride.bags import BagWriter, read_messages
 from afv_ride.bags.messages import imu_bytes
 from afv_ride.cli.main import main
@@ -37,20 +38,23 @@ def bag(tmp_path):
 
 @pytest.fixture
 def guarded_init(monkeypatch):
-    """rclpy.init that refuses to start DDS unless discovery is on the loopback.
+    """rclpy.init that refuses to start DDS unless it stays on the loopback.
 
-    The caller's environment asks for the whole subnet: the replay command must force
-    LOCALHOST itself before rclpy starts (checked here, so that a regression fails the
-    test instead of leaving the loopback).
+    The caller's environment asks for the whole subnet, without the loopback profile: the
+    replay command must set DDS up itself before rclpy starts (checked here, so that a
+    regression fails the test instead of leaving the loopback). ``seen``: one entry per
+    rclpy.init, whether DDS was on the loopback then.
     """
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET')
+    monkeypatch.delenv(PROFILE_VARIABLE, raising=False)
+    assert not dds_is_loopback()
     seen = []
     real_init = rclpy.init
 
     def init(*args, **kwargs):
-        seen.append(os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE'))
-        if seen[-1] != 'LOCALHOST':
-            raise RuntimeError(f'rclpy.init with discovery range {seen[-1]!r}')
+        seen.append(dds_is_loopback())
+        if not seen[-1]:
+            raise RuntimeError('rclpy.init with DDS beyond the loopback')
         return real_init(*args, **kwargs)
     monkeypatch.setattr(rclpy, 'init', init)
     return seen
@@ -59,10 +63,12 @@ def guarded_init(monkeypatch):
 def test_replay_fast_json_forces_localhost(bag, guarded_init, capsys):
     code = main(['daq', 'replay', str(bag), '--fast', '--json'])
     out = capsys.readouterr().out
-    assert guarded_init == ['LOCALHOST']
+    assert guarded_init == [True]
     assert code == 0
     result = json.loads(out)
-    assert result == {'bag': str(bag), 'published': N, 'loops': 0, 'done': True, 'error': None}
+    assert result == {'bag': str(bag), 'published': N, 'messages_in_bag': N,
+                      'topics': [topics.DAQ_IMU], 'loops': 0, 'done': True, 'error': None,
+                      'skipped_topics': {}}
 
 
 def _one_error_line(err: str) -> str:
@@ -87,7 +93,7 @@ def test_replay_text_output_and_errors(tmp_path, bag, guarded_init, capsys):
     assert str(not_a_bag) in _one_error_line(captured.err) and captured.out == ''
     assert main(['daq', 'replay', str(bag), '--rate', '0']) == 2      # refused before ROS
     assert '--rate' in capsys.readouterr().err
-    assert guarded_init == ['LOCALHOST']            # only the first call started ROS
+    assert guarded_init == [True]                   # only the first call started ROS
 
 
 def test_replay_start_offset_beyond_the_bag_is_refused(bag, guarded_init, capsys):
@@ -101,6 +107,48 @@ def test_replay_start_offset_beyond_the_bag_is_refused(bag, guarded_init, capsys
     assert main(['daq', 'replay', str(bag), '--fast', '--start-offset', f'{span_s:g}',
                  '--json']) == 0
     assert json.loads(capsys.readouterr().out)['published'] == 1
+
+
+def test_replay_node_start_offset_beyond_the_bag_exits_2(bag):
+    """The node executable refuses the offset in one line naming it and the bag's duration,
+    exit status 2 (it used to play nothing and exit 0).
+    """
+    node = Path(sys.executable).with_name('daq_replay_node')
+    argv = ([str(node)] if node.exists()
+            else [sys.executable, '-m', 'afv_ride.nodes.daq_replay_node'])
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    with LoggedProcess(argv + ['--ros-args', '-p', f'bag_path:={bag}', '-p',
+                               'start_offset_s:=100.0'], env=env) as proc:
+        status = proc.wait(timeout=120)
+        err = proc.stderr
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert status == 2, err
+    assert len(lines) == 1 and 'Traceback' not in err, err
+    assert 'start_offset_s 100 s' in lines[0] and str(bag) in lines[0]
+    assert f'{(N - 1) * 1e-3:g} s long' in lines[0]
+
+
+def test_replay_signal_never_lands_between_a_publish_and_its_count(bag, guarded_init,
+                                                                   monkeypatch, capsys):
+    """SIGTERM right after a message went out, before the node counted it: the summary still
+    counts it (the flake of test_replay_cli_sigterm_is_a_clean_stop under load, made
+    deterministic: the signal is sent from inside the publish).
+    """
+    from rclpy.publisher import Publisher
+    real_publish = Publisher.publish
+    published_here = []
+
+    def publish_then_signal(self, msg):
+        real_publish(self, msg)
+        if self.topic_name == topics.DAQ_IMU:
+            published_here.append(msg)
+            if len(published_here) == 1:
+                os.kill(os.getpid(), signal.SIGTERM)
+    monkeypatch.setattr(Publisher, 'publish', publish_then_signal)
+    assert main(['daq', 'replay', str(bag), '--fast', '--loop']) == 0
+    out = capsys.readouterr().out.strip()
+    assert published_here
+    assert out == f'{bag}: {len(published_here)} messages replayed'
 
 
 class Listener(Node):
@@ -131,7 +179,7 @@ def test_replay_cli_subprocess_delivers_the_bag(bag):
                 end = time.monotonic() + 120.0
                 while proc.poll() is None and time.monotonic() < end:
                     ex.spin_once(timeout_sec=0.02)
-                end = time.monotonic() + 5.0
+                end = time.monotonic() + 60.0       # the rest of the evidence, if late
                 while len(listener.raw) < N and time.monotonic() < end:
                     ex.spin_once(timeout_sec=0.02)
             finally:
@@ -172,4 +220,6 @@ def test_replay_cli_sigterm_is_a_clean_stop(bag):
     assert 'Traceback' not in err and 'error' not in err.lower(), err
     assert proc.returncode == 0, err
     published = int(out.strip().removeprefix(f'{bag}: ').removesuffix(' messages replayed'))
-    assert published >= len(listener.raw) >= 1      # the summary of a run that was playing
+    # the summary counts every message that went out: at least those that arrived here
+    # (a signal no longer lands between a publish and its count)
+    assert published >= len(listener.raw) >= 1

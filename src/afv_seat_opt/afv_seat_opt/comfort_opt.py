@@ -7,18 +7,21 @@ each within user bounds. Objective: the ISO 2631-1 Wk-weighted r.m.s. accelerati
 Constraints:
 
 * the seat travel (relative seat-to-floor displacement Yp - floor) stays within
-  ``travel_limit`` (m). The model is linear about the static equilibrium, so this is the
+  ``travel_limit_m``. The model is linear about the static equilibrium, so this is the
   *dynamic* stroke only; gravity does not enter it.
 * the static sag of the seat suspension under the occupant and the seat,
-  (m_occupant + m_seat) g / Kp, stays within ``static_sag_limit`` (m; 0 disables it). The
+  (m_occupant + m_seat) g / Kp, stays within ``static_sag_limit_m`` (0 disables it). The
   limit applies to the seat suspension (Kp) only: that is the spring whose stroke the
   travel limit is about. It is imposed exactly, as a lower bound on Kp,
-  Kp >= (m_occupant + m_seat) g / static_sag_limit, combined with the user's bounds (the
+  Kp >= (m_occupant + m_seat) g / static_sag_limit_m, combined with the user's bounds (the
   larger lower bound wins; the result names it in ``bounds_info``). The cushion sag
   m_occupant g / Kth (the whole occupant rests on the thigh/pelvis-to-seat element) is
   reported beside it (``static_sag_m``) but not limited. The default 0.075 m is an
   engineering default, the typical static deflection of a mechanical suspension seat under
   its occupant, not a value taken from a standard.
+
+What to optimise, the bounds and the search budget are a
+:class:`~afv_seat_opt.settings.ComfortRequest`, which owns their defaults and checks.
 
 Roads:
 
@@ -36,9 +39,10 @@ Roads:
 The search runs on log10 of each variable (they span decades) with scipy's seeded
 differential_evolution (constraint by feasibility rules) and a COBYQA polish; the Pareto
 front of a_w against travel uses pymoo's NSGA-II, in the same box (static-sag bound
-included). The headline ``Ks``, ``Cs`` of a comfort result are the seat suspension Kp, Cp
-(equal to ``seat_stiffness``, ``seat_damping``); the cushion is ``cushion_stiffness``,
-``cushion_damping`` (Kth, Cth). Every result states the road, speed,
+included); both call a :class:`~afv_seat_opt.progress.Monitor` at every evaluation and
+generation (progress, cancellation). The headline ``Ks``, ``Cs`` of a comfort result are
+the seat suspension Kp, Cp (equal to ``seat_stiffness``, ``seat_damping``); the cushion is
+``cushion_stiffness``, ``cushion_damping`` (Kth, Cth). Every result states the road, speed,
 model preset and the improvement over the nominal seat in percent (``improvement_percent``:
 a_w; ``before_after``: peak, r.m.s. and a_w of nominal and optimum and the improvement of
 each). ``peak`` is the peak |a| of the unweighted acceleration on the paper track and, on the
@@ -47,25 +51,30 @@ random road, 3 sigma of the unweighted acceleration at the worst speed (Gaussian
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from scipy import optimize
 
-from afv_seat_opt.errors import SeatOptError, check_bounds, check_nonnegative, check_positive
+from afv_interfaces.specs import from_mapping
+from afv_seat_opt.errors import SeatOptError, check_positive
+from afv_seat_opt.progress import Monitor
+from afv_seat_opt.settings import (
+    COMFORT_VARIABLES,
+    LOCATIONS,
+    ROADS,
+    ComfortRequest,
+)
+from afv_seat_opt.two_dof import SETTLE_S
 
-ROADS = ('paper-track', 'iso8608')
-LOCATIONS = ('seat', 'head')
+__all__ = ['ROADS', 'LOCATIONS', 'AGGREGATES', 'VARIABLE_NAMES', 'SYMBOLS', 'BOUND_TOLERANCE',
+           'ComfortProblem', 'road_response', 'comfort_series', 'optimise_comfort',
+           'pareto_front']
+
 AGGREGATES = ('rms', 'max')
-VARIABLE_NAMES = ('seat_stiffness', 'seat_damping', 'cushion_stiffness', 'cushion_damping')
+VARIABLE_NAMES = COMFORT_VARIABLES
 SYMBOLS = {'seat_stiffness': 'Kp', 'seat_damping': 'Cp', 'cushion_stiffness': 'Kth',
            'cushion_damping': 'Cth'}
-DEFAULT_BOUNDS = {'seat_stiffness': (5000.0, 200000.0), 'seat_damping': (50.0, 5000.0),
-                  'cushion_stiffness': (10000.0, 150000.0), 'cushion_damping': (200.0, 5000.0)}
-#: Engineering default of the seat suspension's static sag limit (m): the typical static
-#: deflection of a mechanical suspension seat under its occupant (not from a standard).
-DEFAULT_STATIC_SAG_LIMIT = 0.075
 #: A variable is reported as sitting on a bound (``active_bounds``) when it is within this
 #: fraction of the box's width in log10 space of the bound, |log10(v / bound)| <=
 #: BOUND_TOLERANCE * log10(high / low): the search (differential evolution, COBYQA polish)
@@ -76,50 +85,50 @@ DEFAULT_STATIC_SAG_LIMIT = 0.075
 BOUND_TOLERANCE = 0.01
 
 
-@dataclass
+def _setting(name: str) -> property:
+    return property(lambda self: getattr(self.settings, name), doc=f'``settings.{name}``')
+
+
 class ComfortProblem:
-    """What to optimise: model preset, road, speed(s), location, travel and static sag limits."""
+    """What to optimise (a :class:`~afv_seat_opt.settings.ComfortRequest`: preset, road,
+    speed(s), location, limits, bounds, budget) and how a seat is evaluated.
 
-    preset: str = 'plausible'
-    road: str = 'paper-track'
-    speed_kmh: float = 40.0
-    speeds_kmh: tuple[float, ...] = (20.0, 30.0, 40.0, 50.0)
-    road_class: str = 'C'
-    location: str = 'seat'
-    travel_limit: float = 0.05
-    static_sag_limit: float = DEFAULT_STATIC_SAG_LIMIT
-    aggregate: str = 'rms'
-    fs: float = 500.0
-    settle: float = 3.0
-    n_freq: int = 400
-    _cache: dict = field(default_factory=dict, repr=False)
+    ``ComfortProblem(travel_limit_m=0.02)`` takes settings by name over ``settings`` (default:
+    the request's defaults); ``aggregate`` ('rms' or 'max' over the iso8608 speeds), ``fs``
+    (Hz, time-domain runs), ``settle`` (s after the crossing) and ``n_freq`` (spectrum
+    lines) are how the figures are computed, not part of the request.
+    """
 
-    def __post_init__(self) -> None:
-        if self.road not in ROADS:
-            raise SeatOptError(f'road: expected one of {ROADS}, got {self.road!r}')
-        if self.location not in LOCATIONS:
-            raise SeatOptError(f'location: expected one of {LOCATIONS}, got {self.location!r}')
-        if self.aggregate not in AGGREGATES:
-            raise SeatOptError(f'aggregate: expected one of {AGGREGATES}, got {self.aggregate!r}')
-        self.speed_kmh = check_positive(self.speed_kmh, 'speed_kmh')
-        self.speeds_kmh = tuple(check_positive(v, 'speeds_kmh') for v in self.speeds_kmh)
-        if not self.speeds_kmh:
-            raise SeatOptError('speeds_kmh: expected at least one speed')
-        self.travel_limit = check_positive(self.travel_limit, 'travel_limit')
-        self.static_sag_limit = check_nonnegative(self.static_sag_limit, 'static_sag_limit')
-        self.fs = check_positive(self.fs, 'fs')
+    preset = _setting('preset')
+    road = _setting('road')
+    speed_kmh = _setting('speed_kmh')
+    speeds_kmh = _setting('speeds_kmh')
+    road_class = _setting('road_class')
+    location = _setting('location')
+    travel_limit_m = _setting('travel_limit_m')
+    static_sag_limit_m = _setting('static_sag_limit_m')
+
+    def __init__(self, settings: ComfortRequest | None = None, *, aggregate: str = 'rms',
+                 fs: float = 500.0, settle: float = SETTLE_S, n_freq: int = 400,
+                 **changes: Any) -> None:
+        base = settings if settings is not None else ComfortRequest()
+        self.settings = from_mapping(ComfortRequest, changes, base=base) if changes else base
+        if aggregate not in AGGREGATES:
+            raise SeatOptError(f'aggregate: expected one of {AGGREGATES}, got {aggregate!r}')
+        self.aggregate = aggregate
+        self.fs = check_positive(fs, 'fs')
+        self.settle = settle
+        self.n_freq = n_freq
+        self._cache: dict[str, Any] = {}
         from afv_dynamics.model import load_preset
         self.params = load_preset(self.preset)
-        if self.road == 'iso8608':
-            from afv_terrain.profiles import road_class_by_letter
-            road_class_by_letter(self.road_class)   # validates the letter
 
     # -- description -------------------------------------------------------------------
     def describe(self) -> dict[str, Any]:
         out: dict[str, Any] = {'preset': self.preset, 'road': self.road,
                                'location': f'{self.location}.acceleration',
-                               'travel_limit_m': self.travel_limit,
-                               'static_sag_limit_m': self.static_sag_limit}
+                               'travel_limit_m': self.travel_limit_m,
+                               'static_sag_limit_m': self.static_sag_limit_m}
         if self.road == 'paper-track':
             out.update(speed_kmh=self.speed_kmh, amplitude_m=0.15, wavelength_m=4.0, cycles=2,
                        domain='time', travel='peak |Yp - floor|')
@@ -138,22 +147,25 @@ class ComfortProblem:
     # -- static sag --------------------------------------------------------------------
     def static_sag(self, values: dict[str, float]) -> dict[str, float]:
         """Static deflections (m) under gravity: the seat suspension,
-        (m_occupant + m_seat) g / Kp (what ``static_sag_limit`` bounds), the cushion,
-        m_occupant g / Kth, and their sum (the drop of the occupant's seating point)."""
+        (m_occupant + m_seat) g / Kp (what ``static_sag_limit_m`` bounds), the cushion,
+        m_occupant g / Kth, and their sum (the drop of the occupant's seating point).
+        """
         o, v = self.params.occupant, self.params.vehicle
         seat = (o.total_mass + v.seat_mass) * v.gravity / values['seat_stiffness']
         cushion = o.total_mass * v.gravity / values['cushion_stiffness']
         return {'seat_suspension': seat, 'cushion': cushion, 'total': seat + cushion}
 
     def min_seat_stiffness(self) -> float | None:
-        """The least Kp (N/m) whose static sag is within ``static_sag_limit`` (None: no
-        limit). Nudged up by ulps so that the sag computed from it never exceeds the limit."""
-        if not self.static_sag_limit:
+        """The least Kp (N/m) whose static sag is within ``static_sag_limit_m`` (None: no
+        limit). Nudged up by ulps so that the sag computed from it never exceeds the limit.
+        """
+        limit = self.static_sag_limit_m
+        if not limit:
             return None
         o, v = self.params.occupant, self.params.vehicle
         weight = (o.total_mass + v.seat_mass) * v.gravity
-        kp = weight / self.static_sag_limit
-        while weight / kp > self.static_sag_limit:
+        kp = weight / limit
+        while weight / kp > limit:
             kp = math.nextafter(kp, math.inf)
         return kp
 
@@ -205,7 +217,7 @@ class ComfortProblem:
         return self._random_road(values)
 
     def _speed_spectra(self, model, v_kmh: float):
-        """freq (Hz), output PSDs (n_freq, 2: location acceleration, seat travel) at one speed."""
+        """Freq (Hz), output PSDs (n_freq, 2: location acceleration, seat travel) at one speed."""
         from afv_terrain.profiles import displacement_psd, road_class_by_letter
         from afv_terrain.profiles.iso8608 import DEFAULT_BAND
         gd0 = road_class_by_letter(self.road_class).displacement_psd_n0
@@ -217,7 +229,7 @@ class ComfortProblem:
         return freq, np.abs(h) ** 2 * s_road[:, None]
 
     def acceleration_psd(self, values: dict[str, float], speed_kmh: float):
-        """freq (Hz) and one-sided PSD ((m/s^2)^2/Hz) of the location acceleration, iso8608."""
+        """Freq (Hz) and one-sided PSD ((m/s^2)^2/Hz) of the location acceleration, iso8608."""
         freq, psd = self._speed_spectra(self.model(values), speed_kmh)
         return freq, psd[:, 0]
 
@@ -262,26 +274,14 @@ def road_response(model, freq_hz, lags_s, outputs) -> np.ndarray:
 
 # -- optimisation ---------------------------------------------------------------------
 
-def _check_variable_bounds(bounds: dict[str, Any] | None, variables) -> dict[str, tuple]:
-    out = {}
-    for name in variables:
-        if name not in VARIABLE_NAMES:
-            raise SeatOptError(f'variables: unknown {name!r}, expected some of {VARIABLE_NAMES}')
-        out[name] = check_bounds((bounds or {}).get(name, DEFAULT_BOUNDS[name]),
-                                 f'bounds.{name}')
-    for name in (bounds or {}):
-        if name not in VARIABLE_NAMES:
-            raise SeatOptError(f'bounds: unknown variable {name!r}, expected {VARIABLE_NAMES}')
-    return out
-
-
-def _effective_bounds(problem: ComfortProblem, bounds: dict[str, Any] | None,
-                      variables) -> tuple[dict[str, tuple], dict[str, Any]]:
-    """The search box: the user's bounds with the static-sag lower bound on Kp folded in.
+def _effective_bounds(problem: ComfortProblem) -> tuple[dict[str, tuple], dict[str, Any]]:
+    """The search box: the user's bounds of the design variables with the static-sag lower
+    bound on Kp folded in.
 
     Returns the box and ``bounds_info`` (user box, derived bound, which lower bound of Kp
-    is in force)."""
-    user = _check_variable_bounds(bounds, variables)
+    is in force).
+    """
+    user = problem.settings.bounds()
     box = dict(user)
     kp_min = problem.min_seat_stiffness()
     info: dict[str, Any] = {
@@ -297,9 +297,9 @@ def _effective_bounds(problem: ComfortProblem, bounds: dict[str, Any] | None,
         low, high = box['seat_stiffness']
         if kp_min > high:
             raise SeatOptError(
-                f'static_sag_limit: {problem.static_sag_limit:g} m needs seat_stiffness >= '
-                f'{kp_min:.6g} N/m, above the upper bound bounds.seat_stiffness {high:g}; '
-                f'raise the bound or the limit (0 disables it)')
+                f'static_sag_limit_m: {problem.static_sag_limit_m:g} m needs seat_stiffness >= '
+                f'{kp_min:.6g} N/m, above the upper bound of seat_stiffness_bounds_n_per_m '
+                f'{high:g}; raise the bound or the limit (0 disables it)')
         if kp_min > low:
             box['seat_stiffness'] = (kp_min, high)
             info['seat_stiffness_lower_bound'] = 'static_sag_limit'
@@ -310,9 +310,9 @@ def _effective_bounds(problem: ComfortProblem, bounds: dict[str, Any] | None,
         if nominal['seat_stiffness'] < kp_min:
             sag = problem.static_sag(nominal)['seat_suspension']
             raise SeatOptError(
-                f'static_sag_limit: the fixed seat_stiffness {nominal["seat_stiffness"]:g} N/m '
-                f'of preset {problem.preset!r} sags {sag:.4g} m, above '
-                f'{problem.static_sag_limit:g} m; optimise seat_stiffness too or relax the '
+                f'static_sag_limit_m: the fixed seat_stiffness {nominal["seat_stiffness"]:g} '
+                f'N/m of preset {problem.preset!r} sags {sag:.4g} m, above '
+                f'{problem.static_sag_limit_m:g} m; optimise seat_stiffness too or relax the '
                 f'limit (0 disables it)')
     return box, info
 
@@ -321,7 +321,8 @@ def _active_bounds(values: dict[str, float], box: dict[str, tuple],
                    info: dict[str, Any]) -> dict[str, str | None]:
     """Per variable: None (interior) or which bound it sits on ('lower (user)',
     'lower (static_sag_limit)', 'upper (user)'), within BOUND_TOLERANCE of the log10 width
-    of the box (the nearer bound wins in a box narrower than twice the tolerance)."""
+    of the box (the nearer bound wins in a box narrower than twice the tolerance).
+    """
     out: dict[str, str | None] = {}
     for name, (low, high) in box.items():
         v = values[name]
@@ -336,10 +337,6 @@ def _active_bounds(values: dict[str, float], box: dict[str, tuple],
         else:
             out[name] = None
     return out
-
-
-def _figures_dict(ev: dict[str, Any]) -> dict[str, Any]:
-    return {k: v for k, v in ev.items()}
 
 
 def _before_after(problem: ComfortProblem, nominal: dict[str, Any],
@@ -357,7 +354,8 @@ def _before_after(problem: ComfortProblem, nominal: dict[str, Any],
 def comfort_series(problem: ComfortProblem, nominal: dict[str, float],
                    best: dict[str, float]) -> dict[str, Any]:
     """Curves of the before/after plot: time histories of the location acceleration on the
-    paper track, or its PSD at the speed of the largest nominal a_w on the random road."""
+    paper track, or its PSD at the speed of the largest nominal a_w on the random road.
+    """
     quantity = f'{problem.location}.acceleration'
     if problem.road == 'paper-track':
         before, after = problem.time_response(nominal), problem.time_response(best)
@@ -378,46 +376,61 @@ def comfort_series(problem: ComfortProblem, nominal: dict[str, float],
                      f'{problem.road_class} at {v:g} km/h, {problem.preset}'}
 
 
-def _recorder(history: list):
+def _recorder(history: list, monitor: Monitor):
     def callback(intermediate_result):
         history.append((len(history) + 1, float(intermediate_result.fun)))
+        monitor.generation()
     return callback
 
 
-def optimise_comfort(problem: ComfortProblem, bounds: dict[str, Any] | None = None,
-                     variables=('seat_stiffness', 'seat_damping'), seed: int = 1,
-                     population: int = 10, generations: int = 25,
-                     polish: bool = True) -> dict[str, Any]:
-    """Minimise a_w subject to travel <= limit; returns a JSON-ready result dict."""
-    variables = tuple(variables)
-    box, bounds_info = _effective_bounds(problem, bounds, variables)
+def optimise_comfort(problem: ComfortProblem, *, polish: bool = True,
+                     monitor: Monitor | None = None) -> dict[str, Any]:
+    """Minimise a_w subject to travel <= limit; returns a JSON-ready result dict.
+
+    The design variables, bounds, seed and budget are the problem's settings. The result
+    is the best feasible seat evaluated (the search's optimum, unless an evaluation on the
+    way was better), or the search's least-violating one when none was feasible.
+    ``monitor`` sees every evaluation (with its a_w when feasible) and generation.
+    """
+    settings = problem.settings
+    monitor = monitor if monitor is not None else Monitor()
+    variables = settings.variables
+    box, bounds_info = _effective_bounds(problem)
     low = np.log10([box[v][0] for v in variables])
     high = np.log10([box[v][1] for v in variables])
     nominal = problem.nominal()
     cache: dict[tuple, dict] = {}
+    limit = problem.travel_limit_m
+    best_feasible: list = []           # [a_w, z] of the best feasible evaluation
 
     def values_of(z) -> dict[str, float]:
         # clipped again in linear space: 10**log10(b) may miss the bound b by an ulp
         z = np.clip(np.asarray(z, float), low, high)
         return {**nominal, **{v: min(max(float(10 ** zi), box[v][0]), box[v][1])
-                              for v, zi in zip(variables, z)}}
+                              for v, zi in zip(variables, z, strict=True)}}
 
     def ev(z) -> dict:
         key = tuple(np.round(np.asarray(z, float), 12))
         if key not in cache:
-            cache[key] = problem.evaluate(values_of(z))
+            figures = cache[key] = problem.evaluate(values_of(z))
+            feasible = figures['travel'] <= limit
+            aw = figures['weighted_rms']
+            if feasible and (not best_feasible or aw < best_feasible[0]):
+                best_feasible[:] = [aw, np.array(z, float)]
+            monitor.evaluated(1, aw if feasible else None)
         return cache[key]
 
     history: list[tuple[int, float]] = []
-    limit = problem.travel_limit
+    monitor.stage('search', 'a_w (m/s^2)')
     constraint = optimize.NonlinearConstraint(lambda z: ev(z)['travel'], -np.inf, limit)
     de = optimize.differential_evolution(
-        lambda z: ev(z)['weighted_rms'], list(zip(low, high)), constraints=[constraint],
-        seed=seed, popsize=population, maxiter=generations, tol=1e-6, polish=False,
-        init='latinhypercube',
-        callback=_recorder(history))
+        lambda z: ev(z)['weighted_rms'], list(zip(low, high, strict=True)),
+        constraints=[constraint],
+        seed=settings.seed, popsize=settings.population, maxiter=settings.generations,
+        tol=1e-6, polish=False, init='latinhypercube', callback=_recorder(history, monitor))
     z_best = np.asarray(de.x, float)
     if polish:
+        monitor.stage('polish')
         res = optimize.minimize(lambda z: ev(z)['weighted_rms'], z_best, method='COBYQA',
                                 bounds=optimize.Bounds(low, high),
                                 constraints=[optimize.NonlinearConstraint(
@@ -425,11 +438,15 @@ def optimise_comfort(problem: ComfortProblem, bounds: dict[str, Any] | None = No
                                 options={'maxfev': 60 * len(variables)})
         if ev(res.x)['travel'] <= limit and ev(res.x)['weighted_rms'] <= ev(z_best)['weighted_rms']:
             z_best = np.asarray(res.x, float)
+    if best_feasible and (ev(z_best)['travel'] > limit
+                          or best_feasible[0] < ev(z_best)['weighted_rms']):
+        z_best = best_feasible[1]
     best_values = values_of(z_best)
-    best, base = problem.evaluate(best_values), problem.evaluate(nominal)
+    best = ev(z_best)
+    base = problem.evaluate(nominal)
     improvement = 100.0 * (base['weighted_rms'] - best['weighted_rms']) / base['weighted_rms']
     sag_best, sag_nominal = problem.static_sag(best_values), problem.static_sag(nominal)
-    sag_limit = problem.static_sag_limit
+    sag_limit = problem.static_sag_limit_m
 
     def sag_ok(sag: dict[str, float]) -> bool:
         return not sag_limit or sag['seat_suspension'] <= sag_limit
@@ -447,14 +464,14 @@ def optimise_comfort(problem: ComfortProblem, bounds: dict[str, Any] | None = No
         'objective': best['weighted_rms'], 'objective_name': 'Wk-weighted r.m.s. (m/s^2)',
         'feasible': bool(best['travel'] <= limit * (1 + 1e-9) and sag_ok(sag_best)),
         'static_sag_m': sag_best,
-        'figures': _figures_dict(best),
-        'nominal': {**nominal, 'figures': _figures_dict(base), 'static_sag_m': sag_nominal,
+        'figures': dict(best),
+        'nominal': {**nominal, 'figures': dict(base), 'static_sag_m': sag_nominal,
                     'feasible': bool(base['travel'] <= limit and sag_ok(sag_nominal))},
         'improvement_percent': improvement,
         'before_after': _before_after(problem, base, best),
         'bounds': {k: list(v) for k, v in box.items()}, 'bounds_info': bounds_info,
         'active_bounds': _active_bounds(best_values, box, bounds_info),
-        'active_bounds_tolerance': BOUND_TOLERANCE, 'seed': seed,
+        'active_bounds_tolerance': BOUND_TOLERANCE, 'seed': settings.seed,
         'note': 'Ks, Cs = seat suspension Kp, Cp (seat_stiffness, seat_damping); the cushion '
                 'Kth, Cth are cushion_stiffness, cushion_damping. static_sag_limit_m applies '
                 'to the seat suspension sag (m_occupant + m_seat) g / Kp; the cushion sag '
@@ -465,23 +482,28 @@ def optimise_comfort(problem: ComfortProblem, bounds: dict[str, Any] | None = No
     return out
 
 
-def pareto_front(problem: ComfortProblem, bounds: dict[str, Any] | None = None,
-                 variables=('seat_stiffness', 'seat_damping'), seed: int = 1,
-                 population: int = 24, generations: int = 20) -> dict[str, Any]:
-    """a_w against seat travel, pymoo NSGA-II (log10 variables); points sorted by travel."""
+def pareto_front(problem: ComfortProblem, *, monitor: Monitor | None = None) -> dict[str, Any]:
+    """a_w against seat travel, pymoo NSGA-II (log10 variables); points sorted by travel.
+
+    Population, generations and seed are the problem's settings (``pareto_population``,
+    ``pareto_generations``, ``seed``).
+    """
     from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.callback import Callback
     from pymoo.core.problem import ElementwiseProblem
     from pymoo.optimize import minimize
 
-    variables = tuple(variables)
-    box, _ = _effective_bounds(problem, bounds, variables)
+    settings = problem.settings
+    monitor = monitor if monitor is not None else Monitor()
+    variables = settings.variables
+    box, _ = _effective_bounds(problem)
     low = np.log10([box[v][0] for v in variables])
     high = np.log10([box[v][1] for v in variables])
     nominal = problem.nominal()
 
     def values_of(z) -> dict[str, float]:
         return {**nominal, **{v: min(max(float(10 ** zi), box[v][0]), box[v][1])
-                              for v, zi in zip(variables, z)}}
+                              for v, zi in zip(variables, z, strict=True)}}
 
     class _Front(ElementwiseProblem):
         def __init__(self) -> None:
@@ -489,10 +511,17 @@ def pareto_front(problem: ComfortProblem, bounds: dict[str, Any] | None = None,
 
         def _evaluate(self, z, out, *args, **kwargs):
             e = problem.evaluate(values_of(z))
+            monitor.evaluated(1)       # another problem: no candidate for the best a_w
             out['F'] = [e['weighted_rms'], e['travel']]
 
-    res = minimize(_Front(), NSGA2(pop_size=population), ('n_gen', generations), seed=seed,
-                   verbose=False)
+    class _Generations(Callback):
+        def notify(self, algorithm):
+            monitor.generation()
+
+    monitor.stage('pareto')
+    res = minimize(_Front(), NSGA2(pop_size=settings.pareto_population),
+                   ('n_gen', settings.pareto_generations), seed=settings.seed,
+                   callback=_Generations(), verbose=False)
     order = np.argsort(res.F[:, 1])
     points = []
     for i in order:
@@ -501,5 +530,6 @@ def pareto_front(problem: ComfortProblem, bounds: dict[str, Any] | None = None,
                        'static_sag_m': problem.static_sag(values)['seat_suspension'],
                        'weighted_rms': float(res.F[i, 0]), 'travel': float(res.F[i, 1])})
     return {'method': 'comfort-pareto', **problem.describe(), 'variables': list(variables),
-            'points': points, 'bounds': {k: list(v) for k, v in box.items()}, 'seed': seed,
-            'population': population, 'generations': generations}
+            'points': points, 'bounds': {k: list(v) for k, v in box.items()},
+            'seed': settings.seed, 'population': settings.pareto_population,
+            'generations': settings.pareto_generations}

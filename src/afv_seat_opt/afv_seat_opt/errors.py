@@ -9,6 +9,10 @@ class SeatOptError(ValueError):
     """A seat-optimisation input is outside its domain; the message names the field and value."""
 
 
+class OptimisationCancelled(Exception):
+    """A running optimisation was asked to stop (not an input error: no ValueError)."""
+
+
 def check_positive(value: Any, field: str) -> float:
     """``value`` as a float, or :class:`SeatOptError` naming ``field`` if not finite and > 0."""
     if isinstance(value, bool):

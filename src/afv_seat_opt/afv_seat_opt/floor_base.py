@@ -32,17 +32,22 @@ from typing import Any
 import numpy as np
 
 from afv_seat_opt.errors import SeatOptError, check_nonnegative, check_positive
+from afv_seat_opt.settings import BASES, ROADS, InvariantRunSettings
+from afv_seat_opt.two_dof import RATE_HZ, SETTLE_S
 
-BASES = ('track', 'floor')
-ROADS = ('paper-track', 'iso8608')
+__all__ = ['BASES', 'ROADS', 'ENDING_ROADS', 'BaseMotion', 'track_base', 'floor_base',
+           'make_base', 'base_response', 'describe_base']
+
 #: Roads whose content ends (a run covers the crossing and settles); the others (iso8608:
 #: a random road, periodic beyond its length) run for a fixed time and are faded in.
 ENDING_ROADS = ('paper-track',)
 #: Record length (s) of a random road when no duration is given.
 DEFAULT_UNBOUNDED_DURATION = 10.0
-DEFAULT_RATE = 1000.0
-DEFAULT_SETTLE = 3.0
+DEFAULT_RATE = RATE_HZ
+DEFAULT_SETTLE = SETTLE_S
 DEFAULT_FADE_IN = 1.0
+#: The defaults of the request's before/after run (road, speed, preset, base).
+_RUN = InvariantRunSettings()
 
 
 @dataclass(frozen=True)
@@ -107,7 +112,7 @@ def _road_info(road: str, profile, speed_kmh: float) -> dict[str, Any]:
     return {'road': road, 'speed_kmh': speed_kmh, 'profile': profile.describe()}
 
 
-def track_base(road: str = 'paper-track', speed_kmh: float = 40.0,
+def track_base(road: str = _RUN.road, speed_kmh: float = _RUN.speed_kmh,
                duration: float | None = None, rate: float = DEFAULT_RATE, *,
                road_options: dict[str, Any] | None = None, settle: float = DEFAULT_SETTLE,
                fade_in: float = DEFAULT_FADE_IN) -> BaseMotion:
@@ -136,7 +141,8 @@ def track_base(road: str = 'paper-track', speed_kmh: float = 40.0,
     return BaseMotion('track', t, z, dz, info)
 
 
-def floor_base(preset: Any = 'plausible', road: str = 'paper-track', speed_kmh: float = 40.0,
+def floor_base(preset: Any = _RUN.preset, road: str = _RUN.road,
+               speed_kmh: float = _RUN.speed_kmh,
                duration: float | None = None, rate: float = DEFAULT_RATE, *,
                road_options: dict[str, Any] | None = None, settle: float = DEFAULT_SETTLE,
                fade_in: float = DEFAULT_FADE_IN, input_mode: str = 'full') -> BaseMotion:
@@ -186,8 +192,8 @@ def floor_base(preset: Any = 'plausible', road: str = 'paper-track', speed_kmh: 
                       res.output('floor.velocity'), info)
 
 
-def make_base(base: str = 'track', preset: Any = 'plausible', road: str = 'paper-track',
-              speed_kmh: float = 40.0, duration: float | None = None,
+def make_base(base: str = _RUN.base, preset: Any = _RUN.preset, road: str = _RUN.road,
+              speed_kmh: float = _RUN.speed_kmh, duration: float | None = None,
               rate: float = DEFAULT_RATE, **options) -> BaseMotion:
     """:func:`track_base` or :func:`floor_base` by name (``preset`` only matters for 'floor')."""
     if base not in BASES:

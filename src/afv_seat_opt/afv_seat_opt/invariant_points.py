@@ -19,10 +19,13 @@ Jacobian by complex step): F is a sum of squares, and a Gauss-Newton trust regio
 the valley where log-space L-BFGS-B, SLSQP or Nelder-Mead only crawl. Without the polish a
 GA stalls at seed-dependent values near log10 F = 27.1..27.6 (ERRATA 10); with it the paper's
 settings reach the same minimiser from every seed tried (ms, mt, Cs, Ks at their lower
-bounds, Kt = 105935 N/m, F = 7.70e26). Defaults follow
-the paper's GA settings where the library has them: population 50, at most 5000
-generations, function tolerance 1e-15 (Matlab's "average relative change of the best
-value over 50 stall generations", reproduced by pymoo's ``ftol``/``period`` on log10 F).
+bounds, Kt = 105935 N/m, F = 7.70e26). The settings
+(:class:`~afv_seat_opt.settings.InvariantGaRequest`) default to the paper's GA settings where
+the library has them: population 50, at most 5000 generations, function tolerance 1e-15
+(Matlab's "average relative change of the best value over 50 stall generations", reproduced
+by pymoo's ``ftol``/``period`` on log10 F). Both searches call a
+:class:`~afv_seat_opt.progress.Monitor` at every evaluation and generation (progress,
+cancellation).
 Matlab's 'rank' scaling, 'uniform' selection and 'heuristic' crossover have no exact
 pymoo counterpart; pymoo's GA uses tournament selection, SBX crossover (probability
 0.8 here, as the paper's crossover fraction) and polynomial mutation.
@@ -36,24 +39,25 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
-from afv_seat_opt.errors import SeatOptError, check_bounds, check_nonnegative, check_positive
+from afv_interfaces.specs import from_mapping
+from afv_seat_opt.errors import SeatOptError, check_nonnegative, check_positive
+from afv_seat_opt.paper import (
+    PAPER_BOUNDS,
+    PAPER_GA_SETTINGS,
+    PAPER_METHOD1_RESULT,
+    PAPER_METHOD2_POINT,
+    PAPER_WEIGHTS,
+)
+from afv_seat_opt.progress import Monitor
+from afv_seat_opt.settings import FORMULAS, METHOD2_VARIABLES, InvariantGaRequest
 
-#: Order of the method-2 design variables (as eq 23 lists them).
-VARIABLES = ('ms', 'mt', 'Cs', 'Ks', 'Kt')
-#: Eq 23.
-PAPER_BOUNDS = {'ms': (60.0, 62.0), 'mt': (8.0, 12.0), 'Cs': (1980.0, 2970.0),
-                'Ks': (39472.0, 59208.0), 'Kt': (72000.0, 108000.0)}
-PAPER_WEIGHTS = (1.0, 1.0, 1.0, 1.0)
-#: Section 4.4.2: the paper's GA result (its F is 2.85e39, ERRATA 10).
-PAPER_METHOD2_POINT = {'ms': 61.0, 'mt': 8.0, 'Cs': 1980.0, 'Ks': 39473.0, 'Kt': 72000.0}
-#: Section 4.4.1: the paper's method-1 numbers.
-PAPER_METHOD1_RESULT = {'Ks': 10891.0, 'Cs': 806.94}
-#: Section 3.3.2.1 (Matlab 2014a ga).
-PAPER_GA_SETTINGS = {'population': 50, 'generations': 5000, 'tolerance': 1e-15,
-                     'crossover_probability': 0.8, 'stall_generations': 50}
+__all__ = ['PAPER_BOUNDS', 'PAPER_GA_SETTINGS', 'PAPER_METHOD1_RESULT', 'PAPER_METHOD2_POINT',
+           'PAPER_WEIGHTS', 'VARIABLES', 'METHOD1_FORMULAS', 'Method1Result', 'Method2Result',
+           'method1', 'method1_both', 'method2_terms', 'method2_objective',
+           'method2_log_objective', 'evaluate_point', 'method2_optimise']
 
-METHOD1_FORMULAS = ('corrected', 'as-printed')
-ALGORITHMS = ('ga', 'de')
+VARIABLES = METHOD2_VARIABLES
+METHOD1_FORMULAS = FORMULAS
 
 
 # -- method 1 -------------------------------------------------------------------------
@@ -72,7 +76,7 @@ class Method1Result:
                 'Ks': self.Ks, 'Cs': self.Cs, 'inputs': dict(self.inputs)}
 
 
-def method1(ms: float, mt: float, Kt: float, formula: str = 'corrected') -> Method1Result:
+def method1(ms: float, mt: float, Kt: float, formula: str = FORMULAS[0]) -> Method1Result:
     """Eq 17: Ks' = Kt ms mt/(ms+mt)^2 and Cs' with the ``corrected`` or ``as-printed`` formula.
 
     ms occupant (sprung) mass (kg), mt seat (unsprung) mass (kg), Kt seat spring (N/m).
@@ -121,7 +125,7 @@ def method2_objective(ms, mt, Cs, Ks, Kt, weights=PAPER_WEIGHTS) -> np.ndarray:
     """F = b1 Y1^2 + b2 Y2^2 + b3 Y3^2 + b4 Y4^2 (eq 18)."""
     b = _check_weights(weights)
     y = method2_terms(ms, mt, Cs, Ks, Kt)
-    return sum(bi * yi ** 2 for bi, yi in zip(b, y))
+    return sum(bi * yi ** 2 for bi, yi in zip(b, y, strict=True))
 
 
 def method2_log_objective(ms, mt, Cs, Ks, Kt, weights=PAPER_WEIGHTS) -> np.ndarray:
@@ -142,16 +146,6 @@ def _check_weights(weights) -> tuple[float, ...]:
     if not any(b):
         raise SeatOptError(f'weights: at least one b_i must be positive, got {weights!r}')
     return b
-
-
-def check_method2_bounds(bounds: dict[str, Any] | None) -> dict[str, tuple[float, float]]:
-    """Eq-23 bounds, completed from :data:`PAPER_BOUNDS` and validated (low <= high, > 0)."""
-    merged = dict(PAPER_BOUNDS)
-    for key, value in (bounds or {}).items():
-        if key not in VARIABLES:
-            raise SeatOptError(f'bounds: unknown variable {key!r}, expected one of {VARIABLES}')
-        merged[key] = value
-    return {k: check_bounds(merged[k], f'bounds.{k}') for k in VARIABLES}
 
 
 # -- method 2 optimiser ---------------------------------------------------------------
@@ -198,82 +192,85 @@ def evaluate_point(point: dict[str, float], weights=PAPER_WEIGHTS) -> dict[str, 
     values = [float(point[k]) for k in VARIABLES]
     y = method2_terms(*values)
     f = float(method2_objective(*values, weights=weights))
-    return {'point': dict(zip(VARIABLES, values)), 'objective': f,
+    return {'point': dict(zip(VARIABLES, values, strict=True)), 'objective': f,
             'log10_objective': math.log10(f) if f > 0 else float('-inf'),
             'terms': {f'Y{i + 1}': float(v) for i, v in enumerate(y)}}
 
 
 class _Scaled:
-    """log10 F on the unit cube of the bounds (vectorised over rows)."""
+    """log10 F on the unit cube of the bounds (vectorised over rows); every evaluation is
+    counted here and reported to the monitor with the least F among it.
+    """
 
-    def __init__(self, bounds: dict[str, tuple[float, float]], weights) -> None:
+    def __init__(self, bounds: dict[str, tuple[float, float]], weights,
+                 monitor: Monitor) -> None:
         self.low = np.array([bounds[k][0] for k in VARIABLES])
         self.span = np.array([bounds[k][1] - bounds[k][0] for k in VARIABLES])
         self.weights = weights
+        self.monitor = monitor
         self.evaluations = 0
 
     def physical(self, u: np.ndarray) -> np.ndarray:
         return self.low + np.clip(u, 0.0, 1.0) * self.span
 
+    def count(self, n: int, best_f: float | None = None) -> None:
+        self.evaluations += n
+        self.monitor.evaluated(n, best_f)
+
     def __call__(self, u: np.ndarray) -> np.ndarray:
         x = self.physical(np.atleast_2d(u))
-        self.evaluations += x.shape[0]
-        return method2_log_objective(*x.T, weights=self.weights)
+        f = method2_objective(*x.T, weights=self.weights)
+        self.count(x.shape[0], float(np.min(f)))
+        return np.log10(np.maximum(f, np.finfo(float).tiny))
 
 
-def method2_optimise(bounds: dict[str, Any] | None = None, weights=PAPER_WEIGHTS,
-                     seed: int = 1, algorithm: str = 'ga',
-                     population: int = PAPER_GA_SETTINGS['population'],
-                     generations: int = PAPER_GA_SETTINGS['generations'],
-                     tolerance: float = PAPER_GA_SETTINGS['tolerance'],
-                     stall_generations: int = PAPER_GA_SETTINGS['stall_generations'],
-                     restarts: int = 1, polish: bool = True) -> Method2Result:
-    """Minimise log10 F (eqs 18-22) within ``bounds`` (eq 23) by pymoo GA or scipy DE.
+def method2_optimise(settings: InvariantGaRequest | None = None, *, polish: bool = True,
+                     monitor: Monitor | None = None, **changes: Any) -> Method2Result:
+    """Minimise log10 F (eqs 18-22) within the eq-23 box of ``settings`` by pymoo GA or
+    scipy DE (``changes``: settings by name over ``settings``, e.g. ``seed=3``).
 
     ``restarts`` independent global runs (seeds ``seed``, ``seed + 1``, ...) are made and
     the best is polished by bounded least squares on sqrt(b_i) Y_i (see the module docstring). The
     result is reproducible for a given seed. ``history`` holds the best log10 F per
-    generation of the winning run.
+    generation of the winning run. ``monitor`` sees every evaluation and generation and may
+    stop the run (:class:`~afv_seat_opt.errors.OptimisationCancelled`).
     """
-    b = check_method2_bounds(bounds)
-    w = _check_weights(weights)
-    if algorithm not in ALGORITHMS:
-        raise SeatOptError(f'algorithm: expected one of {ALGORITHMS}, got {algorithm!r}')
-    population = int(check_positive(population, 'population'))
-    generations = int(check_positive(generations, 'generations'))
-    tolerance = check_nonnegative(tolerance, 'tolerance')
-    restarts = int(check_positive(restarts, 'restarts'))
-    if population < 4:
-        raise SeatOptError(f'population: expected at least 4, got {population}')
-    fun = _Scaled(b, w)
-    settings = {'population': population, 'generations': generations, 'tolerance': tolerance,
-                'stall_generations': stall_generations, 'restarts': restarts, 'polish': polish,
-                'objective': 'log10(F)', 'weights': list(w),
-                'bounds': {k: list(v) for k, v in b.items()}}
+    s = from_mapping(InvariantGaRequest, changes, base=settings) if changes else (
+        settings if settings is not None else InvariantGaRequest())
+    monitor = monitor if monitor is not None else Monitor()
+    b, w = s.bounds(), s.weights
+    fun = _Scaled(b, w, monitor)
+    settings_out = {'population': s.population, 'generations': s.generations,
+                    'tolerance': s.function_tolerance, 'stall_generations': s.stall_generations,
+                    'restarts': s.restarts, 'polish': polish, 'objective': 'log10(F)',
+                    'weights': list(w), 'bounds': {k: list(v) for k, v in b.items()}}
+    monitor.stage('search', 'F (eq 18)')
     runs = []
-    for r in range(restarts):
-        run_seed = int(seed) + r
-        if algorithm == 'ga':
-            runs.append(_run_ga(fun, population, generations, tolerance, stall_generations,
-                                run_seed))
+    for r in range(s.restarts):
+        run_seed = s.seed + r
+        if s.algorithm == 'ga':
+            runs.append(_run_ga(fun, s.population, s.generations, s.function_tolerance,
+                                s.stall_generations, run_seed))
         else:
-            runs.append(_run_de(fun, population, generations, tolerance, run_seed))
+            runs.append(_run_de(fun, s.population, s.generations, s.function_tolerance,
+                                run_seed))
     best = min(runs, key=lambda run: run[1])
     u0, f0, n_gen, history = best
     u_best, f_best = u0, f0
     if polish:
+        monitor.stage('polish')
         u_best, f_best = _polish(fun, u0, f0)
     x = fun.physical(u_best)
-    point = dict(zip(VARIABLES, (float(v) for v in x)))
+    point = dict(zip(VARIABLES, (float(v) for v in x), strict=True))
     ev = evaluate_point(point, w)
     return Method2Result(
         point=point, objective=ev['objective'], log10_objective=ev['log10_objective'],
         terms=ev['terms'],
-        global_point=dict(zip(VARIABLES, (float(v) for v in fun.physical(u0)))),
-        global_log10_objective=float(f0), algorithm=algorithm, seed=int(seed),
-        settings=settings, n_generations=n_gen, n_evaluations=fun.evaluations,
+        global_point=dict(zip(VARIABLES, (float(v) for v in fun.physical(u0)), strict=True)),
+        global_log10_objective=float(f0), algorithm=s.algorithm, seed=s.seed,
+        settings=settings_out, n_generations=n_gen, n_evaluations=fun.evaluations,
         history=history, restarts=[float(run[1]) for run in runs],
-        message=f'{algorithm} best log10 F {f0:.4f}, polished {ev["log10_objective"]:.4f}')
+        message=f'{s.algorithm} best log10 F {f0:.4f}, polished {ev["log10_objective"]:.4f}')
 
 
 def _run_ga(fun: _Scaled, population: int, generations: int, tolerance: float,
@@ -300,12 +297,14 @@ def _run_ga(fun: _Scaled, population: int, generations: int, tolerance: float,
         def notify(self, algorithm):
             self.rows.append((int(algorithm.n_gen), int(algorithm.evaluator.n_eval),
                               float(algorithm.opt.get('F').min())))
+            fun.monitor.generation()
 
     history = _History()
     termination = DefaultSingleObjectiveTermination(
         xtol=0.0, cvtol=0.0, ftol=tolerance, period=stall_generations,
         n_max_gen=generations)
-    algorithm = GA(pop_size=population, crossover=SBX(prob=0.8, eta=15),
+    algorithm = GA(pop_size=population,
+                   crossover=SBX(prob=PAPER_GA_SETTINGS['crossover_probability'], eta=15),
                    eliminate_duplicates=True)
     res = minimize(_Problem(), algorithm, termination, seed=seed, callback=history,
                    verbose=False)
@@ -319,6 +318,7 @@ def _run_de(fun: _Scaled, population: int, generations: int, tolerance: float, s
 
     def callback(intermediate_result):
         rows.append((len(rows) + 1, fun.evaluations, float(intermediate_result.fun)))
+        fun.monitor.generation()
 
     n = len(VARIABLES)
     res = optimize.differential_evolution(
@@ -337,10 +337,12 @@ def _polish(fun: _Scaled, u0: np.ndarray, f0: float) -> tuple[np.ndarray, float]
     sqrt_b = np.sqrt(np.asarray(fun.weights, dtype=float))
 
     def residuals(u):
+        fun.count(1)
         return sqrt_b * np.array(_terms(fun.low + u * fun.span))
 
     def jacobian(u):
         x = fun.low + np.asarray(u, float) * fun.span
+        fun.count(x.size)
         jac = np.empty((4, x.size))
         for k in range(x.size):
             xc = x.astype(complex)
@@ -351,7 +353,6 @@ def _polish(fun: _Scaled, u0: np.ndarray, f0: float) -> tuple[np.ndarray, float]
     res = optimize.least_squares(residuals, np.clip(u0, 0.0, 1.0), jac=jacobian, bounds=(0.0, 1.0),
                                  method='dogbox', x_scale='jac', xtol=1e-15, ftol=1e-15,
                                  gtol=1e-15, max_nfev=40000)
-    fun.evaluations += int(res.nfev) + int(res.njev or 0) * len(u0)
     u = np.clip(res.x, 0.0, 1.0)
     f = float(fun(u)[0])
     return (u, f) if f < f0 else (np.asarray(u0, float), float(f0))

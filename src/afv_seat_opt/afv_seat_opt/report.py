@@ -12,9 +12,13 @@ from typing import Any
 import numpy as np
 
 from afv_seat_opt.floor_base import BaseMotion, base_response, describe_base, track_base
-from afv_seat_opt.invariant_points import (PAPER_METHOD2_POINT, PAPER_WEIGHTS, Method2Result,
-                                           evaluate_point)
-from afv_seat_opt.two_dof import PAPER_NOMINAL, SeatModel2Dof
+from afv_seat_opt.invariant_points import (
+    PAPER_METHOD2_POINT,
+    PAPER_WEIGHTS,
+    Method2Result,
+    evaluate_point,
+)
+from afv_seat_opt.two_dof import PAPER_NOMINAL, PAPER_TRACK_SPEED_KMH, RATE_HZ, SeatModel2Dof
 
 #: The figures whose improvement is reported.
 FIGURE_KEYS = ('peak', 'rms', 'weighted_rms')
@@ -43,7 +47,8 @@ def before_after_block(nominal: dict[str, Any], optimised: dict[str, Any],
                        context: dict[str, Any], quantity: str = 'seat.acceleration',
                        labels: tuple[str, str] = ('nominal', 'optimised')) -> dict[str, Any]:
     """The JSON block of a Figs 8(a)/9 comparison: context (road, speed, preset, base, model),
-    both sets of figures and the improvement in percent."""
+    both sets of figures and the improvement in percent.
+    """
     return {'quantity': quantity, **context, 'labels': list(labels),
             'nominal': {k: nominal.get(k) for k in (*FIGURE_KEYS, 'vdv') if k in nominal},
             'optimised': {k: optimised.get(k) for k in (*FIGURE_KEYS, 'vdv') if k in optimised},
@@ -63,8 +68,8 @@ def two_dof_figures(point: dict[str, float], base: BaseMotion) -> dict[str, Any]
             'occupant': acceleration_figures(res['occupant.acceleration'], base.rate)}
 
 
-def two_dof_track_figures(point: dict[str, float], speed_kmh: float = 40.0,
-                          fs: float = 1000.0) -> dict[str, Any]:
+def two_dof_track_figures(point: dict[str, float], speed_kmh: float = PAPER_TRACK_SPEED_KMH,
+                          fs: float = RATE_HZ) -> dict[str, Any]:
     """Seat (mt) and occupant (ms) acceleration figures on the paper's track, base = track."""
     return two_dof_figures(point, track_base('paper-track', speed_kmh, rate=fs))
 
@@ -99,10 +104,12 @@ def two_dof_before_after(points: dict[str, dict[str, float]], base: BaseMotion,
 
 
 def method2_comparison(result: Method2Result, weights=PAPER_WEIGHTS,
-                       speed_kmh: float = 40.0, base: BaseMotion | None = None) -> dict[str, Any]:
+                       speed_kmh: float = PAPER_TRACK_SPEED_KMH,
+                       base: BaseMotion | None = None) -> dict[str, Any]:
     """Nominal, the paper's reported point and the minimiser found, each with F (ERRATA 10)
     and the seat and occupant acceleration it gives on ``base`` (default: the paper's track
-    at ``speed_kmh`` applied directly, ERRATA 11)."""
+    at ``speed_kmh`` applied directly, ERRATA 11).
+    """
     base = base if base is not None else track_base('paper-track', speed_kmh)
     rows: dict[str, Any] = {}
     for name, point in (('nominal', PAPER_NOMINAL), ('paper', PAPER_METHOD2_POINT),
@@ -143,7 +150,8 @@ def before_after_png(path: str, t, series: dict[str, np.ndarray], title: str,
 def comfort_pareto_series(result: dict[str, Any]) -> dict[str, Any]:
     """What the Pareto panel draws, from a comfort result with a ``pareto`` front: the front
     (a_w against travel, sorted by travel), the nominal seat, the chosen optimum (with its
-    feasibility) and the travel limit."""
+    feasibility) and the travel limit.
+    """
     return {'points': [(p['travel'], p['weighted_rms']) for p in result['pareto']],
             'nominal': (result['nominal']['figures']['travel'],
                         result['nominal']['figures']['weighted_rms']),
@@ -154,7 +162,7 @@ def comfort_pareto_series(result: dict[str, Any]) -> dict[str, Any]:
 
 
 def _draw_pareto(ax, pareto: dict[str, Any]) -> None:
-    travel, aw = (np.array(v, float) for v in zip(*pareto['points']))
+    travel, aw = (np.array(v, float) for v in zip(*pareto['points'], strict=True))
     ax.plot(travel, aw, 'o-', ms=4, lw=1, label=f'Pareto front (NSGA-II, {len(travel)} points)')
     ax.plot(*pareto['nominal'], 's', ms=8, color='tab:red', label='nominal seat')
     ax.plot(*pareto['optimum'], '*', ms=13, color='tab:green',
@@ -173,7 +181,8 @@ def series_png(path: str, series: dict[str, Any], pareto: dict[str, Any] | None 
 
     With ``pareto`` (:func:`comfort_pareto_series`) the same file gets a second panel below
     the before/after one: the front a_w against travel, nominal and chosen optimum marked,
-    the travel limit dashed."""
+    the travel limit dashed.
+    """
     args = (series['t'], series['curves'], series['title'], series.get('xlabel', 'time (s)'),
             series.get('ylabel', 'seat acceleration (m/s$^2$)'), bool(series.get('log', False)))
     if pareto is None:

@@ -1,25 +1,17 @@
 """One request -> one JSON-ready answer: shared by the CLI and the optimiser node.
 
-A request is a flat dict (every key optional except ``method``):
+A request is a settings object of :mod:`afv_seat_opt.settings` (one class per method,
+owning every default and check), or its JSON form ``{"method": ..., setting: value, ...}``
+(docs/schemas/seat_opt_request.schema.json):
 
-* ``method``: 'invariant-closed-form' (method 1), 'invariant-ga' (method 2) or 'comfort'.
-* method 1: ``ms``, ``mt`` (kg), ``Kt`` (N/m); both eq-17 formulas are reported, ``formula``
-  ('corrected', default, or 'as-printed', ERRATA 1) picks the headline Ks, Cs.
-* method 2: ``bounds`` {ms, mt, Cs, Ks, Kt: [low, high]} (eq 23 default), ``weights``
-  [b1..b4], ``seed``, ``algorithm`` ('ga' | 'de'), ``population``, ``generations``,
-  ``tolerance``, ``restarts``.
-* both invariant methods, the before/after run of the 2-dof model (Figs 8(a)/9): ``base``
-  ('track': the road applied directly to the 2-dof base as the paper did, default;
-  'floor': the chassis floor under the seat from the 14-dof model of ``preset``, see
-  :mod:`afv_seat_opt.floor_base`), ``road`` ('paper-track' | 'iso8608'), ``speed_kmh``,
-  ``road_class``, ``road_seed``, ``duration`` (s), ``rate`` (Hz).
-* comfort: ``preset``, ``road`` ('paper-track' | 'iso8608'), ``speed_kmh``, ``speeds_kmh``,
-  ``road_class``, ``location`` ('seat' | 'head'), ``travel_limit`` (m, dynamic
-  seat-to-floor stroke), ``static_sag_limit`` (m, static sag (m_occupant + m_seat) g / Kp of
-  the seat suspension; default 0.075, an engineering default; 0 disables), ``variables``,
-  ``bounds`` {seat_stiffness, seat_damping, cushion_stiffness, cushion_damping: [low, high]},
-  ``seed``, ``population``, ``generations``, ``pareto`` (bool). No ``base``: the comfort
-  method runs the 14-dof model itself.
+* ``invariant-closed-form`` (:class:`~afv_seat_opt.settings.ClosedFormRequest`): eq 17,
+  both formulas reported (ERRATA 1), ``formula`` picks the headline Ks, Cs.
+* ``invariant-ga`` (:class:`~afv_seat_opt.settings.InvariantGaRequest`): eqs 18-23.
+* both invariant methods run the 2-dof model before and after (Figs 8(a)/9) on ``base``
+  ('track': the road applied directly to the 2-dof base as the paper did; 'floor': the
+  chassis floor under the seat from the 14-dof model of ``preset``, see
+  :mod:`afv_seat_opt.floor_base`).
+* ``comfort`` (:class:`~afv_seat_opt.settings.ComfortRequest`): the 14-dof model itself.
 
 The answer always carries ``Ks``, ``Cs`` (N/m, N s/m), ``objective``, and the before/after
 comparison: ``road``, ``speed_kmh``, ``preset`` (None for the track base, which uses no
@@ -36,54 +28,54 @@ optimised). The comfort answer also carries ``static_sag_m`` (seat suspension, c
 total; nominal under ``nominal``), ``bounds`` (the search box), ``bounds_info`` (which
 lower bound of Kp is in force: 'user' or 'static_sag_limit') and ``active_bounds``.
 
-``run_request(request, series)`` fills the dict ``series`` (if given) with the curves of
-the before/after plot (see :func:`afv_seat_opt.report.series_png`).
+``run_request(request, series, monitor)`` fills the dict ``series`` (if given) with the
+curves of the before/after plot (see :func:`afv_seat_opt.report.series_png`) and reports
+progress to ``monitor`` (:class:`~afv_seat_opt.progress.Monitor`), which can also stop it.
 """
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from afv_dynamics.jsonable import jsonable
-from afv_seat_opt.errors import SeatOptError, check_nonnegative, check_positive
-
-METHODS = ('invariant-closed-form', 'invariant-ga', 'comfort')
-
-
-def run_request(request: dict[str, Any], series: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Validate and run ``request``; raises :class:`SeatOptError` with the field named.
-
-    ``series``: an optional dict, filled with the before/after curves for a plot."""
-    if not isinstance(request, dict):
-        raise SeatOptError(f'request: expected a mapping, got {type(request).__name__}')
-    method = request.get('method')
-    if method not in METHODS:
-        raise SeatOptError(f'method: expected one of {METHODS}, got {method!r}')
-    if method == 'invariant-closed-form':
-        return _method1(request, series)
-    if method == 'invariant-ga':
-        return _method2(request, series)
-    return _comfort(request, series)
+from afv_interfaces.specs import Settings
+from afv_seat_opt.progress import Monitor
+from afv_seat_opt.settings import (
+    ClosedFormRequest,
+    ComfortRequest,
+    InvariantGaRequest,
+    InvariantRunSettings,
+    SeatOptRequest,
+    parse_request,
+)
 
 
-def _base(req: dict[str, Any]):
+def run_request(request: SeatOptRequest | Mapping[str, Any],
+                series: dict[str, Any] | None = None,
+                monitor: Monitor | None = None) -> dict[str, Any]:
+    """Run ``request`` (settings, or their JSON form, checked first: :class:`SpecError`
+    names the key); the core raises :class:`SeatOptError` for what only a run can find.
+
+    ``series``: an optional dict, filled with the before/after curves for a plot.
+    ``monitor``: sees the run's progress and may cancel it (``OptimisationCancelled``).
+    """
+    settings = request if isinstance(request, Settings) else parse_request(request)
+    monitor = monitor if monitor is not None else Monitor()
+    out = _RUNNERS[settings.method](settings, series, monitor)
+    monitor.finish(out.get('objective'))
+    return out
+
+
+def _base(settings: InvariantRunSettings):
     """The 2-dof base motion of an invariant-method request."""
-    from afv_seat_opt.floor_base import BASES, make_base
-    base = req.get('base', 'track')
-    if base not in BASES:
-        raise SeatOptError(f'base: expected one of {BASES}, got {base!r}')
-    road = req.get('road', 'paper-track')
+    from afv_seat_opt.floor_base import make_base
     options: dict[str, Any] = {}
-    if road == 'iso8608':
-        options = {'road_class': str(req.get('road_class', 'C')),
-                   'seed': _int(req, 'road_seed', 0, 0)}
-    duration = req.get('duration')
-    if duration is not None:
-        duration = check_positive(duration, 'duration')
-    return make_base(base, preset=str(req.get('preset', 'plausible')), road=road,
-                     speed_kmh=check_positive(req.get('speed_kmh', 40.0), 'speed_kmh'),
-                     duration=duration, rate=check_positive(req.get('rate', 1000.0), 'rate'),
-                     road_options=options)
+    if settings.road == 'iso8608':
+        options = {'road_class': settings.road_class, 'seed': settings.road_seed}
+    return make_base(settings.base, preset=settings.preset, road=settings.road,
+                     speed_kmh=settings.speed_kmh, duration=settings.duration_s,
+                     rate=settings.rate_hz, road_options=options)
 
 
 def _headline(out: dict[str, Any], block: dict[str, Any]) -> None:
@@ -94,23 +86,24 @@ def _headline(out: dict[str, Any], block: dict[str, Any]) -> None:
                before_after=block)
 
 
-def _method1(req: dict[str, Any], series: dict[str, Any] | None = None) -> dict[str, Any]:
-    from afv_seat_opt.invariant_points import (METHOD1_FORMULAS, PAPER_METHOD1_RESULT,
-                                               method1_both)
+def _method1(settings: ClosedFormRequest, series: dict[str, Any] | None,
+             monitor: Monitor) -> dict[str, Any]:
+    from afv_seat_opt.invariant_points import PAPER_METHOD1_RESULT, method1_both
     from afv_seat_opt.report import two_dof_before_after
     from afv_seat_opt.two_dof import PAPER_NOMINAL
-    formula = req.get('formula', 'corrected')
-    if formula not in METHOD1_FORMULAS:
-        raise SeatOptError(f'formula: expected one of {METHOD1_FORMULAS}, got {formula!r}')
-    ms, mt, kt = (req.get(k, PAPER_NOMINAL[k]) for k in ('ms', 'mt', 'Kt'))
-    both = method1_both(ms, mt, kt)
+    formula = settings.formula
+    monitor.stage('closed form')
+    both = method1_both(settings.occupant_mass_kg, settings.seat_mass_kg,
+                        settings.seat_stiffness_n_per_m)
+    monitor.evaluated(len(both))
     best = both[formula]
     inputs = best.inputs
     nominal = {**inputs, 'Cs': PAPER_NOMINAL['Cs'], 'Ks': PAPER_NOMINAL['Ks']}
     points = {'nominal (Fig. 8a)': nominal,
               f'method 1 ({formula})': {**inputs, 'Cs': best.Cs, 'Ks': best.Ks}}
-    block = two_dof_before_after(points, _base(req), *points, series=series)
-    out = {'method': 'invariant-closed-form', 'formula': formula, 'Ks': best.Ks, 'Cs': best.Cs,
+    monitor.stage('before/after')
+    block = two_dof_before_after(points, _base(settings), *points, series=series)
+    out = {'method': settings.method, 'formula': formula, 'Ks': best.Ks, 'Cs': best.Cs,
            'cushion_stiffness': best.Ks, 'cushion_damping': best.Cs,
            'objective': None, 'ms': inputs['ms'], 'mt': inputs['mt'], 'Kt': inputs['Kt'],
            'formulas': {k: {'Ks': v.Ks, 'Cs': v.Cs} for k, v in both.items()},
@@ -123,32 +116,17 @@ def _method1(req: dict[str, Any], series: dict[str, Any] | None = None) -> dict[
     return out
 
 
-def _int(req, key, default, low=1):
-    value = req.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value \
-            or value < low:
-        raise SeatOptError(f'{key}: expected an integer >= {low}, got {value!r}')
-    return int(value)
-
-
-def _method2(req: dict[str, Any], series: dict[str, Any] | None = None) -> dict[str, Any]:
-    from afv_seat_opt.invariant_points import (PAPER_GA_SETTINGS, PAPER_METHOD2_POINT,
-                                               PAPER_WEIGHTS, method2_optimise)
+def _method2(settings: InvariantGaRequest, series: dict[str, Any] | None,
+             monitor: Monitor) -> dict[str, Any]:
+    from afv_seat_opt.invariant_points import PAPER_METHOD2_POINT, method2_optimise
     from afv_seat_opt.report import method2_comparison, two_dof_before_after
     from afv_seat_opt.two_dof import PAPER_NOMINAL
-    base = _base(req)      # validated before the (long) search
-    res = method2_optimise(
-        bounds=req.get('bounds'), weights=req.get('weights', PAPER_WEIGHTS),
-        seed=_int(req, 'seed', 1, 0), algorithm=req.get('algorithm', 'ga'),
-        population=_int(req, 'population', PAPER_GA_SETTINGS['population'], 4),
-        generations=_int(req, 'generations', PAPER_GA_SETTINGS['generations']),
-        tolerance=req.get('tolerance', PAPER_GA_SETTINGS['tolerance']),
-        restarts=_int(req, 'restarts', 1))
+    base = _base(settings)      # made before the (long) search: a bad road fails at once
+    res = method2_optimise(settings, monitor=monitor)
     out = res.as_dict()
     out.update(cushion_stiffness=res.point['Ks'], cushion_damping=res.point['Cs'])
-    if req.get('compare', True):
-        out['comparison'] = method2_comparison(res, req.get('weights', PAPER_WEIGHTS),
-                                               base=base)
+    monitor.stage('before/after')
+    out['comparison'] = method2_comparison(res, settings.weights, base=base)
     points = {'nominal (Fig. 8a)': dict(PAPER_NOMINAL),
               'paper GA point (Fig. 9)': dict(PAPER_METHOD2_POINT),
               'minimiser of F': dict(res.point)}
@@ -158,35 +136,29 @@ def _method2(req: dict[str, Any], series: dict[str, Any] | None = None) -> dict[
     return out
 
 
-def _comfort(req: dict[str, Any], series: dict[str, Any] | None = None) -> dict[str, Any]:
-    from afv_seat_opt.comfort_opt import (DEFAULT_STATIC_SAG_LIMIT, ComfortProblem,
-                                          comfort_series, optimise_comfort, pareto_front)
-    if req.get('base') is not None:
-        raise SeatOptError(f"base: only for the invariant methods (the comfort method runs the "
-                           f"14-dof model itself), got {req['base']!r}")
-    speeds = req.get('speeds_kmh', (20.0, 30.0, 40.0, 50.0))
-    if isinstance(speeds, (int, float)):
-        speeds = (speeds,)
-    problem = ComfortProblem(
-        preset=str(req.get('preset', 'plausible')), road=req.get('road', 'paper-track'),
-        speed_kmh=check_positive(req.get('speed_kmh', 40.0), 'speed_kmh'),
-        speeds_kmh=tuple(speeds), road_class=str(req.get('road_class', 'C')),
-        location=req.get('location', 'seat'),
-        travel_limit=check_positive(req.get('travel_limit', 0.05), 'travel_limit'),
-        static_sag_limit=check_nonnegative(
-            req.get('static_sag_limit', DEFAULT_STATIC_SAG_LIMIT), 'static_sag_limit'))
-    variables = tuple(req.get('variables', ('seat_stiffness', 'seat_damping')))
-    out = optimise_comfort(problem, req.get('bounds'), variables, seed=_int(req, 'seed', 1, 0),
-                           population=_int(req, 'population', 10, 2),
-                           generations=_int(req, 'generations', 25))
-    if req.get('pareto', False):
-        out['pareto'] = pareto_front(problem, req.get('bounds'), variables,
-                                     seed=_int(req, 'seed', 1, 0))['points']
+def _comfort(settings: ComfortRequest, series: dict[str, Any] | None,
+             monitor: Monitor) -> dict[str, Any]:
+    from afv_seat_opt.comfort_opt import (
+        ComfortProblem,
+        comfort_series,
+        optimise_comfort,
+        pareto_front,
+    )
+    problem = ComfortProblem(settings)
+    out = optimise_comfort(problem, monitor=monitor)
+    if settings.pareto:
+        out['pareto'] = pareto_front(problem, monitor=monitor)['points']
     if series is not None:
+        monitor.stage('before/after')
         best = {k: out[k] for k in ('seat_stiffness', 'seat_damping', 'cushion_stiffness',
                                     'cushion_damping')}
         series.update(comfort_series(problem, problem.nominal(), best))
     return out
+
+
+_RUNNERS: dict[str, Callable[..., dict[str, Any]]] = {
+    ClosedFormRequest.method: _method1, InvariantGaRequest.method: _method2,
+    ComfortRequest.method: _comfort}
 
 
 def to_json(result: dict[str, Any]) -> str:

@@ -27,14 +27,24 @@ import numpy as np
 from scipy import signal
 
 from afv_seat_opt.errors import SeatOptError, check_nonnegative, check_positive
+from afv_seat_opt.paper import (
+    PAPER_NOMINAL,
+    PAPER_TRACK_AMPLITUDE,
+    PAPER_TRACK_CYCLES,
+    PAPER_TRACK_SPEED_KMH,
+    PAPER_TRACK_WAVELENGTH,
+)
+from afv_seat_opt.settings import InvariantRunSettings, default_of
 
-#: Section 3.3.1: the paper's nominal 2-dof values (ms, mt, Cs, Ks, Kt).
-PAPER_NOMINAL = {'ms': 61.0, 'mt': 10.0, 'Cs': 2475.0, 'Ks': 49340.0, 'Kt': 90000.0}
-#: Section 3.2: the sinusoidal test track, A' = 0.15 m, pitch 4 m, 40 km/h.
-PAPER_TRACK_AMPLITUDE = 0.15
-PAPER_TRACK_WAVELENGTH = 4.0
-PAPER_TRACK_CYCLES = 2
-PAPER_TRACK_SPEED_KMH = 40.0
+__all__ = ['PAPER_NOMINAL', 'PAPER_TRACK_AMPLITUDE', 'PAPER_TRACK_CYCLES',
+           'PAPER_TRACK_SPEED_KMH', 'PAPER_TRACK_WAVELENGTH', 'OUTPUTS', 'SeatModel2Dof',
+           'paper_track_profile', 'paper_track_base', 'paper_track_duration',
+           'paper_track_response', 'SETTLE_S', 'RATE_HZ']
+
+#: How long (s) a run on a road that ends (the paper track) goes on after the crossing.
+SETTLE_S = 3.0
+#: Sample rate (Hz) of the 2-dof runs: the request's default.
+RATE_HZ = default_of(InvariantRunSettings, 'rate_hz')
 
 OUTPUTS = ('occupant.displacement', 'seat.displacement', 'occupant.acceleration',
            'seat.acceleration', 'cushion.deflection', 'seat_travel.displacement')
@@ -186,14 +196,15 @@ def paper_track_base(t, speed_kmh: float = PAPER_TRACK_SPEED_KMH, delay: float =
                      wavelength: float = PAPER_TRACK_WAVELENGTH,
                      cycles: int = PAPER_TRACK_CYCLES) -> tuple[np.ndarray, np.ndarray]:
     """Base displacement and velocity of one point crossing the paper's track at ``speed_kmh``,
-    reaching its start at time ``delay`` (s)."""
+    reaching its start at time ``delay`` (s).
+    """
     speed = check_positive(speed_kmh, 'speed_kmh') / 3.6
     z, dz = paper_track_profile(speed * (np.asarray(t, float) - delay), amplitude, wavelength,
                                 cycles)
     return z, dz * speed
 
 
-def paper_track_duration(speed_kmh: float = PAPER_TRACK_SPEED_KMH, settle: float = 3.0,
+def paper_track_duration(speed_kmh: float = PAPER_TRACK_SPEED_KMH, settle: float = SETTLE_S,
                          extra_length: float = 0.0) -> float:
     """Time (s) to cross the track (plus ``extra_length`` m, e.g. the wheelbase) and settle."""
     speed = check_positive(speed_kmh, 'speed_kmh') / 3.6
@@ -201,7 +212,7 @@ def paper_track_duration(speed_kmh: float = PAPER_TRACK_SPEED_KMH, settle: float
 
 
 def paper_track_response(model: SeatModel2Dof, speed_kmh: float = PAPER_TRACK_SPEED_KMH,
-                         fs: float = 1000.0, settle: float = 3.0) -> dict[str, np.ndarray]:
+                         fs: float = RATE_HZ, settle: float = SETTLE_S) -> dict[str, np.ndarray]:
     """The 2-dof response with the paper's track applied directly as the base (ERRATA 11)."""
     fs = check_positive(fs, 'fs')
     t = np.arange(0.0, paper_track_duration(speed_kmh, settle), 1.0 / fs)

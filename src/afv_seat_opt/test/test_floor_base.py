@@ -43,7 +43,8 @@ def scaled(sd: SpringDamper, k: float, c: float) -> SpringDamper:
 
 def stiff_chassis(params, seat_x):
     """Suspension and track pads 1e6 times stiffer (damping 1e3 times, so every damping
-    ratio is unchanged and the now ~1000 times faster wheel/chassis modes still decay)."""
+    ratio is unchanged and the now ~1000 times faster wheel/chassis modes still decay).
+    """
     v = params.vehicle
     v = dataclasses.replace(v, seat_x=seat_x,
                             suspension=tuple(scaled(s, 1e6, 1e3) for s in v.suspension),
@@ -53,7 +54,8 @@ def stiff_chassis(params, seat_x):
 
 def lumped_occupant(params):
     """The four occupant-internal elements 1e6 times stiffer (damping 1e3 times): the
-    occupant moves as one rigid mass on the cushion Kth, Cth."""
+    occupant moves as one rigid mass on the cushion Kth, Cth.
+    """
     o = params.occupant
     rigid = {name: scaled(getattr(o, name), 1e6, 1e3) for name in (
         'head_neck', 'upper_lower_torso', 'upper_torso_thigh', 'lower_torso_thigh')}
@@ -74,7 +76,8 @@ def test_stiff_chassis_floor_is_the_least_squares_line_through_the_wheel_inputs(
     ~ 1e-7 m, so 1e-5 m (1e-4 of the 0.15 m swing) for the displacement. The velocity of the
     first-order-hold input is piecewise constant between samples and differs from the true
     velocity by up to max|a''| dt (a rigid path follows it), so that is the velocity bound,
-    with max|a''| = A/2 (2 pi V / lambda)^2."""
+    with max|a''| = A/2 (2 pi V / lambda)^2.
+    """
     params = stiff_chassis(load_preset('plausible'), seat_x)
     rate = 1000.0
     base = floor_base(params, 'paper-track', 40.0, rate=rate)
@@ -127,7 +130,8 @@ def test_two_dof_on_the_floor_is_the_14dof_seat_when_the_occupant_is_lumped():
     interpolates it linearly, an O(dt^2) error: the tolerance is 2e-3 of the peak seat
     acceleration at 1 kHz, and halving dt must quarter the difference (a residual from an
     imperfectly rigid occupant would not shrink with dt). With the real, flexible occupant the
-    difference is an order of magnitude larger: the lumping is what the agreement needs."""
+    difference is an order of magnitude larger: the lumping is what the agreement needs.
+    """
     params = lumped_occupant(load_preset('plausible'))
     err_1k, peak = _two_dof_vs_14dof(params, 1000.0)
     err_2k, _ = _two_dof_vs_14dof(params, 2000.0)
@@ -186,13 +190,15 @@ def test_bad_base_requests_name_the_field(kwargs, field):
         make_base(**{'base': 'floor', **kwargs})
 
 
-def test_node_request_carries_the_base():
-    from afv_seat_opt.request_parameters import DEFAULTS as _DEFAULTS, check_value, request_from_values
-    req = request_from_values({**_DEFAULTS, 'method': 'invariant-closed-form', 'base': 'floor'})
-    assert req['base'] == 'floor' and req['preset'] == 'plausible'
-    assert req['road'] == 'paper-track'
+def test_request_carries_the_base():
+    from afv_interfaces.specs import SpecError
+    from afv_seat_opt.settings import parse_request
+    req = parse_request({'method': 'invariant-closed-form', 'base': 'floor'})
+    assert req.base == 'floor' and req.preset == 'plausible'
+    assert req.road == 'paper-track'
     assert set(BASES) == {'track', 'floor'}
-    with pytest.raises(SeatOptError, match='base'):
-        check_value('base', 'ground')
-    comfort = request_from_values({**_DEFAULTS, 'method': 'comfort', 'base': 'floor'})
-    assert 'base' not in comfort
+    with pytest.raises(SpecError, match='base'):
+        parse_request({'method': 'invariant-closed-form', 'base': 'ground'})
+    # the comfort method runs the 14-dof model itself: it has no base to set
+    with pytest.raises(SpecError, match="unknown setting.*'base'"):
+        parse_request({'method': 'comfort', 'base': 'floor'})

@@ -5,9 +5,17 @@ import numpy as np
 import pytest
 from scipy import optimize
 
+from afv_interfaces.specs import SpecError
 from afv_seat_opt.errors import SeatOptError
-from afv_seat_opt.invariant_points import (PAPER_BOUNDS, VARIABLES, method1, method1_both,
-                                           method2_objective, method2_optimise, method2_terms)
+from afv_seat_opt.invariant_points import (
+    PAPER_BOUNDS,
+    VARIABLES,
+    method1,
+    method1_both,
+    method2_objective,
+    method2_optimise,
+    method2_terms,
+)
 
 # ---------------------------------------------------------------- method 1
 
@@ -67,9 +75,10 @@ def test_objective_at_the_nominal_point_by_hand():
 # ---------------------------------------------------------------- method 2 minimiser
 
 def _reduced_log_f(ms, mt, ks, kt):
-    """min over Cs of log10 F, in closed form: Y1..Y3 are linear in u = Cs^2, Y4 does not
+    """Min over Cs of log10 F, in closed form: Y1..Y3 are linear in u = Cs^2, Y4 does not
     depend on it, so F(u) is a quadratic in u minimised at u* = -sum a_i c_i / sum c_i^2
-    (clipped to the Cs bounds). Independent of the optimiser under test."""
+    (clipped to the Cs bounds). Independent of the optimiser under test.
+    """
     y0 = np.array(method2_terms(ms, mt, 0.0, ks, kt))
     c = np.array(method2_terms(ms, mt, 1.0, ks, kt)) - y0
     lo, hi = PAPER_BOUNDS['Cs']
@@ -91,7 +100,7 @@ def oracle_minimum():
                                                    'maxiter': 20000})
         if best is None or r.fun < best.fun:
             best = r
-    point = dict(zip(keys, best.x))
+    point = dict(zip(keys, best.x, strict=True))
     point['Cs'] = float(_reduced_log_f(*best.x)[1])
     return point, float(best.fun)
 
@@ -117,7 +126,7 @@ def test_ga_result_is_stable_across_seeds_and_keeps_its_history(ga_results):
         assert res.objective == pytest.approx(ga_results[0].objective, rel=1e-6)
         best = [row[2] for row in res.history]
         assert len(best) == res.n_generations
-        assert all(b2 <= b1 + 1e-12 for b1, b2 in zip(best, best[1:]))
+        assert all(b2 <= b1 + 1e-12 for b1, b2 in zip(best, best[1:], strict=False))
         assert res.log10_objective <= best[-1] + 1e-12
         assert res.n_generations <= 5000
 
@@ -134,13 +143,15 @@ def test_differential_evolution_agrees(oracle_minimum):
 
 
 @pytest.mark.parametrize('kwargs, field', [
-    ({'bounds': {'Ks': (59208.0, 39472.0)}}, 'Ks'),
-    ({'bounds': {'ms': (-1.0, 62.0)}}, 'ms'),
-    ({'bounds': {'Xs': (1.0, 2.0)}}, 'Xs'),
+    ({'cushion_stiffness_bounds_n_per_m': (59208.0, 39472.0)},
+     'cushion_stiffness_bounds_n_per_m: lower bound 59208 is above upper bound 39472'),
+    ({'occupant_mass_bounds_kg': (-1.0, 62.0)}, 'occupant_mass_bounds_kg'),
+    ({'Xs_bounds': (1.0, 2.0)}, "unknown setting.*'Xs_bounds'"),
     ({'weights': (1, 1, 1)}, 'weights'),
-    ({'weights': (1, -1, 1, 1)}, 'b2'),
+    ({'weights': (1, -1, 1, 1)}, 'weights'),
+    ({'weights': (0, 0, 0, 0)}, 'weights: at least one of b1..b4'),
     ({'algorithm': 'pso'}, 'algorithm'),
 ])
 def test_method2_rejects_bad_requests(kwargs, field):
-    with pytest.raises(SeatOptError, match=field):
+    with pytest.raises(SpecError, match=field):
         method2_optimise(**kwargs)

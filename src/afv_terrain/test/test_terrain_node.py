@@ -77,6 +77,10 @@ def test_fast_run_matches_the_core_batch():
     assert len(clock) >= 200 // 20 and np.all(np.diff(clock) > 0)
     assert clock[-1] == stamps[-1]
     started, = listener.status_values('started')
+    # The announced count (duration x rate, the dynamics node's completeness reference)
+    # and the mode (whether stamps are wall-clock times) are what the run then did.
+    assert started['samples'] == '200' == str(round(duration * rate))
+    assert started['mode'] == 'fast'
     assert float(started['lag_wheel_2']) == pytest.approx(0.072, abs=5e-4)
     assert float(started['lag_wheel_5']) == pytest.approx(0.297, abs=5e-4)
     done, = listener.status_values('done')
@@ -95,7 +99,7 @@ def test_bad_updates_are_rejected_and_streaming_goes_on():
         with executor_with(ctx, node, listener.node) as ex:
             assert spin_until(ex, lambda: len(listener.wheels) >= 10, timeout=10.0)
             for name, value, words in (('speed_kmh', -5.0, ''), ('profile', 'cobbles', 'cobbles'),
-                                       ('iso_class', 'Z', 'road_class'),
+                                       ('iso_class', 'Z', 'iso_class'),
                                        ('mode', 'warp', 'mode'), ('speed_kmh', 0.0, 'speed')):
                 result, = node.set_parameters([Parameter(name, value=value)])
                 assert not result.successful and result.reason and words in result.reason
@@ -111,6 +115,7 @@ def test_bad_updates_are_rejected_and_streaming_goes_on():
             count = len(listener.wheels)
             assert spin_until(ex, lambda: len(listener.wheels) >= count + 5, timeout=10.0)
     assert float(listener.status_values('started')[1]['speed']) == pytest.approx(20.0 / 3.6)
+    assert [v['samples'] for v in listener.status_values('started')] == ['endless'] * 2
     stamps = np.array([nanoseconds(m.header.stamp) for m in listener.wheels])
     assert np.all(np.diff(stamps) > 0)
 
@@ -142,3 +147,17 @@ def test_main_runs_a_fast_pass_and_exits():
                          text=True, timeout=60)
     assert bad.returncode == 2 and 'cobbles' in bad.stderr   # bad input: exit 2, one line
     assert 'Traceback' not in bad.stderr
+
+
+def test_streams_on_sim_time_without_any_clock():
+    """use_sim_time and no /clock publisher (realtime mode publishes none): the start and
+    pacing timers run on the steady clock, so the stream still starts and flows.
+    """
+    with ros_context() as ctx:
+        listener = Listener(ctx)
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(
+            use_sim_time=True, mode='realtime', duration_s=0.05, start_delay_s=0.1))
+        with executor_with(ctx, node, listener.node) as ex:
+            assert spin_until(ex, lambda: node.done and len(listener.wheels) == 50, timeout=20.0)
+    assert not listener.clock
+    assert listener.status_values('started')[0]['samples'] == '50'

@@ -6,7 +6,8 @@ crest factor, ratios), ``figures`` (:class:`ComfortFigures`), ``running``
 (:class:`RunningComfort`, block-wise streaming), ``spectrum`` (a_w from a PSD or line
 spectrum), ``reaction`` (Annex C labels), ``absorbed_power`` (vertical, as in Chrono).
 """
-from .absorbed_power import (absorbed_power_response, absorbed_power_sos,
+from .absorbed_power import (absorbed_power_coefficient, absorbed_power_from_spectrum,
+                             absorbed_power_response, absorbed_power_sos,
                              absorbed_power_vertical)
 from .errors import ComfortError, SampleRateError, SignalError, UnknownWeightingError
 from .figures import ComfortFigures, comfort_figures, figures_of_weighted
@@ -25,7 +26,8 @@ __all__ = [
     'COMFORT_REACTION_BANDS', 'COMFORT_REACTION_CUT_POINTS', 'DEFAULT_TAU', 'MTVV_RATIO_LIMIT',
     'VDV_RATIO_LIMIT', 'WEIGHTING_NAMES', 'ComfortError', 'ComfortFigures', 'RunningComfort',
     'SampleRateError', 'SignalError', 'UnknownWeightingError', 'WeightingParameters',
-    'absorbed_power_response', 'absorbed_power_sos', 'absorbed_power_vertical',
+    'absorbed_power_coefficient', 'absorbed_power_from_spectrum', 'absorbed_power_response',
+    'absorbed_power_sos', 'absorbed_power_vertical',
     'additional_methods_needed', 'analog_sections', 'analog_zpk', 'apply_weighting',
     'comfort_figures', 'comfort_reaction', 'comfort_reactions', 'crest_factor',
     'figures_of_weighted', 'initial_state', 'minimum_sample_rate', 'mtvv', 'mtvv_ratio', 'peak',

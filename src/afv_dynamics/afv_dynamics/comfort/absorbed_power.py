@@ -4,6 +4,15 @@ Chrono's ``ChAbsorbed_Power_Vertical`` (``src/chrono/utils/ChFilters.cpp``) is t
 transform of H(s) = 14.5 s (s + 44) / ((s + 63)(s^2 + 24 s + 750)) with the seat vertical
 acceleration in ft/s^2 as input; the absorbed power is the mean square of its output, W.
 The original Pradko & Lee coefficients were not available to check the absolute level.
+
+Two evaluations of the same quantity (W):
+
+* a record (time domain): :func:`absorbed_power_vertical`, the mean square of the bilinear
+  filter's output, from rest;
+* a spectrum (frequency domain): :func:`absorbed_power_from_spectrum`,
+  P = integral K(f) S_a(f) df with K(f) = |H(j 2 pi f)|^2 (W per (m/s^2)^2, the exact
+  analogue response) and S_a the one-sided acceleration PSD; or, for sinusoids of peak
+  amplitude A_i, P = sum K(f_i) A_i^2 / 2.
 """
 from __future__ import annotations
 
@@ -13,6 +22,7 @@ import numpy as np
 from scipy import signal
 
 from . import metrics
+from .errors import SignalError
 
 FOOT = 0.3048  # m
 ABSORBED_POWER_ZPK = (np.array([0.0, -44.0]),
@@ -41,3 +51,48 @@ def absorbed_power_vertical(accel, fs: float) -> float:
     x = metrics.as_signal(accel)
     output = signal.sosfilt(absorbed_power_sos(fs), x)
     return float(np.mean(output * output))
+
+
+def absorbed_power_coefficient(freq_hz) -> np.ndarray:
+    """K(f) = |H(j 2 pi f)|^2, W per (m/s^2)^2 r.m.s. of a sinusoid at f."""
+    return np.abs(absorbed_power_response(freq_hz)) ** 2
+
+
+def absorbed_power_from_spectrum(freq_hz, amplitude_or_psd, kind: str = 'psd'):
+    """Vertical absorbed power (W) of a seat acceleration spectrum, exact analogue K(f).
+
+    Parameters
+    ----------
+    freq_hz : array_like
+        Frequencies in Hz, 1-D, >= 0; strictly increasing for ``kind='psd'``.
+    amplitude_or_psd : array_like
+        ``'psd'``: one-sided acceleration PSD S_a(f), (m/s^2)^2/Hz; P = integral K S_a df
+        (trapezoidal rule on the given grid). ``'amplitude'``: peak amplitudes A_i (m/s^2)
+        of sinusoids at ``freq_hz``; P = sum K(f_i) A_i^2 / 2. Frequency runs along the last
+        axis; leading axes are evaluated independently.
+    kind : {'psd', 'amplitude'}
+
+    Returns
+    -------
+    float or ndarray
+        P in W (an array for leading axes).
+    """
+    freq = np.asarray(freq_hz, dtype=float)
+    values = np.asarray(amplitude_or_psd, dtype=float)
+    if freq.ndim != 1 or values.ndim == 0 or values.shape[-1] != freq.size or freq.size == 0:
+        raise SignalError(f'spectrum of shape {values.shape} on frequencies of shape '
+                          f'{freq.shape}; expected the last axis to match a 1-D frequency grid')
+    if not (np.all(np.isfinite(freq)) and np.all(np.isfinite(values))) or np.any(freq < 0):
+        raise SignalError('freq_hz and amplitude_or_psd must be finite, with freq_hz >= 0')
+    coefficient = absorbed_power_coefficient(freq)
+    if kind == 'psd':
+        if freq.size < 2 or np.any(np.diff(freq) <= 0):
+            raise SignalError('freq_hz for a PSD must hold >= 2 strictly increasing values')
+        if np.any(values < 0):
+            raise SignalError('a PSD cannot be negative; got a value < 0 in amplitude_or_psd')
+        power = np.trapezoid(coefficient * values, freq, axis=-1)
+    elif kind == 'amplitude':
+        power = np.sum(coefficient * values * values, axis=-1) / 2.0
+    else:
+        raise SignalError(f"spectrum kind {kind!r} is unknown; expected one of psd, amplitude")
+    return float(power) if np.ndim(power) == 0 else power

@@ -11,6 +11,7 @@ point at x moves by ``Y + x * theta`` (positive theta = nose up).
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -22,6 +23,29 @@ import yaml
 
 N_WHEELS = 7
 PRESETS = ('paper', 'plausible')
+#: Upper limits of the seat suspension overrides (with_seat, the dynamics node's ranges).
+SEAT_STIFFNESS_MAX = 1e8       # Kp, N/m
+SEAT_DAMPING_MAX = 1e7         # Cp, N s/m
+#: Where the seat may be: on the hull, between the rear and the front road wheel.
+SEAT_X_RULE = 'between the rear and front road wheels of the preset (vehicle.wheels.positions)'
+
+_ELEMENT = {'stiffness': None, 'damping': None}
+#: Every key of a parameter file (None: a leaf); other keys are refused.
+SCHEMA: dict[str, Any] = {
+    'name': None, 'description': None,
+    'occupant': {
+        'masses': {'head': None, 'upper_torso': None, 'lower_torso': None,
+                   'thigh_pelvis': None},
+        'head_neck': _ELEMENT, 'upper_lower_torso': _ELEMENT, 'upper_torso_thigh': _ELEMENT,
+        'lower_torso_thigh': _ELEMENT, 'thigh_seat': _ELEMENT,
+    },
+    'vehicle': {
+        'chassis_mass': None, 'pitch_inertia': None,
+        'seat': {'mass': None, 'stiffness': None, 'damping': None, 'x': None},
+        'wheels': {'positions': None, 'mass': None, 'suspension': _ELEMENT, 'track': _ELEMENT},
+        'gravity': None,
+    },
+}
 
 
 class ParameterFileError(ValueError):
@@ -82,17 +106,35 @@ class ModelParams:
     vehicle: VehicleParams
     source: str = '<memory>'
 
+    def seat_x_range(self) -> tuple[float, float]:
+        """Where the seat may be (m ahead of the c.g.): from the rear to the front road wheel."""
+        positions = self.vehicle.wheel_positions
+        return min(positions), max(positions)
+
     def with_seat(self, stiffness: float | None = None, damping: float | None = None,
-                  x: float | None = None) -> ModelParams:
-        """A copy with the seat suspension (Kp, Cp) and/or position (Xp) replaced."""
+                  x: float | None = None, *,
+                  labels: Mapping[str, str] | None = None) -> ModelParams:
+        """A copy with the seat suspension (Kp, Cp) and/or position (Xp) replaced.
+
+        Kp in (0, SEAT_STIFFNESS_MAX], Cp in (0, SEAT_DAMPING_MAX], Xp on the hull
+        (:meth:`seat_x_range`). Errors name ``override: seat_x (Xp, m)``, or
+        ``labels['seat_x']`` etc. when given (the CLI's option names).
+        """
         v = self.vehicle
-        where = 'override'    # the values come from the caller, not from the file
+        labels = labels or {}
+
+        def name(field: str, symbol: str) -> str:
+            return labels.get(field, f'override: {field} ({symbol})')
+
         seat = SpringDamper(
-            v.seat.stiffness if stiffness is None else _check_positive(
-                stiffness, 'seat_stiffness (Kp, N/m)', where),
-            v.seat.damping if damping is None else _check_positive(
-                damping, 'seat_damping (Cp, N s/m)', where))
-        seat_x = v.seat_x if x is None else _check_finite(x, 'seat_x (Xp, m)', where)
+            v.seat.stiffness if stiffness is None else _check_override(
+                stiffness, name('seat_stiffness', 'Kp, N/m'), 'Kp', SEAT_STIFFNESS_MAX, 'N/m'),
+            v.seat.damping if damping is None else _check_override(
+                damping, name('seat_damping', 'Cp, N s/m'), 'Cp', SEAT_DAMPING_MAX, 'N s/m'))
+        seat_x = v.seat_x
+        if x is not None:
+            seat_x = _check_seat_x(x, name('seat_x', 'Xp, m'), self.seat_x_range(),
+                                   f'of {self.name!r}')
         return dataclasses.replace(
             self, vehicle=dataclasses.replace(v, seat=seat, seat_x=seat_x))
 
@@ -124,6 +166,48 @@ def _check_positive(value: Any, key: str, source: str) -> float:
         raise ParameterFileError(
             f'{source}: {key}: expected a positive number, got {value!r}')
     return value
+
+
+def _check_override(value: Any, name: str, symbol: str, high: float, unit: str) -> float:
+    """A seat override in (0, high]; errors start with ``name``."""
+    rule = f'0 < {symbol} <= {high:g} {unit}'
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterFileError(f'{name}: expected a number, {rule}, got {value!r}')
+    number = float(value)
+    if not (math.isfinite(number) and 0.0 < number <= high):
+        raise ParameterFileError(f'{name}: expected {rule}, got {number:g}')
+    return number
+
+
+def _check_seat_x(value: Any, name: str, hull: tuple[float, float], whose: str) -> float:
+    """Xp on the hull (``hull`` = rear, front wheel position); errors start with ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterFileError(f'{name}: expected a number, got {value!r}')
+    number = float(value)
+    rear, front = hull
+    if not (math.isfinite(number) and rear <= number <= front):
+        raise ParameterFileError(
+            f'{name}: expected a seat position on the hull, {rear:g} <= Xp <= {front:g} m '
+            f'(between the rear and front road wheels {whose}), got {number:g}')
+    return number
+
+
+def _check_keys(tree: Any, schema: Mapping[str, Any], source: str, prefix: str = '') -> None:
+    """Refuse a key the schema does not know, naming the closest known one (a typo such as
+    ``chassis_masss`` would otherwise be ignored, the file's value silently unused).
+    """
+    if not isinstance(tree, Mapping):
+        return      # a wrong type is reported where the value is read
+    for key, value in tree.items():
+        path = f'{prefix}{key}'
+        if key not in schema:
+            known = [str(k) for k in schema]
+            close = difflib.get_close_matches(str(key), known, n=1)
+            hint = (f'did you mean {prefix + close[0]!r}?' if close
+                    else f'expected one of {", ".join(known)}')
+            raise ParameterFileError(f'{source}: unknown key {path!r}; {hint}')
+        if schema[key] is not None:
+            _check_keys(value, schema[key], source, f'{path}.')
 
 
 def _get(tree: Mapping[str, Any], path: str, source: str) -> Any:
@@ -162,7 +246,7 @@ def _wheel_elements(tree: Mapping[str, Any], path: str, source: str) -> tuple[Sp
     c = _per_wheel(tree, f'{path}.damping', source)
     return tuple(SpringDamper(_check_positive(ki, f'{path}.stiffness[{i}]', source),
                               _check_positive(ci, f'{path}.damping[{i}]', source))
-                 for i, (ki, ci) in enumerate(zip(k, c)))
+                 for i, (ki, ci) in enumerate(zip(k, c, strict=True)))
 
 
 def params_from_dict(tree: Any, source: str = '<dict>') -> ModelParams:
@@ -170,6 +254,7 @@ def params_from_dict(tree: Any, source: str = '<dict>') -> ModelParams:
     if not isinstance(tree, Mapping):
         raise ParameterFileError(f'{source}: expected a mapping at the top level, '
                                  f'got {type(tree).__name__}')
+    _check_keys(tree, SCHEMA, source)
     occupant = OccupantParams(
         head_mass=_positive(tree, 'occupant.masses.head', source),
         upper_torso_mass=_positive(tree, 'occupant.masses.upper_torso', source),
@@ -187,7 +272,7 @@ def params_from_dict(tree: Any, source: str = '<dict>') -> ModelParams:
                                  f'{N_WHEELS} signed distances (m), got {positions_raw!r}')
     positions = tuple(_check_finite(x, f'vehicle.wheels.positions[{i}]', source)
                       for i, x in enumerate(positions_raw))
-    if any(a <= b for a, b in zip(positions, positions[1:])):
+    if any(a <= b for a, b in zip(positions, positions[1:], strict=False)):
         raise ParameterFileError(f'{source}: vehicle.wheels.positions: expected wheel 1 at the '
                                  f'front and strictly decreasing positions, got {positions_raw!r}')
     vehicle = VehicleParams(
@@ -196,7 +281,8 @@ def params_from_dict(tree: Any, source: str = '<dict>') -> ModelParams:
         seat_mass=_positive(tree, 'vehicle.seat.mass', source),
         seat=SpringDamper(_positive(tree, 'vehicle.seat.stiffness', source),
                           _positive(tree, 'vehicle.seat.damping', source)),
-        seat_x=_check_finite(_get(tree, 'vehicle.seat.x', source), 'vehicle.seat.x', source),
+        seat_x=_check_seat_x(_get(tree, 'vehicle.seat.x', source), f'{source}: vehicle.seat.x',
+                             (min(positions), max(positions)), 'in vehicle.wheels.positions'),
         wheel_positions=positions,
         wheel_masses=tuple(_check_positive(m, f'vehicle.wheels.mass[{i}]', source) for i, m in
                            enumerate(_per_wheel(tree, 'vehicle.wheels.mass', source))),

@@ -12,7 +12,9 @@ Publishes   /dynamics/seat/imu      sensor_msgs/Imu, seat vertical acceleration,
                                     (m/s², rad/s²), position/velocity = displacement/velocity
             /dynamics/state         sensor_msgs/JointState, all 14 dof (same field use)
             /dynamics/comfort       diagnostic_msgs/DiagnosticArray, ISO 2631-1 Wk figures
-            /diagnostics            diagnostic_msgs/DiagnosticArray, counters (gaps, ...)
+                                    (``complete``, ``samples_seen``, ``samples_announced``)
+            /diagnostics            diagnostic_msgs/DiagnosticArray, input-stream counters
+                                    (gaps, ..., completeness) and the real-time lag
 Service     /dynamics/reset         std_srvs/Trigger: end the run; pending parameters apply
 
 Each sample advances the model exactly from the previous input stamp to its own, so
@@ -20,6 +22,18 @@ outputs depend only on the input sequence. A run ends on a reset call, when the 
 has been idle for ``idle_reset_s``, or when /terrain/status says 'started' (the new run
 begins at that status's stamp). Model parameters (preset, input mode, seat Kp/Cp/Xp)
 are validated when set and take effect at the next run.
+
+Completeness: the terrain's 'started' status announces the run's sample count; a run that
+ends before it has seen that many samples is reported as incomplete (WARN on /diagnostics,
+``complete: false`` on its comfort figures, message 'incomplete' instead of 'final').
+
+Real-time lag: when the 'started' status says ``mode: realtime`` the stamps are wall-clock
+times, and each output's lag (system clock at publication minus its stamp,
+:mod:`afv_dynamics.lag`) is reported on /diagnostics, WARN past ``max_lag_s``. In fast mode
+(simulation-time stamps) or without a 'started' status the lag is 'not applicable'.
+
+Housekeeping (the idle timer) runs on the steady clock, never on the ROS clock: with
+``use_sim_time`` and no /clock it would never fire.
 """
 from __future__ import annotations
 
@@ -28,8 +42,13 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
@@ -37,17 +56,53 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from afv_dynamics import topics
+from afv_dynamics.lag import DEFAULT_MAX_LAG_S, LagMonitor, LagSummary
 from afv_dynamics.model import DOF_NAMES, ModelParams, build_model, load_preset
-from afv_dynamics.model.params import ParameterFileError
+from afv_dynamics.model.params import (
+    SEAT_DAMPING_MAX,
+    SEAT_STIFFNESS_MAX,
+    SEAT_X_RULE,
+    ParameterFileError,
+)
+from afv_dynamics.nodes.messages import (
+    WheelInputError,
+    diagnostic_array,
+    diagnostic_status,
+    diagnostic_values,
+    joint_state,
+    ns_to_stamp,
+    stamp_to_ns,
+    vertical_imu,
+    wheel_inputs_from_joint_state,
+)
 from afv_dynamics.nodes.runner import run_node
-from afv_dynamics.nodes.messages import (WheelInputError, diagnostic_array, diagnostic_status,
-                                         joint_state, ns_to_stamp, stamp_to_ns, vertical_imu,
-                                         wheel_inputs_from_joint_state)
-from afv_dynamics.stream import RideStream, StampError
+from afv_dynamics.stream import RideStream, RunCompleteness, StampError
 
 BODIES = ('head', 'upper_torso', 'lower_torso', 'thigh_pelvis', 'chassis_bounce', 'chassis_pitch')
 MODEL_PARAMETERS = ('model_preset', 'input_mode', 'seat_x', 'seat_stiffness', 'seat_damping')
 RESET_SERVICE = '/dynamics/reset'
+IDLE_CHECK_PERIOD_S = 0.5
+LAG_STATUS = 'dynamics: real-time lag'
+STREAM_STATUS = 'dynamics: input stream'
+NO_ANNOUNCEMENT = "no terrain 'started' status said the stamps are wall-clock times"
+
+
+def _announced_samples(text: str | None) -> int | None:
+    """The 'samples' value of a terrain 'started' status ('endless' or missing: None)."""
+    try:
+        count = int(text)
+    except (TypeError, ValueError):
+        return None
+    return count if count >= 0 else None
+
+
+def lag_reason(mode: str | None) -> str | None:
+    """Why a run announced in ``mode`` has no wall-clock lag (None: it has one)."""
+    if mode == 'realtime':
+        return None
+    if mode is None:
+        return NO_ANNOUNCEMENT
+    return f'{mode} mode: the stamps are simulation time, not wall-clock times'
 
 
 def _double(description: str, low: float, high: float, **extra) -> ParameterDescriptor:
@@ -68,6 +123,10 @@ class DynamicsNode(Node):
         self._pending_model = False
         self._cache_hot_parameters()
         self.stream = RideStream(self._build_model(), gap_factor=self._p('gap_factor'))
+        self.lag = LagMonitor(self._p('max_lag_s'))
+        self.lag.reset(NO_ANNOUNCEMENT)
+        self._lag_warned = False
+        self._announced: tuple[int | None, str | None] | None = None
         self._last_input_wall = time.monotonic()
         self._samples_since_state = 0
         self._comfort_next_ns: int | None = None
@@ -84,14 +143,20 @@ class DynamicsNode(Node):
         self.comfort_pub = self.create_publisher(DiagnosticArray, topics.COMFORT, topics.STATUS)
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS,
                                               topics.STATUS)
+        # The status subscription first: a terrain waiting for its wheel-input subscribers
+        # then finds this one matched too, and its 'started' status (volatile) is not missed.
+        self.create_subscription(DiagnosticArray, topics.TERRAIN_STATUS, self._on_terrain_status,
+                                 topics.STATUS)
         self.create_subscription(JointState, topics.WHEEL_INPUTS, self._on_wheel_inputs, q)
         self.create_subscription(String, topics.SEAT_PARAMETERS, self._on_optimiser_result,
                                  topics.LATCHED)
-        self.create_subscription(DiagnosticArray, topics.TERRAIN_STATUS, self._on_terrain_status,
-                                 topics.STATUS)
-        self._next_run_ns: int | None = None     # stamp at which the terrain restarts
+        #: A 'started' status for a run that begins later: (first stamp, samples, mode).
+        self._next_run: tuple[int, int | None, str | None] | None = None
         self.create_service(Trigger, RESET_SERVICE, self._on_reset)
-        self._idle_timer = self.create_timer(0.5, self._check_idle)
+        # Steady clock: on the ROS clock (use_sim_time, no /clock) it would never fire.
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._idle_timer = self.create_timer(IDLE_CHECK_PERIOD_S, self._check_idle,
+                                             clock=self._steady)
 
     # --- parameters ---------------------------------------------------------
     def _declare_parameters(self) -> None:
@@ -100,11 +165,12 @@ class DynamicsNode(Node):
         self.declare_parameter('input_mode', 'full', ParameterDescriptor(
             description="'full' (road displacement and velocity) or 'paper' (printed B)"))
         self.declare_parameter('seat_x', float('nan'), ParameterDescriptor(
-            description='seat position Xp ahead of the chassis c.g. (m); NaN = preset value'))
+            description='seat position Xp ahead of the chassis c.g. (m); NaN = preset value',
+            additional_constraints=SEAT_X_RULE))
         self.declare_parameter('seat_stiffness', 0.0, _double(
-            'seat suspension Kp (N/m); 0 = preset value', 0.0, 1e8))
+            'seat suspension Kp (N/m); 0 = preset value', 0.0, SEAT_STIFFNESS_MAX))
         self.declare_parameter('seat_damping', 0.0, _double(
-            'seat suspension Cp (N s/m); 0 = preset value', 0.0, 1e7))
+            'seat suspension Cp (N s/m); 0 = preset value', 0.0, SEAT_DAMPING_MAX))
         self.declare_parameter('gap_factor', 1.5, _double(
             'a step longer than this many nominal periods is reported as a gap', 1.01, 1000.0))
         self.declare_parameter('state_divisor', 10, ParameterDescriptor(
@@ -115,6 +181,9 @@ class DynamicsNode(Node):
         self.declare_parameter('idle_reset_s', 2.0, _double(
             'wall time without input after which the next input starts a new run (0 = never)',
             0.0, 3600.0))
+        self.declare_parameter('max_lag_s', DEFAULT_MAX_LAG_S, _double(
+            'real-time runs: /diagnostics warns when the output lags the wall clock by more '
+            'than this (s)', 1e-4, 3600.0))
         self.declare_parameter('use_optimiser_result', False, ParameterDescriptor(
             description='take seat_stiffness/seat_damping from /seat_optimiser/result'))
 
@@ -163,10 +232,14 @@ class DynamicsNode(Node):
         self._comfort_period_ns = int(self._p('comfort_period_s') * 1e9)
         if hasattr(self, 'stream'):
             self.stream.gap_factor = self._p('gap_factor')
+            self.lag.limit_s = self._p('max_lag_s')
 
     # --- runs ---------------------------------------------------------------
     def _start_new_run(self) -> None:
         self._publish_status(final=True)
+        ended = self.stream.completeness()
+        if ended.samples_seen and ended.complete is False:
+            self.get_logger().warning(f'run ended incomplete: {ended.describe()}')
         model = None
         if self._pending_model:
             model = self._build_model()
@@ -174,8 +247,30 @@ class DynamicsNode(Node):
             rows = model.output_index
             self._seat_row, self._head_row = rows('seat.acceleration'), rows('head.acceleration')
         self.stream.reset(model)
+        self.lag.reset(NO_ANNOUNCEMENT)
+        self._lag_warned = False
+        self._announced = None
         self._comfort_next_ns = None
-        self._next_run_ns = None
+        self._next_run = None
+
+    def announce_run(self, samples: int | None, mode: str | None) -> None:
+        """The run now starting (or started at its status's stamp) has ``samples`` samples
+        and its stamps are ``mode`` ('realtime': wall-clock times) -- what the terrain's
+        'started' status says; the composed graph also calls it. Saying it twice is once.
+        """
+        if self._announced == (samples, mode):
+            return
+        self._announced = (samples, mode)
+        self.stream.announce(samples)
+        self.lag.reset(lag_reason(mode))
+        self._lag_warned = False
+
+    def completeness(self) -> RunCompleteness:
+        """How much of the current run was seen, against the terrain's announced count."""
+        return self.stream.completeness()
+
+    def lag_summary(self) -> LagSummary:
+        return self.lag.summary()
 
     def _on_reset(self, request, response):
         self._start_new_run()
@@ -190,20 +285,34 @@ class DynamicsNode(Node):
             self._start_new_run()
 
     def _on_terrain_status(self, msg: DiagnosticArray) -> None:
-        """A terrain 'started' status stamped t0: samples from t0 on are a new run."""
-        if not any(status.message == 'started' for status in msg.status):
-            return
-        start_ns = stamp_to_ns(msg.header.stamp)
-        last = self.stream.last_stamp_ns
-        if last is None:
-            return                      # nothing to end: the next sample starts a run anyway
-        if last >= start_ns:
+        """'started' stamped t0: samples from t0 on are a new run of the announced count;
+        'done': the terrain has published the current run's last sample.
+        """
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        for status in msg.status:
+            if status.message == 'started':
+                values = diagnostic_values(status)
+                self._on_started(stamp_ns, _announced_samples(values.get('samples')),
+                                 values.get('mode'))
+            elif status.message == 'done':
+                if self._next_run is None or stamp_ns < self._next_run[0]:
+                    self.stream.mark_done()
+
+    def _on_started(self, start_ns: int, samples: int | None, mode: str | None) -> None:
+        first, last = self.stream.first_stamp_ns, self.stream.last_stamp_ns
+        if last is None or first == start_ns:
+            # Before the run's first sample, or its first samples came before the status.
+            self.announce_run(samples, mode)
+        elif last >= start_ns:
             self.get_logger().warning(
                 f'terrain restarted at {start_ns} ns but samples up to {last} ns were already '
                 'integrated into the previous run; starting a new run now')
             self._start_new_run()
+            self.announce_run(samples, mode)
         else:
-            self._next_run_ns = start_ns
+            self._next_run = (start_ns, samples, mode)
+            self.get_logger().info(f'terrain started a new run at {start_ns} ns: the current '
+                                   'run ends there')
 
     def _on_optimiser_result(self, msg: String) -> None:
         if not self._p('use_optimiser_result'):
@@ -211,7 +320,11 @@ class DynamicsNode(Node):
         try:
             result = json.loads(msg.data)
             if result.get('status', 'done') != 'done':
-                return      # a failed or running optimisation carries no seat values
+                # A failed or running optimisation carries no seat values.
+                self.get_logger().info(
+                    f"/seat_optimiser/result: status {result.get('status')!r}, no seat "
+                    'values taken')
+                return
             updates = [Parameter(k, value=float(result[k]))
                        for k in ('seat_stiffness', 'seat_damping') if k in result]
         except (ValueError, TypeError) as exc:
@@ -226,9 +339,10 @@ class DynamicsNode(Node):
     def _on_wheel_inputs(self, msg: JointState) -> None:
         self._last_input_wall = time.monotonic()
         stamp_ns = stamp_to_ns(msg.header.stamp)
-        if self._next_run_ns is not None and stamp_ns >= self._next_run_ns:
-            self._next_run_ns = None
+        if self._next_run is not None and stamp_ns >= self._next_run[0]:
+            _, samples, mode = self._next_run
             self._start_new_run()
+            self.announce_run(samples, mode)
         try:
             u = wheel_inputs_from_joint_state(msg)
             step = self.stream.feed(stamp_ns, u)
@@ -252,6 +366,13 @@ class DynamicsNode(Node):
             msg.header.stamp = stamp
             msg.linear_acceleration.z = float(y[row])
             pub.publish(msg)
+        lag = self.lag.record(stamp_ns, time.time_ns())   # system clock, as realtime stamps
+        if lag is not None and lag > self.lag.limit_s and not self._lag_warned and \
+                self.lag.behind:
+            self._lag_warned = True     # once per run; the periodic status keeps saying it
+            message = self.lag.summary().describe()
+            self.get_logger().warning(message)
+            self._publish_status(event=message)
         self._samples_since_state += 1
         if self._samples_since_state >= self._state_divisor:
             self._samples_since_state = 0
@@ -274,18 +395,42 @@ class DynamicsNode(Node):
                                     values(dofs, 'acceleration')))
 
     def _publish_status(self, event: str | None = None, final: bool = False) -> None:
+        """/diagnostics (input stream, real-time lag) and /dynamics/comfort of the run so far.
+
+        ``final``: the run has ended; one short of its announced count is 'incomplete'
+        (WARN, and its comfort figures say 'incomplete' and ``complete: false``).
+        """
         stamp_ns = self.stream.last_stamp_ns or self.get_clock().now().nanoseconds
-        counters = self.stream.counters.as_dict()
-        problems = counters['gaps'] + counters['backwards_stamps'] + counters['rejected_messages']
-        level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
-        message = event or ('run ended' if final else 'running')
-        self.diag_pub.publish(diagnostic_array(stamp_ns, [diagnostic_status(
-            'dynamics: input stream', 'dynamics_node', level, message, counters)]))
+        counters = self.stream.counters
+        run = self.stream.completeness()
+        incomplete = final and run.samples_seen > 0 and run.complete is False
+        level = DiagnosticStatus.WARN if counters.problems or incomplete else DiagnosticStatus.OK
+        values = {**counters.as_dict(), **run.as_dict()}
+        if incomplete:      # the reset that follows counts this run: say so already
+            values['incomplete_runs'] += 1
+        if event:
+            message = event
+        elif incomplete:
+            message = f'run ended incomplete: {run.describe()}'
+        else:
+            message = 'run ended' if final else 'running'
+        lag = self.lag.summary()
+        self.diag_pub.publish(diagnostic_array(stamp_ns, [
+            diagnostic_status(STREAM_STATUS, 'dynamics_node', level, message, values),
+            diagnostic_status(LAG_STATUS, 'dynamics_node',
+                              DiagnosticStatus.WARN if lag.behind else DiagnosticStatus.OK,
+                              lag.describe(), lag.as_dict())]))
         comfort = self.stream.comfort()
         if comfort:
+            if not final:
+                label, comfort_level = 'running', DiagnosticStatus.OK
+            elif incomplete:
+                label, comfort_level = 'incomplete', DiagnosticStatus.WARN
+            else:
+                label, comfort_level = 'final', DiagnosticStatus.OK
             statuses = [diagnostic_status(f'dynamics: ISO 2631-1 Wk {where}', 'dynamics_node',
-                                          DiagnosticStatus.OK, 'final' if final else 'running',
-                                          figures) for where, figures in comfort.items()]
+                                          comfort_level, label, {**figures, **run.as_dict()})
+                        for where, figures in comfort.items()]
             self.comfort_pub.publish(diagnostic_array(stamp_ns, statuses))
 
 

@@ -91,6 +91,11 @@ def diagnostic_array(stamp_ns: int, statuses: Sequence[DiagnosticStatus]) -> Dia
 def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str,
                       values: dict[str, object]) -> DiagnosticStatus:
     def text(value: object) -> str:
+        # Diagnostics values are text: booleans as in YAML/JSON, None (unknown) as 'unknown'.
+        if isinstance(value, bool):
+            return 'true' if value else 'false'
+        if value is None:
+            return 'unknown'
         if isinstance(value, float):
             return repr(value) if math.isfinite(value) else 'nan'
         return str(value)

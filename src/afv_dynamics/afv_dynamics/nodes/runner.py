@@ -1,31 +1,72 @@
 """One ``main()`` shape for every node of the project (Jazzy style).
 
-DDS stays on the loopback: ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is forced to LOCALHOST
-before rclpy starts, whatever the caller's environment.
+DDS stays on the loopback (:func:`afv_dynamics.executables.localhost_only`, before rclpy
+starts). Stop signals: rclpy's own handlers are not installed (they shut the context down
+from the signal, under a callback that may be publishing); SIGINT and SIGTERM only ask the
+spin loop to stop, and the node is cleaned up with its context valid
+(:mod:`afv_dynamics.executables`). A node that cannot start (a refused parameter, a bad
+file, a malformed ROS argument) prints one line naming the reason and exits 2.
 """
 from __future__ import annotations
 
 import argparse
-import os
+import re
 import sys
 import time
 from collections.abc import Callable
 
 import rclpy
-from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
-                              ParameterException)
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterException,
+)
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from afv_dynamics.executables import localhost_only, stop_signals
+
+__all__ = ['localhost_only', 'node_cli', 'ros_args_error', 'run_node']
+
+#: rcl's refusals of a command line: a malformed rule or file (RCLInvalidROSArgsError), an
+#: argument it does not know after --ros-args (UnknownROSArgsError).
+ROS_ARGS_ERRORS = (_rclpy.RCLInvalidROSArgsError, _rclpy.UnknownROSArgsError)
+
+_HINTS = {
+    'parameter override rule': "expected -p NAME:=VALUE with a YAML value, e.g. "
+                               "-p mode:=realtime, -p topics:=['/a','/b']",
+    'params file': 'expected --params-file FILE.yaml, a readable ROS parameter file',
+    'remap rule': 'expected -r FROM:=TO',
+    'log level': 'expected --log-level debug|info|warn|error|fatal',
+}
 
 
-def localhost_only() -> None:
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+def ros_args_error(prog: str, exc: Exception) -> str:
+    """The message of rcl for a refused ROS argument, as one line naming the argument."""
+    if isinstance(exc, _rclpy.UnknownROSArgsError):
+        unknown = ' '.join(re.findall(r"'([^']*)'", str(exc))) or str(exc)
+        return (f'{prog}: error: unknown ROS argument(s) after --ros-args: {unknown}; '
+                'expected -p NAME:=VALUE, --params-file FILE, -r FROM:=TO, --log-level LEVEL')
+    text = re.sub(r',? at /\S+:\d+', '', str(exc)).strip()
+    text = text.removeprefix('Failed to parse ROS arguments: ')
+    found = re.match(r"Couldn't parse (?P<what>[^:']+): '(?P<arg>.*)'\.(?: Error: (?P<why>.*))?$",
+                     text)
+    if found is None:
+        return f'{prog}: error: bad ROS arguments: {text}'
+    what, why = found['what'], (found['why'] or '').strip()
+    reason = '' if why in ('', 'error not set') else f' ({why})'
+    hint = _HINTS.get(what, 'see the ROS 2 command-line arguments')
+    return (f"{prog}: error: bad ROS argument '{found['arg']}': cannot parse the {what}"
+            f'{reason}; {hint}')
 
 
 def node_cli(args: list[str] | None, description: str | None, prog: str) -> list[str]:
     """Command line of a node executable: ``--help`` explains it, ROS args pass through.
 
-    Returns the argv to hand to ``rclpy.init`` (and forces LOCALHOST discovery).
+    Returns the argv to hand to ``rclpy.init`` (and keeps DDS on the loopback). A malformed
+    ROS argument ends the program with one line on stderr and status 2.
     """
     from rclpy.utilities import remove_ros_args
     localhost_only()
@@ -34,7 +75,12 @@ def node_cli(args: list[str] | None, description: str | None, prog: str) -> list
         prog=prog, description=description, formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog='Parameters are set the ROS way: --ros-args -p NAME:=VALUE [-p ...] or '
                '--params-file FILE.yaml. DDS discovery stays on the loopback.')
-    parser.parse_args(remove_ros_args(args=argv)[1:])
+    try:
+        own = remove_ros_args(args=argv)[1:]
+    except ROS_ARGS_ERRORS as exc:
+        print(ros_args_error(prog, exc), file=sys.stderr)
+        raise SystemExit(2) from None
+    parser.parse_args(own)
     return argv
 
 
@@ -42,44 +88,87 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None,
              executor: Callable[[], Executor] = SingleThreadedExecutor,
              until: Callable[[Node], bool] | None = None, linger_s: float = 0.0,
              exit_code: Callable[[Node], int] | None = None) -> int:
-    """Init rclpy, build the node, spin until Ctrl-C (or ``until(node)``), clean up.
+    """Init rclpy, build the node, spin until SIGINT/SIGTERM (or ``until(node)``), clean up.
 
     A node that cannot start (a parameter refused at declaration, a bad file) prints one
     line naming the reason and returns 2, without a traceback. After ``until`` is met the
     node keeps spinning ``linger_s`` seconds so that its last reliable messages get out.
-    ``exit_code(node)`` gives the status of a run that ended by itself (default 0).
+    ``exit_code(node)`` gives the status of the run (default 0); a stop signal is a
+    normal end (0), however many arrive and whenever.
     """
     prog = getattr(factory, 'executable', factory.__name__)
-    args = node_cli(args, getattr(sys.modules.get(factory.__module__), '__doc__', None), prog)
-    rclpy.init(args=args)
+    with stop_signals() as stop:
+        args = node_cli(args, getattr(sys.modules.get(factory.__module__), '__doc__', None),
+                        prog)
+        stop.raising = False             # from here on a signal asks the loop to stop
+        if stop.requested is not None:
+            return 0
+        return _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code)
+
+
+def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) -> int:
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except ROS_ARGS_ERRORS as exc:
+        print(ros_args_error(prog, exc), file=sys.stderr)
+        return 2
+    context = rclpy.get_default_context()
+
+    def running() -> bool:
+        return stop.requested is None and context.ok()
+
     node = None
     status = 0
     ex = None
     try:
+        if not running():            # stopped while rclpy started: build nothing
+            return 0
         node = factory()
         ex = executor()
         ex.add_node(node)
-        while rclpy.ok() and not (until is not None and until(node)):
+        while running() and not (until is not None and until(node)):
             ex.spin_once(timeout_sec=0.1)
-        if rclpy.ok() and linger_s > 0:
+        if running() and linger_s > 0:
             end = time.monotonic() + linger_s
-            while rclpy.ok() and time.monotonic() < end:
+            while running() and time.monotonic() < end:
                 ex.spin_once(timeout_sec=0.05)
         if exit_code is not None:
             status = exit_code(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     except (ParameterException, InvalidParameterValueException, InvalidParameterTypeException,
             ValueError, OSError) as exc:
         print(f'{prog}: error: {exc}', file=sys.stderr)
         status = 2
+    except Exception:
+        # RCLError and the like once the context is gone (shut down from outside the
+        # process's loop): part of a normal end. With the context valid, a real error.
+        if context.ok():
+            raise
     finally:
-        if ex is not None:
-            ex.shutdown()
-        if node is not None:
-            close = getattr(node, 'close', None)
-            if callable(close):
-                close()
-            node.destroy_node()
-        rclpy.try_shutdown()
+        _clean_up(node, ex, context)
     return status
+
+
+def _clean_up(node, ex, context) -> None:
+    """Executor, node and context, in that order; errors of a context already shut down
+    from outside are part of a normal end.
+    """
+    steps = []
+    if ex is not None:
+        steps.append(ex.shutdown)
+    if node is not None:
+        close = getattr(node, 'close', None)
+        if callable(close):
+            steps.append(close)
+        steps.append(node.destroy_node)
+    error = None
+    for step in steps:
+        try:
+            step()
+        except Exception as exc:
+            if context.ok() and error is None:
+                error = exc
+    rclpy.try_shutdown()
+    if error is not None:
+        raise error

@@ -25,6 +25,7 @@ from afv_ride.bags.errors import BagError, BagNotFoundError
 from afv_ride.bags.writer import CUSTOM_DATA_SIDE_FILE, BagWriter
 
 INCOMPLETE_SUFFIX = '.incomplete'
+MCAP_MAGIC = b'\x89MCAP0\r\n'
 
 
 @dataclass(frozen=True)
@@ -37,6 +38,11 @@ class RecoveryReport:
     bytes_total: int
     bytes_used: int                # up to the end of the last complete record
     already_complete: bool = False
+    # a split bag (several .mcap files): all its files, and those that were damaged (kept
+    # as <name>.mcap.incomplete); reindexed: metadata.yaml rebuilt from the files
+    files: tuple[Path, ...] = ()
+    reindexed: bool = False
+    damaged_files: tuple[Path, ...] = ()
 
     @property
     def bytes_lost(self) -> int:
@@ -77,10 +83,17 @@ def _qos_profiles(channel: Channel) -> list:
 
 
 def _complete_end(f, size: int) -> int:
-    """Byte offset just after the last MCAP record that is in the file whole."""
+    """Byte offset just after the last MCAP record that is in the file whole.
+
+    0 for a file killed before its magic was written whole (an empty bag: nothing lost).
+    """
     f.seek(0)
-    if f.read(8) != b'\x89MCAP0\r\n':
-        raise BagError(f'{getattr(f, "name", "file")}: not an MCAP file (bad magic)')
+    magic = f.read(8)
+    if magic != MCAP_MAGIC:
+        if MCAP_MAGIC.startswith(magic):
+            return 0
+        raise BagError(f'{getattr(f, "name", "file")}: not an MCAP file (it does not start '
+                       'with the MCAP magic bytes); it cannot be recovered')
     end = 8
     while True:
         head = f.read(9)
@@ -107,8 +120,16 @@ class _Limited:
 
 
 def recover_bag(bag: str | Path) -> RecoveryReport:
-    """Make the killed bag ``bag`` readable again (idempotent: a complete bag is left alone)."""
+    """Make the killed bag ``bag`` readable again (idempotent: a complete bag is left alone).
+
+    A split bag (several ``.mcap`` files, ``--max-bag-size``) is re-indexed like
+    ``ros2 bag reindex``: damaged files repaired one by one, ``metadata.yaml`` rebuilt
+    (:mod:`afv_ride.bags.reindex`).
+    """
     path = Path(bag)
+    from afv_ride.bags.reindex import is_split_bag, recover_split
+    if is_split_bag(path):
+        return recover_split(path)
     mcap = _find_mcap(path)
     if _is_complete(path, mcap):
         n = 0

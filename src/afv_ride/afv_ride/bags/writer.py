@@ -4,27 +4,39 @@
 rclpy raw subscriptions deliver (or that ``Typestore.serialize_cdr`` makes) by
 topic name and message type, e.g. ``'sensor_msgs/msg/Imu'``.
 
-Kill safety: rosbags closes an MCAP chunk only every 1 MiB and writes the
-summary and ``metadata.yaml`` at close. This wrapper closes chunks once they
-hold ``chunk_size_bytes`` (default 64 KiB) and flushes them to the file, so a
-process killed with SIGKILL loses at most the last open chunk; :meth:`flush`
-closes the open chunk on demand (the recorder calls it on a timer). The custom
-data is also kept in a side file (:data:`CUSTOM_DATA_SIDE_FILE`) while the bag is
-open, so :func:`afv_ride.bags.recover.recover_bag` can restore it; the side file
-is removed on a clean close, when the custom data is in ``metadata.yaml``.
+Kill safety: rosbags buffers its MCAP file, keeps the schema and channel records
+in the open chunk, closes a chunk only every 1 MiB and writes the summary and
+``metadata.yaml`` at close, so a writer killed early leaves an empty file. This
+wrapper puts every record on disk as soon as it can:
 
-This relies on two attributes of the rosbags 0.11 MCAP storage writer
-(``chunk`` and ``close_chunk``); if they are missing, chunks fall back to the
-rosbags default size and a warning is not possible here, so
-:attr:`BagWriter.small_chunks` reports it.
+* the MCAP header when the bag is created;
+* each topic's schema and channel records when the topic is added (in the data
+  section, outside chunks, as the MCAP specification allows; messages already
+  in the open chunk go first);
+* each chunk once it holds ``chunk_size_bytes`` (default 64 KiB), and the open
+  chunk whenever :meth:`flush` is called (the recorder calls it on a timer).
+
+A process killed with SIGKILL at any moment thus leaves an MCAP file that
+:func:`afv_ride.bags.recover.recover_bag` (``afv-ride daq recover BAG``) repairs,
+losing at most the open chunk. The custom data is also kept in a side file
+(:data:`CUSTOM_DATA_SIDE_FILE`) while the bag is open, so recovery can restore
+it; the side file is removed on a clean close, when the custom data is in
+``metadata.yaml``.
+
+This relies on three attributes of the rosbags 0.11 MCAP storage writer (the
+file ``bio``, the open ``chunk`` and ``close_chunk``); if one is missing, records
+reach the disk only when rosbags writes them and :attr:`BagWriter.small_chunks`
+is false.
 """
 from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
+from io import BytesIO
 from pathlib import Path
 from types import TracebackType
 
+import numpy as np
 from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
@@ -63,7 +75,8 @@ class BagWriter:
                  typestore: Typestore | None = None) -> None:
         self.path = Path(path)
         if chunk_size_bytes < 1:
-            raise BagError(f'bag {self.path}: chunk_size_bytes must be >= 1, got {chunk_size_bytes}')
+            raise BagError(f'bag {self.path}: chunk_size_bytes must be >= 1, '
+                           f'got {chunk_size_bytes}')
         if self.path.exists():
             raise BagExistsError(f'bag {self.path} exists already; refusing to overwrite it '
                                  '(choose another output path or remove it)')
@@ -80,10 +93,12 @@ class BagWriter:
         except WriterError as exc:
             raise BagExistsError(f'bag {self.path}: {exc}') from None
         storage = self._writer.storage
-        self.small_chunks = hasattr(storage, 'chunk') and hasattr(storage, 'close_chunk')
+        self.small_chunks = all(hasattr(storage, name) for name in ('bio', 'chunk', 'close_chunk'))
         for key, value in (custom_data or {}).items():
             self.set_custom_data(key, value)
         self._write_side_file()
+        if self.small_chunks:
+            storage.bio.flush()     # the MCAP header: from here on a killed bag is recoverable
 
     # --- metadata ---------------------------------------------------------
     def set_custom_data(self, key: str, value: str) -> None:
@@ -120,10 +135,14 @@ class BagWriter:
         if msgtype not in self._typestore.fielddefs:
             raise BagTopicError(f'bag {self.path}: topic {topic}: message type {msgtype!r} is '
                                 'not in the ROS 2 Jazzy type store (standard interfaces only)')
+        if self.small_chunks and writer.storage.chunk.msgs:
+            self._close_chunk()     # the messages so far stay before the new channel
         self._connections[topic] = writer.add_connection(
             topic, msgtype, typestore=self._typestore,
             offered_qos_profiles=list(offered_qos_profiles))
         self._counts[topic] = 0
+        if self.small_chunks:
+            self._write_definitions()
 
     def write(self, topic: str, timestamp_ns: int, data: bytes | bytearray | memoryview) -> None:
         """Write one serialized (CDR) message received at ``timestamp_ns`` on ``topic``."""
@@ -139,6 +158,62 @@ class BagWriter:
         if self.small_chunks and writer.storage.chunk.bio.tell() >= self._chunk_size:
             self._close_chunk()
 
+    def write_block(self, topic: str, timestamps_ns: Sequence[int], data: bytes | memoryview,
+                    size: int) -> None:
+        """Write ``len(timestamps_ns)`` messages of ``size`` bytes each, end to end in ``data``.
+
+        The same file as :meth:`write` called for each one (records, chunks, counts), with
+        each chunk's MCAP Message records built at once: for the thousands of fixed-size
+        messages of a DAQ import, where rosbags' per-message write is most of the time.
+        """
+        writer = self._open_writer()
+        conn = self._connections.get(topic)
+        stamps = np.asarray(timestamps_ns, dtype=np.int64).reshape(-1)
+        n = len(stamps)
+        if len(data) != n * size:
+            raise BagError(f'bag {self.path}: topic {topic}: {len(data)} bytes are not {n} '
+                           f'messages of {size} bytes')
+        if conn is None or not n or stamps.min() < 0 or not self.small_chunks or \
+                getattr(writer.compression_mode, 'name', '') != 'NONE':
+            for i, stamp in enumerate(stamps.tolist()):      # the checks and errors of write()
+                self.write(topic, stamp, data[i * size:(i + 1) * size])
+            return
+        # Message record (MCAP opcode 0x05): length, channel id, sequence 0, log time,
+        # publish time, data; little-endian, as rosbags' storage writes it
+        record = 31 + size
+        records = np.zeros((n, record), dtype=np.uint8)
+        records[:, 0] = 0x05
+        records[:, 1:9] = np.array([record - 9], dtype='<u8').view(np.uint8)
+        records[:, 9:11] = np.array([conn.id], dtype='<u2').view(np.uint8)
+        times = stamps.astype('<u8').view(np.uint8).reshape(n, 8)
+        records[:, 15:23] = times
+        records[:, 23:31] = times
+        records[:, 31:] = np.frombuffer(data, dtype=np.uint8).reshape(n, size)
+        blob = records.tobytes()
+        stamps_list = stamps.tolist()
+        storage = writer.storage
+        close_at = min(self._chunk_size, 2**20 + 1)    # rosbags closes past 1 MiB itself
+        i = 0
+        while i < n:
+            chunk = storage.chunk
+            start = chunk.bio.tell()
+            k = min(n - i, max(1, -(-(close_at - start) // record)))   # to the chunk's end
+            part = stamps_list[i:i + k]
+            chunk.bio.write(blob[i * record:(i + k) * record])
+            chunk.msgs[conn.id].extend(zip(part, range(start, start + k * record, record),
+                                           strict=True))
+            low, high = min(part), max(part)
+            chunk.message_start_time = min(low, chunk.message_start_time)
+            chunk.message_end_time = max(high, chunk.message_end_time)
+            storage.message_start_time = min(low, storage.message_start_time)
+            storage.message_end_time = max(high, storage.message_end_time)
+            storage.channel_stats[conn.id] += k
+            writer.counts[conn.id] += k
+            self._counts[topic] += k
+            i += k
+            if chunk.bio.tell() >= close_at:
+                self._close_chunk()
+
     def flush(self) -> None:
         """Close the open chunk (if it holds messages) and flush it to the file."""
         if self._writer is not None and self.small_chunks and self._writer.storage.chunk.msgs:
@@ -147,6 +222,17 @@ class BagWriter:
     def _close_chunk(self) -> None:
         storage = self._writer.storage
         storage.close_chunk()
+        storage.bio.flush()
+
+    def _write_definitions(self) -> None:
+        """Move the schema/channel records rosbags put in the (message-free) open chunk to
+        the file's data section, and flush them: a killed bag then still names its topics.
+        """
+        storage = self._writer.storage
+        records = storage.chunk.bio.getvalue()
+        if records:
+            storage.bio.write(records)
+            storage.chunk.bio = BytesIO()
         storage.bio.flush()
 
     @property

@@ -3,15 +3,23 @@
 A is compared with B: ``lag_s`` is the delay of A behind B (> 0: A lags B) and
 ``weighted_rms_ratio`` is a_w(A) / a_w(B). Defaults: the bag's only Imu topic, else
 /daq/seat/imu or /dynamics/seat/imu, whichever is present.
+
+Stamps are one clock only when the sources say so (one bag or file, or bags of one graph
+run: the same ``run_id`` in their ``run_metadata``) or with ``--stamps absolute``; else the
+first samples are lined up and the content aligns them (cross-correlation over every lag
+the records allow). An alignment that is not sure is said so (text and JSON
+``alignment_confident: false``, ``alignment_reason``); with ``--strict`` it exits 3.
 """
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from afv_ride.cli.common import add_json_flag, emit_json, print_table
 
-DEFAULT_MAX_LAG_S = 0.5  # keep equal to afv_ride.compare.DEFAULT_MAX_LAG_S (not imported: fast --help)
+#: Exit status of --strict when the alignment is not confident (2: an error, nothing compared).
+EXIT_NOT_CONFIDENT = 3
 
 
 def register(sub) -> None:
@@ -19,30 +27,43 @@ def register(sub) -> None:
         'compare', help='compare two seat-acceleration signals (simulation vs DAQ, run vs run)',
         description='Compare A with B (bags: sensor_msgs/Imu linear_acceleration.z with header '
                     'stamps; or text files: CSV time,accel or the ASCII recording format). '
-                    'Aligns by stamps, then by the cross-correlation lag, resamples both to a '
-                    'common rate over the overlap and prints r.m.s., peak, crest factor, ISO '
-                    '2631-1 Wk a_w, VDV, MTVV, correlation, difference r.m.s. and a_w ratio A/B.')
+                    'Aligns by stamps where they are one clock (else by the first samples), '
+                    'then by the cross-correlation lag and says how sure that is, resamples '
+                    'both to a common rate over the overlap and prints r.m.s., peak, crest '
+                    'factor, ISO 2631-1 Wk a_w, VDV, MTVV, correlation, difference r.m.s. and '
+                    'a_w ratio A/B.',
+        epilog=f'Exit status: 0 compared; 2 error (nothing compared); {EXIT_NOT_CONFIDENT} '
+               'with --strict, compared but the alignment is not confident.')
     parser.add_argument('a', metavar='A', help='bag or text file (the signal under test)')
     parser.add_argument('b', metavar='B', help='bag or text file (the reference)')
     parser.add_argument('--topic-a', metavar='T', help="Imu topic in A (default: auto)")
     parser.add_argument('--topic-b', metavar='T', help="Imu topic in B (default: auto)")
     parser.add_argument('--no-align', action='store_true',
                         help='do not estimate or apply a cross-correlation lag (stamps only)')
-    parser.add_argument('--max-lag', type=float, default=DEFAULT_MAX_LAG_S, metavar='S',
-                        help=f'largest |lag| searched, s (default {DEFAULT_MAX_LAG_S})')
+    parser.add_argument('--max-lag', type=float, metavar='S',
+                        help='largest |lag| searched, s (default: every lag the records allow)')
     parser.add_argument('--rate', type=float, metavar='HZ',
                         help='common sample rate (default: the lower of the two rates)')
     parser.add_argument('--text-rate', type=float, metavar='HZ',
                         help='sample rate of one-column text files whose header gives none')
     parser.add_argument('--stamps', choices=('auto', 'absolute', 'start'), default='auto',
-                        help="'absolute': stamps as recorded; 'start': line up the first samples; "
-                             "'auto' (default): absolute if the time ranges overlap, else start")
+                        help="'absolute': stamps as recorded, one clock; 'start': line up the "
+                             "first samples; 'auto' (default): absolute when the sources say "
+                             "their stamps are one clock (the same bag or file, or the same "
+                             "run_metadata run_id) and overlap, else start. File times (a DAQ "
+                             "import's default recording start) are no common clock")
+    parser.add_argument('--strict', action='store_true',
+                        help=f'exit {EXIT_NOT_CONFIDENT} when the alignment is not confident '
+                             '(the figures are still printed)')
     parser.add_argument('--highpass-b', type=float, metavar='HZ',
                         help="pass B through a causal Butterworth high-pass first: the roll-off "
                              "of A's piezo sensor (its phase lead otherwise biases the lag)")
     parser.add_argument('--highpass-order', type=int, default=1, metavar='N',
                         help='order of --highpass-b (default 1)')
     parser.add_argument('--weighting', default='Wk', help='ISO 2631-1 weighting (default Wk)')
+    parser.add_argument('--accept-partial', action='store_true',
+                        help='compare a bag marked as partial (an interrupted import) anyway; '
+                             'refused otherwise')
     parser.add_argument('--png', metavar='FILE',
                         help='write time histories (aligned) and PSD overlay to this PNG')
     add_json_flag(parser)
@@ -58,10 +79,19 @@ def _print_text(result) -> None:
           + f' ({result.a.sample_count} samples at {result.a.sample_rate_hz:g} Hz)')
     print(f'B: {result.b.source}' + (f' {result.b.topic}' if result.b.topic else '')
           + f' ({result.b.sample_count} samples at {result.b.sample_rate_hz:g} Hz)')
-    lag = (f'{result.lag_s * 1e3:+.3f} ms (A behind B; peak correlation '
-           f'{_number(result.lag_correlation, 3)})' if result.aligned else 'not estimated')
-    print(f'stamps: {result.stamp_alignment} (A offset {result.stamp_offset_s:+.6g} s); lag: {lag}'
-          + ('  WARNING: at the --max-lag limit' if result.lag_at_search_limit else ''))
+    print(f'stamps: {result.stamp_alignment} (A offset {result.stamp_offset_s:+.6g} s): '
+          f'{result.stamp_reason}')
+    if result.aligned:
+        low, high = result.lag_search_s
+        print(f'lag: {result.lag_s * 1e3:+.3f} ms (A behind B), by cross-correlation over '
+              f'lags {low:+.6g}..{high:+.6g} s')
+    else:
+        print('lag: not estimated (--no-align)')
+    if result.alignment_confident:
+        print(f'alignment: confident: {result.alignment_reason}')
+    else:
+        print(f'alignment: NOT CONFIDENT: {result.alignment_reason}; the lag and every joint '
+              'figure below may be wrong')
     if result.highpass_b_hz is not None:
         print(f'B passed through a causal Butterworth high-pass, order {result.highpass_b_order}, '
               f'{result.highpass_b_hz:g} Hz')
@@ -87,8 +117,14 @@ def _print_text(result) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from afv_ride.bags import require_complete
     from afv_ride.compare import compare_sources, save_comparison_png
 
+    partial = [mark for mark in (require_complete(source, accept_partial=args.accept_partial)
+                                 for source in (args.a, args.b)) if mark and not mark.complete]
+    for mark in partial:
+        print(f'afv-ride compare: warning: {mark.describe()}; compared as it is '
+              '(--accept-partial)', file=sys.stderr)
     result = compare_sources(args.a, args.b, topic_a=args.topic_a, topic_b=args.topic_b,
                              text_rate_hz=args.text_rate, align=not args.no_align,
                              max_lag_s=args.max_lag, rate_hz=args.rate, stamps=args.stamps,
@@ -98,6 +134,8 @@ def run(args: argparse.Namespace) -> int:
         save_comparison_png(result, args.png)
     if args.json:
         payload = result.to_dict()
+        if partial:
+            payload['partial_sources'] = [mark.describe() for mark in partial]
         if args.png:
             payload['png'] = str(args.png)
         emit_json(payload)
@@ -105,4 +143,7 @@ def run(args: argparse.Namespace) -> int:
         _print_text(result)
         if args.png:
             print(f'\nwrote {args.png}')
-    return 0
+    if not result.alignment_confident and (args.json or args.strict):
+        print(f'afv-ride compare: {"error" if args.strict else "warning"}: alignment not '
+              f'confident: {result.alignment_reason}', file=sys.stderr)
+    return EXIT_NOT_CONFIDENT if args.strict and not result.alignment_confident else 0

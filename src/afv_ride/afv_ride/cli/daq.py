@@ -2,10 +2,15 @@
 
     afv-ride daq import FILE --out BAG [--rate HZ] [--time-column] [--value-column N] ...
     afv-ride daq replay BAG [--rate R] [--fast] [--start-offset S] [--loop] [--restamp]
-    afv-ride daq recover BAG       (a bag whose writer was killed; an intact one is left alone)
+                            [--topics T ...] [--skip-unknown-types]
+    afv-ride daq recover BAG       (a bag whose writer was killed, or a split bag without
+                                    metadata.yaml: re-indexed; an intact one is left alone)
 
 Errors (a missing or unreadable bag, a start offset past the end, ...) are one line
-'afv-ride daq: error: ...' (from cli/main.py) and exit status 2.
+'afv-ride daq: error: ...' (from cli/main.py) and exit status 2. An import stopped by
+SIGINT/SIGTERM says how far it got in one line and exits 130 (as every afv-ride command
+stopped by a signal does); its bag is marked
+``completeness: interrupted``, which replay refuses without ``--accept-partial``.
 """
 from __future__ import annotations
 
@@ -41,6 +46,10 @@ def register(sub) -> None:
                      help='units of the acceleration column (default m/s2)')
     imp.add_argument('--sensitivity-mv-per-g', type=float, metavar='X',
                      help='sensor sensitivity for --units V [mV/g]')
+    imp.add_argument('--full-scale', type=float, metavar='X',
+                     help='sensor range in the units of the file (e.g. 50 with --units g): a '
+                          'larger |value| is refused with its line. Without it, values beyond '
+                          'any accelerometer (2e6 m/s^2, about 200000 g) are refused')
     imp.add_argument('--cutoff-hz', type=float, default=100.0,
                      help='zero-phase Butterworth low-pass cut-off [Hz] (default 100, as the paper)')
     imp.add_argument('--order', type=int, default=4, help='Butterworth order (default 4)')
@@ -79,29 +88,57 @@ def register(sub) -> None:
                           'rate (the /clock value with --fast)')
     rep.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
                      help='start once every topic has N subscribers')
+    rep.add_argument('--accept-partial', action='store_true',
+                     help='replay a bag marked as partial (an interrupted import) anyway; '
+                          'refused otherwise')
+    rep.add_argument('--topics', nargs='+', metavar='TOPIC',
+                     help='play only these topics (default: every topic of the bag, e.g. also '
+                          '/rosout and /parameter_events of a "ros2 bag record -a" bag)')
+    rep.add_argument('--skip-unknown-types', action='store_true',
+                     help='leave out the topics whose message type is not installed here '
+                          '(named on stderr); without it such a bag is refused')
     add_json_flag(rep)
     rep.set_defaults(func=run_replay)
 
-    rec = daq_sub.add_parser('recover', help='repair a bag whose writer was killed')
+    rec = daq_sub.add_parser('recover', help='repair a bag whose writer was killed; re-index a '
+                                             'split bag (several .mcap files) without metadata')
     rec.add_argument('bag', metavar='BAG')
     add_json_flag(rec)
     rec.set_defaults(func=run_recover)
 
 
 def run_import(args: argparse.Namespace) -> int:
-    from afv_ride.daq import DaqWarning, ImportOptions, import_recording
+    """Import; SIGINT/SIGTERM stop it between two messages (afv_ride.daq.stopping).
+
+    Interrupted: one line on stderr (samples written of expected, the bag, what to do),
+    the bag closed and marked ``completeness: interrupted`` (with ``--json`` its report is
+    printed too), exit status 130 for SIGINT and SIGTERM alike (one convention for every
+    afv-ride command that a signal stopped).
+    """
+    from afv_ride.daq import (DaqWarning, ImportInterrupted, ImportOptions, StopSignals,
+                              import_recording)
     options = ImportOptions(
         sample_rate_hz=args.rate, time_column=args.time_column, value_column=args.value_column,
         units=args.units, sensitivity_mv_per_g=args.sensitivity_mv_per_g,
         cutoff_hz=args.cutoff_hz, order=args.order, publish_rate_hz=args.publish_rate_hz,
         remove_offset=not args.keep_offset, sensor=args.sensor, location=args.location,
         recording_start_ns=args.start_time_ns, jitter_tolerance=args.jitter_tolerance,
-        clip_run_length=args.clip_run_length, progress=False if args.no_progress else None)
-    with warnings.catch_warnings():
+        clip_run_length=args.clip_run_length, progress=False if args.no_progress else None,
+        full_scale=args.full_scale)
+    interrupted = None
+    with warnings.catch_warnings(), StopSignals() as signals:
         warnings.simplefilter('ignore', DaqWarning)     # reported below, once
-        report = import_recording(args.file, args.out, options)
-    for text in report.warnings:
+        try:
+            report = import_recording(args.file, args.out, options, should_stop=signals)
+        except ImportInterrupted as exc:
+            interrupted, report = exc, exc.report
+    for text in report.warnings if report is not None else ():
         print(f'afv-ride daq import: warning: {text}', file=sys.stderr)
+    if interrupted is not None:
+        if args.json and report is not None:
+            emit_json(report.to_dict())
+        print(f'afv-ride daq import: {interrupted}', file=sys.stderr)
+        return 130
     if args.json:
         emit_json(report.to_dict())
     else:
@@ -118,22 +155,40 @@ REPLAY_NODE_NAME = 'daq_replay'
 
 
 def _check_replay_bag(args: argparse.Namespace):
-    """What can be refused before ROS starts: a missing, unreadable or empty bag, or a
-    ``--start-offset`` past its last message. Raises (one line, exit 2); returns the info."""
-    from afv_ride.bags import bag_info
+    """What can be refused before ROS starts: a missing, unreadable or empty bag, a
+    ``--start-offset`` past its last message, a ``--topics`` name not in it, a message type
+    not installed (without ``--skip-unknown-types``). Raises (one line, exit 2); returns
+    ``(info, topics to play, skipped (topic, type))``."""
+    from afv_ride.bags import bag_info, require_complete
+    from afv_ride.nodes.daq_replay_node import select_topics, start_offset_error
     info = bag_info(args.bag)      # BagNotFoundError / BagTruncatedError name the bag
+    mark = require_complete(args.bag, accept_partial=args.accept_partial)
+    if mark is not None and not mark.complete:
+        print(f'afv-ride daq replay: warning: {mark.describe()}; replayed as it is '
+              '(--accept-partial)', file=sys.stderr)
     if not info.message_count:
         raise CliError(f'bag {args.bag} has no messages')
-    span_ns = info.end_ns - info.start_ns
-    if int(round(args.start_offset * 1e9)) > span_ns:   # the node's rounding and its >=
-        raise CliError(f'--start-offset {args.start_offset:g} s is beyond the end of bag '
-                       f'{args.bag}: it is {info.duration_s:.6g} s long (first to last '
-                       f'message), so nothing would be replayed')
-    return info
+    refusal = start_offset_error(args.bag, args.start_offset, info, option='--start-offset')
+    if refusal is not None:          # the node's own check, worded for this command
+        raise CliError(str(refusal))
+    selected, skipped = select_topics(args.bag, info, list(args.topics or []),
+                                      args.skip_unknown_types,
+                                      options=('--topics', '--skip-unknown-types'))
+    for topic, msgtype in skipped:
+        print(f'afv-ride daq replay: warning: {topic} skipped: its type {msgtype} is not '
+              f'installed ({info.topics[topic].message_count} messages not played)',
+              file=sys.stderr)
+    return info, selected, skipped
 
 
 class _StopSignals:
-    """SIGINT and SIGTERM raise ``KeyboardInterrupt`` once, in the main thread, while active.
+    """SIGINT and SIGTERM stop the command once, in the main thread, while active.
+
+    Until ``deferred`` is set they raise ``KeyboardInterrupt`` (the bag check, the node's
+    start). Once the node plays, a signal only sets ``requested`` and the spin loop stops
+    between two callbacks: an exception raised inside a timer callback could land between
+    a publish and its count, and the summary would then say one message less than the
+    subscribers got.
 
     rclpy's own handlers are not installed (``SignalHandlerOptions.NO``): they shut the
     context down from the signal, under a timer callback that is still publishing (the
@@ -143,12 +198,18 @@ class _StopSignals:
 
     def __init__(self) -> None:
         self.stopping = False
+        self.deferred = False
+        self.requested = False
         self._previous: dict = {}
 
     def _handler(self, signum, frame) -> None:     # noqa: ARG002 - signal handler signature
-        if not self.stopping:
-            self.stopping = True
-            raise KeyboardInterrupt
+        if self.stopping or self.requested:
+            return
+        if self.deferred:
+            self.requested = True
+            return
+        self.stopping = True
+        raise KeyboardInterrupt
 
     def __enter__(self) -> '_StopSignals':
         import signal
@@ -176,8 +237,9 @@ def run_replay(args: argparse.Namespace) -> int:
     if args.start_offset < 0.0:
         raise CliError(f'--start-offset must be >= 0 s, got {args.start_offset:g}')
     with _StopSignals() as signals:
-        info = _check_replay_bag(args)
-        result = _replay(args, info, signals)
+        info, selected, skipped = _check_replay_bag(args)
+        result = _replay(args, info, selected, signals)
+        result['skipped_topics'] = {topic: msgtype for topic, msgtype in skipped}
     if args.json:
         emit_json(result)
     if result['error']:
@@ -187,7 +249,8 @@ def run_replay(args: argparse.Namespace) -> int:
     return 0
 
 
-def _replay(args: argparse.Namespace, info, signals: _StopSignals) -> dict:
+def _replay(args: argparse.Namespace, info, selected: list[str], signals: _StopSignals
+            ) -> dict:
     from afv_dynamics.nodes.runner import localhost_only
     localhost_only()        # DDS on the loopback, whatever the caller's environment
     import rclpy
@@ -199,8 +262,9 @@ def _replay(args: argparse.Namespace, info, signals: _StopSignals) -> dict:
     from afv_ride.nodes.daq_replay_node import DaqReplayNode
 
     if not args.json:
-        print(f'replaying {args.bag}: {info.message_count} messages, {info.duration_s:.6g} s, '
-              f'on {", ".join(info.topics)}'
+        count = sum(info.topics[t].message_count for t in selected)
+        print(f'replaying {args.bag}: {count} messages, {info.duration_s:.6g} s, '
+              f'on {", ".join(selected)}'
               + (' (fast, publishing /clock)' if args.fast else f' at {args.rate:g}x'),
               file=sys.stderr)
     node = None
@@ -215,9 +279,15 @@ def _replay(args: argparse.Namespace, info, signals: _StopSignals) -> dict:
             Parameter('fast', value=bool(args.fast)),
             Parameter('start_offset_s', value=float(args.start_offset)),
             Parameter('loop', value=bool(args.loop)), Parameter('restamp', value=bool(args.restamp)),
-            Parameter('wait_for_subscribers', value=int(args.wait_for_subscribers))])
-        while rclpy.ok() and not node.done:
+            Parameter('wait_for_subscribers', value=int(args.wait_for_subscribers)),
+            Parameter('accept_partial', value=bool(args.accept_partial)),
+            Parameter('topics', value=list(selected)),
+            Parameter('skip_unknown_types', value=bool(args.skip_unknown_types))])
+        signals.deferred = True     # from here a signal stops the loop between callbacks
+        while rclpy.ok() and not node.done and not signals.requested:
             rclpy.spin_once(node, timeout_sec=0.1)
+        if signals.requested:
+            node.close()            # stopped: nothing is published after the signal
         for _ in range(3):
             rclpy.spin_once(node, timeout_sec=0.05)   # let the final status go out
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -225,6 +295,8 @@ def _replay(args: argparse.Namespace, info, signals: _StopSignals) -> dict:
     finally:
         signals.stopping = True
         result = {'bag': str(args.bag), 'published': node.published if node else 0,
+                  'messages_in_bag': node.total if node else 0,
+                  'topics': list(node.played_topics) if node else list(selected),
                   'loops': node.loops if node else 0, 'done': bool(node and node.done),
                   'error': node.error if node else None}
         if node is not None:
@@ -236,24 +308,48 @@ def _replay(args: argparse.Namespace, info, signals: _StopSignals) -> dict:
 
 
 def run_recover(args: argparse.Namespace) -> int:
-    from afv_ride.bags import bag_info, recover_bag
+    from afv_ride.bags import bag_completeness, bag_info, recover_bag
     report = recover_bag(args.bag)
+    mark = bag_completeness(report.path)     # an intact file may still hold part of the data
+    partial = mark is not None and not mark.complete
     if report.already_complete:     # nothing recovered: report what the intact bag holds
         info = bag_info(report.path)
         counts = {topic: t.message_count for topic, t in info.topics.items()}
         messages = info.message_count
     else:
         counts, messages = dict(report.counts), report.message_count
-    payload = {'bag': str(report.path), 'already_complete': report.already_complete,
+    payload = {'bag': str(report.path),
+               'already_complete': report.already_complete and not partial,
                'messages': messages, 'counts': counts,
                'chunks': report.chunks_recovered, 'bytes_lost': report.bytes_lost,
-               'original_file': str(report.original_file)}
+               'original_file': str(report.original_file),
+               'files': [str(f) for f in report.files], 'reindexed': report.reindexed,
+               'damaged_files': [str(f) for f in report.damaged_files],
+               'completeness': (mark.state if mark is not None else None) or 'complete',
+               'samples_written': mark.samples_written if partial else None,
+               'samples_expected': mark.samples_expected if partial else None}
+    partial_text = (f'; but {mark.describe()}: import the recording again for all of it, or '
+                    'use this bag with --accept-partial' if partial else '')
     if args.json:
         emit_json(payload)
+    elif report.already_complete and partial:
+        print(f'{report.path}: {messages} messages, nothing to repair{partial_text}')
     elif report.already_complete:
         print(f'{report.path}: complete ({messages} messages), nothing to do')
+    elif report.reindexed:          # a split bag: ros2 bag reindex, plus repairs
+        repaired = (f'; {len(report.damaged_files)} damaged file(s) repaired '
+                    f'({report.chunks_recovered} chunks kept, {report.bytes_lost} bytes at the '
+                    'end lost), the originals kept as '
+                    + ', '.join(str(f) for f in report.damaged_files)
+                    if report.damaged_files else '')
+        print(f'{report.path}: {report.message_count} messages in {len(report.files)} files '
+              f're-indexed (metadata.yaml rebuilt){repaired}{partial_text}')
+    elif report.message_count == 0:     # killed before its first chunk reached the disk
+        print(f'{report.path}: no messages had been written when the writer stopped (topics: '
+              f'{", ".join(sorted(counts)) or "none"}); it is now a valid empty bag; the '
+              f'damaged file is kept as {report.original_file}{partial_text}')
     else:
         print(f'{report.path}: {report.message_count} messages in {report.chunks_recovered} '
               f'chunks recovered, {report.bytes_lost} bytes at the end lost; the damaged file '
-              f'is kept as {report.original_file}')
+              f'is kept as {report.original_file}{partial_text}')
     return 0

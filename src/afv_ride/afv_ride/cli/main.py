@@ -4,6 +4,11 @@ Each subcommand lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to a callable
 ``run(args) -> int``. Heavy imports (rclpy, matplotlib) happen inside ``run`` so
 that ``afv-ride --help`` stays fast.
+
+SIGINT and SIGTERM end a command with status 130 and no traceback, at any moment and
+however many arrive: the first one raises ``KeyboardInterrupt`` once (where a command has
+not taken the signals itself, as the ride graph and the DAQ import and replay do), later
+ones are ignored while the command unwinds (:mod:`afv_dynamics.executables`).
 """
 from __future__ import annotations
 
@@ -11,11 +16,14 @@ import argparse
 import importlib
 import sys
 
-from afv_ride.cli.common import CliError
+from afv_dynamics.executables import stop_signals
+
+#: Exit status of a command stopped by SIGINT or SIGTERM.
+INTERRUPTED = 130
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMAND_MODULES = (
-    'modes', 'freqresp', 'simulate', 'ride', 'daq', 'compare', 'seat_opt',
+    'modes', 'freqresp', 'simulate', 'ride', 'daq', 'compare', 'seat_opt', 'ride_limit',
 )
 
 
@@ -33,6 +41,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    with stop_signals(raising=True):
+        try:
+            return _run(argv)
+        except KeyboardInterrupt:
+            return INTERRUPTED
+
+
+def _run(argv: list[str] | None) -> int:
+    from afv_ride.cli.common import CliError  # numpy: loaded under the stop signals
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -40,9 +57,8 @@ def main(argv: list[str] | None = None) -> int:
     except (CliError, ValueError, OSError) as exc:
         print(f'afv-ride {args.command}: error: {exc}', file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return 130
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    from afv_dynamics.executables import entry
+    sys.exit(entry('afv_ride.cli.main', interrupted=INTERRUPTED))

@@ -2,15 +2,26 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from afv_ride.cli.common import CliError, add_json_flag, add_preset_option, emit_json, print_table
-from afv_ride.runs import (FIGURE_HEADER, add_run_options, figure_rows, plot_run, run_figures,
-                           spec_from_args)
+from afv_ride.cli.live import add_live_options, start_live
+from afv_ride.runs import (
+    FIGURE_HEADER,
+    add_run_options,
+    check_output_file,
+    figure_rows,
+    plot_run,
+    run_figures,
+    spec_from_args,
+)
 
 DEFAULT_BAG_DIR = Path('bags') / 'runs'
+#: Exit status of a run that ended short of its announced samples (figures of the part seen).
+EXIT_INCOMPLETE = 1
 
 
 def register(sub) -> None:
@@ -38,20 +49,30 @@ def register(sub) -> None:
                         help='with --compare-with: pass the model through the recording '
                              "sensor's high-pass first (a piezo accelerometer's, e.g. 0.5 Hz), so "
                              'that its phase lead does not bias the lag and gain')
+    parser.add_argument('--accept-partial', action='store_true',
+                        help='with --compare-with: use a recording marked as partial (an '
+                             'interrupted import) anyway; refused otherwise')
     parser.add_argument('--executor', default='events', choices=('events', 'single'),
                         help="rclpy executor of the composed graph: 'events' (EventsExecutor, "
                              "default, fastest) or 'single' (SingleThreadedExecutor)")
     parser.add_argument('--verbose', action='store_true', help="show the nodes' INFO logs")
     parser.add_argument('--png', help='plot file (default: ride.png inside the bag directory)')
+    add_live_options(parser)
     add_json_flag(parser)
     parser.set_defaults(func=run)
 
 
-def check_daq_bag(path: str) -> None:
-    """Refuse, before the graph starts, a bag that is not a seat-accelerometer recording."""
+def check_daq_bag(path: str, accept_partial: bool = False) -> None:
+    """Refuse, before the graph starts, a bag that is not a seat-accelerometer recording
+    (or, unless ``accept_partial``, one marked as partial: an interrupted import).
+    """
     from afv_dynamics import names
-    from afv_ride.bags import bag_info
+    from afv_ride.bags import bag_info, require_complete
     info = bag_info(path)
+    mark = require_complete(path, accept_partial=accept_partial)
+    if mark is not None and not mark.complete:
+        print(f'afv-ride ride: warning: {mark.describe()}; compared as it is '
+              '(--accept-partial)', file=sys.stderr)
     imu = info.topics.get(names.DAQ_IMU)
     if imu is None or imu.msgtype != 'sensor_msgs/msg/Imu':
         raise CliError(f'--compare-with: bag {path} has no sensor_msgs/Imu on {names.DAQ_IMU}; '
@@ -63,37 +84,62 @@ def check_daq_bag(path: str) -> None:
                        f'{names.DAQ_IMU})')
 
 
-def run(args) -> int:
-    from afv_ride.graph import GraphError, run_graph
+def _bag_path(args) -> Path | None:
+    """The bag directory the run will write (nothing is created here: the recorder makes it
+    when the graph starts, so a run refused before that leaves nothing behind).
+    """
+    if args.no_record:
+        if args.record:
+            raise CliError('--record and --no-record: give one of them')
+        return None
+    stamp = datetime.now(UTC).strftime('%Y%m%d_%H%M%S')
+    bag = Path(args.record) if args.record else DEFAULT_BAG_DIR / f'ride_{stamp}'
+    if bag.exists():
+        raise CliError(f'--record: {bag} exists already; give a new bag directory (a bag is '
+                       'never overwritten)')
+    return bag
 
+
+def run(args) -> int:
+    # Everything is checked before rclpy is imported and any node or bag exists.
     spec = spec_from_args(args)
-    bag = None
-    if not args.no_record:
-        stamp = datetime.now(timezone.utc).strftime('%Y%m%d_%H%M%S')
-        bag = Path(args.record) if args.record else DEFAULT_BAG_DIR / f'ride_{stamp}'
-        bag.parent.mkdir(parents=True, exist_ok=True)
-    metadata = json.dumps({'command': 'afv-ride ride', **spec.describe()})
+    bag = _bag_path(args)
     if args.compare_with and bag is None:
         raise CliError('--compare-with records both streams: it cannot be used with --no-record')
-    if args.sensor_highpass is not None and not args.compare_with:
-        raise CliError('--sensor-highpass applies to the comparison: give --compare-with too')
+    if args.sensor_highpass is not None:
+        if not args.compare_with:
+            raise CliError('--sensor-highpass applies to the comparison: give --compare-with too')
+        nyquist = 0.5 * spec.sample_rate_hz
+        if not (math.isfinite(args.sensor_highpass) and 0.0 < args.sensor_highpass < nyquist):
+            raise CliError(f'--sensor-highpass: expected 0 < cutoff < {nyquist:g} Hz (half the '
+                           f'--rate), got {args.sensor_highpass:g}')
+    check_output_file(args.png, '--png')
     if args.compare_with:
-        check_daq_bag(args.compare_with)
+        check_daq_bag(args.compare_with, args.accept_partial)
+    metadata = json.dumps({'command': 'afv-ride ride', **spec.describe()})
+
+    live = start_live(args)     # a port that cannot be served: refused before the graph
+    from afv_ride.graph import GraphError, run_graph
     realtime = args.realtime or bool(args.compare_with)
     try:
         result = run_graph(spec, bag_path=None if bag is None else str(bag),
                            mode='realtime' if realtime else 'fast', run_metadata=metadata,
                            executor=args.executor, replay_bag=args.compare_with,
-                           log_level='info' if args.verbose else 'warn')
+                           log_level='info' if args.verbose else 'warn',
+                           replay_accept_partial=args.accept_partial,
+                           live=live, live_wait=args.live_wait)
     except GraphError as exc:
         raise CliError(str(exc)) from None
+    finally:
+        if live is not None:
+            live.stop()
     if result.interrupted:
         print(f'interrupted after {result.samples} samples'
               + (f'; the bag is closed and readable: {result.bag_path}' if result.bag_path
                  else ''), file=sys.stderr)
         return 130
     comparison = None
-    if args.compare_with:
+    if args.compare_with and not result.incomplete:
         from afv_dynamics import names
         from afv_ride.compare import compare_sources
         # The two streams start at different wall times (the replay when the recorder
@@ -106,24 +152,36 @@ def run(args) -> int:
     for where in ('seat', 'head'):
         stamps, values = result.collector.series(where)
         series[f'{where}.acceleration'] = values
-    time_s = (stamps - stamps[0]) * 1e-9
-    figures = run_figures(time_s, series, spec.sample_rate_hz)
-    png = args.png or (str(bag / 'ride.png') if bag is not None else None)
+    figures, png = {}, None
+    if len(stamps) > 1:         # an incomplete run may have too little to show
+        time_s = (stamps - stamps[0]) * 1e-9
+        figures = run_figures(time_s, series, spec.sample_rate_hz)
+        png = args.png or (str(bag / 'ride.png') if bag is not None else None)
     if png:
         plot_run(png, time_s, series, f'{spec.profile} at {spec.speed_kmh:g} km/h, preset '
-                 f'{spec.preset} (live graph)')
+                 f'{spec.preset} (live graph)'
+                 + ('' if result.complete else ' INCOMPLETE'))
     payload = {'run': spec.describe(), **figures, 'bag': result.bag_path, 'png': png,
                'samples': result.samples, 'real_time_factor': result.real_time_factor,
                'wall_s': result.wall_s, 'stream': result.counters,
                'recorded_messages': result.recorded, 'live_comfort': result.comfort,
-               'comparison': comparison}
+               'comparison': comparison, **outcome_fields(result)}
+    if live is not None:
+        payload['live_view'] = {'url': live.url, 'messages_sent': result.live}
+    status = EXIT_INCOMPLETE if result.incomplete else 0
     if args.json:
         emit_json(payload)
-        return 0
+        if result.incomplete:
+            print(incomplete_message(result), file=sys.stderr)
+        return status
     print(f'rode {spec.profile} at {spec.speed_kmh:g} km/h for {result.sim_duration_s:.3f} s '
           f'of simulation time ({result.samples} samples) in {result.wall_s:.2f} s wall '
-          f'(real-time factor {result.real_time_factor:.2f}), preset {spec.preset}')
-    print_table(figure_rows(figures), FIGURE_HEADER)
+          f'(real-time factor {result.real_time_factor:.2f}), preset {spec.preset}'
+          + ('' if result.complete else ': INCOMPLETE RUN, figures of the part seen'))
+    if figures:
+        print_table(figure_rows(figures), FIGURE_HEADER)
+    if result.lag.get('applicable'):
+        print(lag_line(result.lag))
     problems = {k: v for k, v in result.counters.items()
                 if k in ('gaps', 'backwards_stamps', 'rejected_messages') and v}
     if problems:
@@ -136,6 +194,38 @@ def run(args) -> int:
               f"{comparison['lag_s'] * 1e3:.2f} ms, Wk-weighted r.m.s. ratio recording/model "
               f"{comparison['weighted_rms_ratio']:.4f}, correlation "
               f"{comparison['correlation']:.4f} (afv-ride compare for the full table)")
+    if args.compare_with and result.incomplete:
+        print(f'recording {args.compare_with} vs the model: not compared, the run is '
+              'incomplete')
     if png:
         print(f'plot: {png}')
-    return 0
+    if result.incomplete:
+        print(incomplete_message(result), file=sys.stderr)
+    return status
+
+
+def outcome_fields(result) -> dict:
+    """JSON keys that say whether the run is complete and how it kept real time."""
+    return {'complete': result.complete, 'incomplete_reason': result.incomplete,
+            'completeness': result.completeness, 'real_time_lag': result.lag}
+
+
+def incomplete_message(result) -> str:
+    return (f'afv-ride ride: run incomplete ({result.incomplete}); the figures are of the '
+            f'{result.samples} samples received, not of the whole run (exit status '
+            f'{EXIT_INCOMPLETE})')
+
+
+def lag_line(lag: dict) -> str:
+    """One line on the real-time lag (wall clock at the seat output minus the sample stamp)."""
+    if not lag.get('samples'):
+        return 'real-time lag: no output measured'
+    text = (f"real-time lag (output vs wall clock): last {lag['current_s'] * 1e3:.1f} ms, "
+            f"p95 {lag['p95_s'] * 1e3:.1f} ms (last {lag['window_samples']} samples), max "
+            f"{lag['max_s'] * 1e3:.1f} ms; {lag['over_limit']} of {lag['samples']} samples over "
+            f"{lag['limit_s'] * 1e3:.0f} ms")
+    if lag['behind']:
+        text += ': WARNING, the graph did not keep real time (at the end of the run)'
+    elif lag['fell_behind']:
+        text += ': WARNING, the graph fell behind real time during the run'
+    return text

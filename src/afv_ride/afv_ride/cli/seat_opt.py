@@ -1,5 +1,9 @@
-"""``afv-ride seat-opt``: seat-suspension optimisation (Invariant Points methods 1 and 2,
+"""``afv-ride seat-opt METHOD``: seat-suspension optimisation (Invariant Points methods 1 and 2,
 ISO 2631-1 comfort optimisation on the 14-dof model).
+
+The options of each method are generated from its request settings
+(:mod:`afv_seat_opt.settings`: defaults, units, ranges and checks live there, and the same
+classes make the optimiser node's parameters and docs/schemas/seat_opt_request.schema.json).
 
 Every result carries the before/after comparison of the paper's Figs 8(a) and 9: the road,
 speed, model preset, the peak, r.m.s. and Wk-weighted r.m.s. of the seat acceleration for
@@ -19,149 +23,115 @@ also ``cushion_stiffness``/``cushion_damping``); for comfort they are the optimi
 suspension* Kp, Cp (also ``seat_stiffness``/``seat_damping`` and ``Kp``/``Cp``), the
 cushion being ``cushion_stiffness``/``cushion_damping``.
 
-Comfort keeps the seat usable under gravity: ``--static-sag-limit`` (m, default 0.075, an
+Comfort keeps the seat usable under gravity: ``--static-sag-limit-m`` (default 0.075, an
 engineering default for a mechanical suspension seat, not a standard; 0 disables) bounds the
 static sag (m_occupant + m_seat) g / Kp of the seat suspension, imposed as the lower bound
-Kp >= (m_occupant + m_seat) g / limit; ``--travel-limit`` bounds the dynamic seat-to-floor
+Kp >= (m_occupant + m_seat) g / limit; ``--travel-limit-m`` bounds the dynamic seat-to-floor
 stroke. The cushion sag m_occupant g / Kth is reported, not limited.
+
+On a terminal (stdout and stderr both TTYs, no ``--json``) a progress bar on stderr shows
+the evaluations, the stage, the generations and the best objective so far.
 """
 from __future__ import annotations
 
 import argparse
+import inspect
+import math
+import sys
+import time
+from typing import Any
 
-from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
+from afv_interfaces.specs import add_options, from_options
+from afv_ride.cli.common import add_json_flag, emit_json, print_table
+from afv_seat_opt.settings import REQUEST_TYPES
 
-METHODS = ('invariant-closed-form', 'invariant-ga', 'comfort')
-#: Default of --static-sag-limit (m); the same as afv_seat_opt.comfort_opt's, kept literal so
-#: that ``--help`` needs no import of the optimiser.
-DEFAULT_STATIC_SAG_LIMIT = 0.075
+DESCRIPTION = (
+    'invariant-closed-form: eq 17 (both damping formulas, ERRATA 1).\n'
+    'invariant-ga: eqs 18-23 by pymoo GA on log10 F + least-squares polish, beside\n'
+    '  the paper point (ERRATA 10).\n'
+    'comfort: Kp, Cp (and Kth, Cth) minimising the Wk-weighted r.m.s. of the 14-dof\n'
+    '  model under a seat-travel limit and a static-sag limit.\n\n'
+    'Ks, Cs of the result (N/m, N s/m):\n'
+    '  invariant methods: the 2-dof Ks, Cs of the paper = the CUSHION\n'
+    '    (thigh/pelvis-to-seat, ERRATA 11), also cushion_stiffness, cushion_damping;\n'
+    '  comfort: the optimised SEAT SUSPENSION Kp, Cp (= seat_stiffness, seat_damping,\n'
+    '    Kp, Cp); the cushion is under cushion_stiffness, cushion_damping.\n\n'
+    "Run 'afv-ride seat-opt METHOD --help' for the options of one method.")
 
-
-def _pair(text: str) -> list[float]:
-    parts = text.split(',')
-    if len(parts) != 2:
-        raise ValueError(f'expected LOW,HIGH, got {text!r}')
-    return [float(p) for p in parts]
+PNG_HELP = {
+    'comfort': 'before/after plot of the seat (or head) acceleration, nominal vs optimised '
+               '(Figs 8(a) and 9); a PSD on iso8608. With --pareto the same FILE gets a '
+               'second panel below: the front, a_w vs travel, with the nominal seat, the '
+               'chosen optimum and the travel limit marked',
+}
+PNG_DEFAULT_HELP = ('before/after plot of the 2-dof seat acceleration, nominal vs optimised '
+                    '(Figs 8(a) and 9)')
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         'seat-opt', help='optimise the seat suspension (paper methods 1 and 2, comfort)',
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-        description=(
-            'invariant-closed-form: eq 17 (both damping formulas, ERRATA 1).\n'
-            'invariant-ga: eqs 18-23 by pymoo GA on log10 F + least-squares polish, beside\n'
-            '  the paper point (ERRATA 10).\n'
-            'comfort: Kp, Cp (and Kth, Cth) minimising the Wk-weighted r.m.s. of the 14-dof\n'
-            '  model under a seat-travel limit and a static-sag limit.\n\n'
-            'Ks, Cs of the result (N/m, N s/m):\n'
-            '  invariant methods: the 2-dof Ks, Cs of the paper = the CUSHION\n'
-            '    (thigh/pelvis-to-seat, ERRATA 11), also cushion_stiffness, cushion_damping;\n'
-            '  comfort: the optimised SEAT SUSPENSION Kp, Cp (= seat_stiffness, seat_damping,\n'
-            '    Kp, Cp); the cushion is under cushion_stiffness, cushion_damping.'))
-    p.add_argument('--method', choices=METHODS, required=True)
-    p.add_argument('--ms', type=float, help='method 1: occupant mass ms (kg), default 61')
-    p.add_argument('--mt', type=float, help='method 1: seat mass mt (kg), default 10')
-    p.add_argument('--kt', type=float, help='method 1: seat stiffness Kt (N/m), default 90000')
-    p.add_argument('--formula', choices=('corrected', 'as-printed'), default='corrected',
-                   help="method 1: Cs' of eq 17 with (ms+mt)^4 ('corrected', reproduces the "
-                        "paper's 806.94 N s/m, ERRATA 1) or (ms mt)^4 as printed; both are "
-                        "always listed, this picks the headline Ks, Cs")
-    p.add_argument('--base', choices=('track', 'floor'),
-                   help="invariant methods: base of the 2-dof before/after run: 'track' "
-                        "(default; the road applied directly to the seat spring, as the paper, "
-                        "ERRATA 11) or 'floor' (the chassis floor under the seat from the "
-                        "14-dof model of --preset on the same road and speed)")
-    for name in ('ms', 'mt', 'Cs', 'Ks', 'Kt'):
-        p.add_argument(f'--bound-{name.lower()}', type=_pair, metavar='LOW,HIGH',
-                       dest=f'bound_{name}', help=f'method 2: bounds of {name} (eq 23 default)')
-    p.add_argument('--weights', type=lambda s: [float(v) for v in s.split(',')],
-                   metavar='b1,b2,b3,b4', help='method 2 weights (default 1,1,1,1)')
-    p.add_argument('--algorithm', choices=('ga', 'de'), default='ga')
-    p.add_argument('--population', type=int)
-    p.add_argument('--generations', type=int)
-    p.add_argument('--restarts', type=int, default=1)
-    p.add_argument('--seed', type=int, default=1)
-    add_preset_option(p)
-    p.add_argument('--road', choices=('paper-track', 'iso8608'), default='paper-track')
-    p.add_argument('--speed-kmh', type=float, default=40.0)
-    p.add_argument('--speeds-kmh', type=lambda s: [float(v) for v in s.split(',')],
-                   default=[20.0, 30.0, 40.0, 50.0], help='iso8608 speed range')
-    p.add_argument('--road-class', default='C', help='iso8608 road class A-H')
-    p.add_argument('--road-seed', type=int, default=0,
-                   help='invariant methods on iso8608: seed of the road realisation')
-    p.add_argument('--duration', type=float,
-                   help='invariant methods: length of the before/after run (s); default the '
-                        'crossing plus 3 s (paper track) or 10 s (iso8608)')
-    p.add_argument('--rate', type=float, default=1000.0,
-                   help='invariant methods: sample rate of the before/after run (Hz)')
-    p.add_argument('--location', choices=('seat', 'head'), default='seat')
-    p.add_argument('--travel-limit', type=float, default=0.05,
-                   help='comfort: limit of the dynamic seat travel |Yp - floor| (m)')
-    p.add_argument('--static-sag-limit', type=float, default=DEFAULT_STATIC_SAG_LIMIT,
-                   metavar='M',
-                   help='comfort: limit of the static sag of the seat suspension, '
-                        '(m_occupant + m_seat) g / Kp (m), imposed as Kp >= '
-                        '(m_occupant + m_seat) g / M; default %(default)s, an engineering '
-                        'default (typical mechanical suspension seat), not a standard; '
-                        '0 disables')
-    p.add_argument('--cushion', action='store_true', help='comfort: also optimise Kth, Cth')
-    for name in ('seat_stiffness', 'seat_damping', 'cushion_stiffness', 'cushion_damping'):
-        p.add_argument(f'--bound-{name.replace("_", "-")}', type=_pair, metavar='LOW,HIGH',
-                       dest=f'bound_{name}')
-    p.add_argument('--pareto', action='store_true',
-                   help='comfort: also the NSGA-II front of a_w against seat travel (a table '
-                        'in the text output, "pareto" in the JSON, a panel of --png)')
-    p.add_argument('--png', metavar='FILE',
-                   help='before/after plot of the seat acceleration, nominal vs optimised '
-                        '(Figs 8(a) and 9); a PSD for comfort on iso8608. With --pareto the '
-                        'same FILE gets a second panel below: the front, a_w vs travel, '
-                        'with the nominal seat, the chosen optimum and the travel limit marked')
-    add_json_flag(p)
-    p.set_defaults(func=run)
+        formatter_class=argparse.RawDescriptionHelpFormatter, description=DESCRIPTION)
+    methods = p.add_subparsers(dest='method', metavar='METHOD', title='methods')
+    methods.required = True
+    for method, cls in REQUEST_TYPES.items():
+        m = methods.add_parser(method, help=cls.summary,
+                               description=inspect.cleandoc(cls.__doc__ or ''),
+                               formatter_class=argparse.RawDescriptionHelpFormatter)
+        add_options(m, cls)
+        m.add_argument('--png', metavar='FILE', help=PNG_HELP.get(method, PNG_DEFAULT_HELP))
+        add_json_flag(m)
+        m.set_defaults(func=run, request_type=cls)
 
 
-def build_request(args) -> dict:
-    req: dict = {'method': args.method, 'seed': args.seed}
-    if args.method != 'comfort':
-        req.update(base=args.base or 'track', preset=args.preset, road=args.road,
-                   speed_kmh=args.speed_kmh, road_class=args.road_class,
-                   road_seed=args.road_seed, rate=args.rate)
-        if args.duration is not None:
-            req['duration'] = args.duration
-    elif args.base is not None:
-        req['base'] = args.base          # refused by the core, with the reason
-    if args.method == 'invariant-closed-form':
-        req['formula'] = args.formula
-        for key, attr in (('ms', 'ms'), ('mt', 'mt'), ('Kt', 'kt')):
-            if getattr(args, attr) is not None:
-                req[key] = getattr(args, attr)
-    elif args.method == 'invariant-ga':
-        bounds = {k: getattr(args, f'bound_{k}') for k in ('ms', 'mt', 'Cs', 'Ks', 'Kt')
-                  if getattr(args, f'bound_{k}') is not None}
-        req.update(bounds=bounds, algorithm=args.algorithm, restarts=args.restarts)
-        if args.weights is not None:
-            req['weights'] = args.weights
-    else:
-        names = ['seat_stiffness', 'seat_damping'] + (
-            ['cushion_stiffness', 'cushion_damping'] if args.cushion else [])
-        req.update(preset=args.preset, road=args.road, speed_kmh=args.speed_kmh,
-                   speeds_kmh=args.speeds_kmh, road_class=args.road_class,
-                   location=args.location, travel_limit=args.travel_limit,
-                   static_sag_limit=args.static_sag_limit, variables=names,
-                   pareto=args.pareto,
-                   bounds={k: getattr(args, f'bound_{k}') for k in names
-                           if getattr(args, f'bound_{k}') is not None})
-    for key in ('population', 'generations'):
-        if getattr(args, key) is not None:
-            req[key] = getattr(args, key)
-    return req
+def progress_bar_wanted(args, stdout=None, stderr=None) -> bool:
+    """A progress bar only for a person at a terminal: stdout and stderr TTYs, no --json."""
+    streams = (sys.stdout if stdout is None else stdout, sys.stderr if stderr is None else stderr)
+    return not args.json and all(getattr(s, 'isatty', lambda: False)() for s in streams)
+
+
+class ProgressBar:
+    """A tqdm bar on ``stream``, fed the optimiser's progress (redrawn at most every
+    ``interval_s`` of ``clock``, and at the end).
+    """
+
+    def __init__(self, method: str, stream, interval_s: float = 0.1, clock=time.monotonic):
+        from tqdm import tqdm
+        self._bar = tqdm(desc=f'seat-opt {method}', unit=' evaluations', file=stream,
+                         leave=False, dynamic_ncols=True)
+        self._interval_s = interval_s
+        self._clock = clock
+        self._shown = 0
+        self._last = -math.inf
+
+    def __call__(self, progress) -> None:
+        now = self._clock()
+        if not progress.finished and now - self._last < self._interval_s:
+            return
+        self._last = now
+        self._bar.update(progress.evaluations - self._shown)
+        self._shown = progress.evaluations
+        best = ('-' if progress.best_objective is None else f'{progress.best_objective:.6g}')
+        self._bar.set_postfix_str(f'{progress.stage}, generation {progress.generations}, best '
+                                  f'{progress.objective_name or "objective"} {best}',
+                                  refresh=False)
+        self._bar.refresh()
+
+    def close(self) -> None:
+        self._bar.close()
 
 
 def run(args) -> int:
+    from afv_seat_opt.progress import Monitor
     from afv_seat_opt.requests import run_request
-    series: dict | None = {} if args.png else None
-    result = run_request(build_request(args), series)
+    request = from_options(args.request_type, args)
+    series: dict[str, Any] | None = {} if args.png else None
+    bar = ProgressBar(request.method, sys.stderr) if progress_bar_wanted(args) else None
+    try:
+        result = run_request(request, series, Monitor(bar))
+    finally:
+        if bar is not None:
+            bar.close()
     if args.png:
         from afv_seat_opt.report import comfort_pareto_series, series_png
         series_png(args.png, series,
@@ -183,7 +153,8 @@ def _print_before_after(result: dict, plot_line: bool = True) -> None:
     print(f"before/after ({block['quantity']}, m/s^2): {where}")
     gain = block['improvement_percent']
     rows = [[label] + [f'{fig[k]:.4g}' for k in ('peak', 'rms', 'weighted_rms')]
-            for label, fig in zip(block['labels'], (block['nominal'], block['optimised']))]
+            for label, fig in zip(block['labels'], (block['nominal'], block['optimised']),
+                                  strict=True)]
     rows.append(['improvement %'] + [('-' if gain[k] is None else f'{gain[k]:.1f}')
                                      for k in ('peak', 'rms', 'weighted_rms')])
     print_table(rows, ['', 'peak', 'r.m.s.', 'Wk r.m.s.'])
@@ -276,7 +247,7 @@ def _print_comfort(result: dict) -> None:
               + ('' if nominal['feasible'] else
                  f"; the nominal seat is infeasible too (travel "
                  f"{nominal['figures']['travel']:.4g} m)")
-              + '. Relax --travel-limit/--static-sag-limit or widen the bounds.')
+              + '. Relax --travel-limit-m/--static-sag-limit-m or widen the bounds.')
     nom = result['nominal']
     rows = [['nominal', f"{nom['seat_stiffness']:.0f}", f"{nom['seat_damping']:.0f}",
              f"{nom['figures']['weighted_rms']:.4f}", f"{nom['figures']['travel']:.4f}",

@@ -2,8 +2,16 @@
 from __future__ import annotations
 
 from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
-from afv_ride.runs import (FIGURE_HEADER, add_run_options, figure_rows, plot_run, run_figures,
-                           run_offline, spec_from_args)
+from afv_ride.runs import (
+    FIGURE_HEADER,
+    add_run_options,
+    check_output_file,
+    figure_rows,
+    plot_run,
+    run_figures,
+    run_offline,
+    spec_from_args,
+)
 
 
 def register(sub) -> None:
@@ -20,7 +28,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    spec = spec_from_args(args)
+    spec = spec_from_args(args, batch=True)
+    check_output_file(args.png, '--png')
     inputs, result = run_offline(spec)
     series = {name: result.output(name) for name in ('seat.acceleration', 'head.acceleration')}
     figures = run_figures(inputs.time, series, spec.sample_rate_hz)

@@ -1,5 +1,6 @@
 """Per-signal figures: unweighted r.m.s./peak/crest factor and the ISO 2631-1 weighted ones
-(from :mod:`afv_dynamics.comfort`)."""
+(from :mod:`afv_dynamics.comfort`).
+"""
 from __future__ import annotations
 
 import dataclasses
@@ -39,13 +40,18 @@ def weighting_rate(name: str, rate: float) -> tuple[int, float]:
 def signal_figures(accel: np.ndarray, rate: float, weighting: str = 'Wk') -> SignalFigures:
     """Figures of ``accel`` sampled at ``rate`` Hz; weighted from rest, upsampled first
     (``resample_poly``) when ``rate`` is below the weighting filter's minimum rate.
+
+    Computed on ``accel`` / max |accel| and scaled back (every figure is of degree 1 or 0 in
+    the signal), so squares and fourth powers neither overflow nor underflow.
     """
     accel = comfort.metrics.as_signal(accel)
+    scale = float(np.max(np.abs(accel))) or 1.0
+    unit = accel / scale
     factor, fs = weighting_rate(weighting, rate)
-    upsampled = accel if factor == 1 else signal.resample_poly(accel, factor, 1, padtype='line')
+    upsampled = unit if factor == 1 else signal.resample_poly(unit, factor, 1, padtype='line')
     weighted = comfort.figures_of_weighted(comfort.apply_weighting(weighting, upsampled, fs), fs)
     return SignalFigures(
-        rms=comfort.rms(accel), peak=comfort.peak(accel), crest_factor=comfort.crest_factor(accel),
-        weighted_rms=weighted.weighted_rms, weighted_peak=weighted.peak,
-        weighted_crest_factor=weighted.crest_factor, vdv=weighted.vdv, mtvv=weighted.mtvv,
-        duration_s=float(accel.size / rate))
+        rms=scale * comfort.rms(unit), peak=scale * comfort.peak(unit),
+        crest_factor=comfort.crest_factor(unit), weighted_rms=scale * weighted.weighted_rms,
+        weighted_peak=scale * weighted.peak, weighted_crest_factor=weighted.crest_factor,
+        vdv=scale * weighted.vdv, mtvv=scale * weighted.mtvv, duration_s=float(accel.size / rate))

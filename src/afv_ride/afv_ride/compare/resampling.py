@@ -53,7 +53,8 @@ class UniformSeries:
     """A series at a uniform rate no higher than ``max_rate``, evaluable at any times."""
 
     def __init__(self, time: np.ndarray, values: np.ndarray, max_rate: float) -> None:
-        self.start, rate, uniform = uniform_series(np.asarray(time, float), np.asarray(values, float))
+        self.start, rate, uniform = uniform_series(np.asarray(time, float),
+                                                   np.asarray(values, float))
         self.rate, self.values = decimate_to(uniform, rate, max_rate)
         self.end = self.start + (self.values.size - 1) / self.rate
         grid = self.start + np.arange(self.values.size) / self.rate
@@ -66,7 +67,7 @@ class UniformSeries:
 
 
 def common_grid(start: float, end: float, rate: float, label: str = '') -> np.ndarray:
-    """t = start + k / rate for k = 0.. while t <= end (at least 16 samples)."""
+    """T = start + k / rate for k = 0.. while t <= end (at least 16 samples)."""
     count = int(math.floor((end - start) * rate + 1e-6)) + 1 if end > start else 0
     if count < 16:
         raise CompareError(f'{label}overlap {start:.6g}..{end:.6g} s holds {max(count, 0)} samples '

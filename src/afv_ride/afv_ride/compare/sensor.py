@@ -17,7 +17,8 @@ from afv_ride.compare.sources import AccelerationSignal
 def apply_highpass(sig: AccelerationSignal, cutoff_hz: float, order: int = 1) -> AccelerationSignal:
     """``sig`` through a causal Butterworth high-pass (scipy.signal.butter, from rest)."""
     if not (math.isfinite(cutoff_hz) and cutoff_hz > 0.0):
-        raise CompareError(f'high-pass cutoff: expected a finite frequency > 0 Hz, got {cutoff_hz!r}')
+        raise CompareError('high-pass cutoff: expected a finite frequency > 0 Hz, '
+                           f'got {cutoff_hz!r}')
     if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 8:
         raise CompareError(f'high-pass order: expected an integer 1..8, got {order!r}')
     start, rate, values = uniform_series(sig.time, sig.accel)
@@ -28,4 +29,4 @@ def apply_highpass(sig: AccelerationSignal, cutoff_hz: float, order: int = 1) ->
     # uniform_series hands back the samples themselves when they are uniform already
     time = sig.time if values is sig.accel else start + np.arange(values.size) / rate
     return AccelerationSignal(time, signal.sosfilt(sos, values), source=sig.source,
-                              topic=sig.topic, metadata=dict(sig.metadata))
+                              topic=sig.topic, metadata=dict(sig.metadata), clock=sig.clock)

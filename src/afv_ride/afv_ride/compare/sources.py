@@ -4,6 +4,7 @@ column of accelerations at a known rate or two columns time + acceleration).
 """
 from __future__ import annotations
 
+import json
 import math
 import re
 from dataclasses import dataclass, field
@@ -24,6 +25,9 @@ RATE_KEYS = ('sample_rate_hz', 'sample_rate', 'sampling_rate_hz', 'sampling_rate
              'rate', 'fs', 'fs_hz')
 #: Header keys read as the time of the first sample in s (one-column files).
 START_KEYS = ('start_time_s', 'start_time', 't0_s', 't0')
+#: Key of the bag's ``run_metadata`` JSON (custom data) that names its graph run: bags with
+#: the same value were recorded in one run, so their stamps are one clock.
+RUN_ID_KEY = 'run_id'
 
 _META = re.compile(r'^[#%;/!\s]*([A-Za-z][A-Za-z0-9 _\-\[\]()/.]*?)\s*[:=]\s*(.+?)\s*$')
 _NUMBER = re.compile(r'[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?')
@@ -31,13 +35,19 @@ _NUMBER = re.compile(r'[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?')
 
 @dataclass(frozen=True)
 class AccelerationSignal:
-    """A vertical acceleration series: ``time`` (s) and ``accel`` (m/s^2), equal lengths."""
+    """A vertical acceleration series: ``time`` (s) and ``accel`` (m/s^2), equal lengths.
+
+    ``clock`` names the clock of the stamps when the source knows it (two signals with the
+    same ``clock`` have comparable stamps): 'the bag P' / 'the file P' for one recording,
+    "graph run 'R'" for bags whose ``run_metadata`` carries ``run_id`` R; None: unknown.
+    """
 
     time: np.ndarray
     accel: np.ndarray
     source: str = ''
     topic: str | None = None
     metadata: dict[str, str] = field(default_factory=dict)
+    clock: str | None = None
 
     def __post_init__(self) -> None:
         time = np.asarray(self.time, dtype=float)
@@ -87,20 +97,37 @@ def pick_imu_topic(bag: str | Path) -> str:
         f'{", ".join(imu) or "no sensor_msgs/msg/Imu topics"}; give it with --topic-a/--topic-b')
 
 
+def bag_clock(bag: str | Path, custom_data: dict[str, str]) -> str:
+    """The clock of a bag's stamps (see :attr:`AccelerationSignal.clock`): its graph run
+    when ``run_metadata`` names one, else the bag itself. A DAQ import's recording start
+    (by default the file's modification time) names no clock.
+    """
+    try:
+        run = json.loads(custom_data.get('run_metadata') or '{}')
+    except ValueError:
+        run = {}
+    run_id = run.get(RUN_ID_KEY) if isinstance(run, dict) else None
+    if isinstance(run_id, (str, int)) and not isinstance(run_id, bool) and str(run_id).strip():
+        return f'graph run {str(run_id)!r} (run_metadata {RUN_ID_KEY})'
+    return f'the bag {Path(bag).resolve()}'
+
+
 def read_bag_signal(bag: str | Path, topic: str | None = None) -> AccelerationSignal:
     """``linear_acceleration.z`` of ``topic`` (default: :func:`pick_imu_topic`), header stamps."""
     from afv_ride.bags import bag_info, read_imu_series
     topic = topic or pick_imu_topic(bag)
     time, accel = read_imu_series(bag, topic)
     if time.size < 2:
-        raise SignalSourceError(f'bag {bag}: topic {topic} holds {time.size} messages; expected >= 2')
+        raise SignalSourceError(f'bag {bag}: topic {topic} holds {time.size} messages; '
+                                'expected >= 2')
     order = np.argsort(time, kind='stable')
     time, accel = time[order], accel[order]
     if np.any(np.diff(time) <= 0.0):
         raise SignalSourceError(f'bag {bag}: topic {topic} has repeated header stamps; '
                                 'expected one message per sample time')
-    return AccelerationSignal(time, accel, source=str(bag), topic=topic,
-                              metadata=dict(bag_info(bag).custom_data))
+    custom = dict(bag_info(bag).custom_data)
+    return AccelerationSignal(time, accel, source=str(bag), topic=topic, metadata=custom,
+                              clock=bag_clock(bag, custom))
 
 
 def _header_key(text: str) -> str:
@@ -152,11 +179,14 @@ def read_text_signal(path: str | Path, sample_rate: float | None = None) -> Acce
     try:
         data = np.loadtxt(path, skiprows=skip, delimiter=delimiter, ndmin=2, comments='#')
     except ValueError as exc:
-        raise SignalSourceError(f'{path}: rows after line {skip} are not all numbers: {exc}') from None
+        raise SignalSourceError(f'{path}: rows after line {skip} are not all numbers: '
+                                f'{exc}') from None
     if data.shape[0] < 2:
         raise SignalSourceError(f'{path}: {data.shape[0]} samples; expected >= 2')
+    clock = f'the file {path.resolve()}'
     if data.shape[1] >= 2:
-        return AccelerationSignal(data[:, 0], data[:, 1], source=str(path), metadata=metadata)
+        return AccelerationSignal(data[:, 0], data[:, 1], source=str(path), metadata=metadata,
+                                  clock=clock)
     if sample_rate is None:
         for key in RATE_KEYS:
             if key in metadata:
@@ -171,7 +201,8 @@ def read_text_signal(path: str | Path, sample_rate: float | None = None) -> Acce
             start = float(_first_number(metadata[key]))
             break
     time = start + np.arange(data.shape[0]) / float(sample_rate)
-    return AccelerationSignal(time, data[:, 0], source=str(path), metadata=metadata)
+    return AccelerationSignal(time, data[:, 0], source=str(path), metadata=metadata,
+                              clock=clock)
 
 
 def load_signal(path: str | Path, topic: str | None = None,
@@ -183,5 +214,6 @@ def load_signal(path: str | Path, topic: str | None = None,
     if is_bag(path):
         return read_bag_signal(path, topic)
     if topic is not None:
-        raise SignalSourceError(f'{path} is a text file, not a bag: a topic ({topic}) does not apply')
+        raise SignalSourceError(f'{path} is a text file, not a bag: a topic ({topic}) '
+                                'does not apply')
     return read_text_signal(path, sample_rate)

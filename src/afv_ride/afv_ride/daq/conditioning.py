@@ -25,6 +25,7 @@ import math
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import cached_property
 
 import numpy as np
 from scipy import signal
@@ -57,12 +58,25 @@ class Conditioning:
         if not math.isfinite(self.offset):
             raise DaqError(f'offset must be finite, got {self.offset!r}')
 
-    @property
+    # designed once (a streamed import applies them to hundreds of blocks)
+    @cached_property
     def sos(self) -> np.ndarray:
         return signal.butter(self.order, self.cutoff_hz, btype='lowpass', output='sos',
                              fs=self.sample_rate_hz)
 
+    @cached_property
+    def resample_taps(self) -> np.ndarray:
+        """``resample_poly``'s own default FIR for (up, down), designed once."""
+        up, down = self.ratio
+        rate = max(up, down) // math.gcd(up, down)
+        return signal.firwin(2 * 10 * rate + 1, 1.0 / rate, window=('kaiser', 5.0))
+
     @property
+    def min_samples(self) -> int:
+        """Fewest samples the zero-phase filter takes (``sosfiltfilt``'s default padding)."""
+        return 3 * (2 * len(self.sos) + 1) + 1
+
+    @cached_property
     def ratio(self) -> tuple[int, int]:
         """(up, down) with publish_rate ~= sample_rate * up / down."""
         fraction = Fraction(self.publish_rate_hz / self.sample_rate_hz).limit_denominator(
@@ -91,15 +105,19 @@ class Conditioning:
 def lowpass(x: np.ndarray, conditioning: Conditioning) -> np.ndarray:
     """Zero-phase Butterworth low-pass (sosfiltfilt)."""
     x = np.asarray(x, dtype=float)
-    if len(x) <= 3 * (2 * len(conditioning.sos) + 1):
+    if len(x) < conditioning.min_samples:
         raise DaqError(f'{len(x)} samples are too few for the order-{conditioning.order} '
-                       'zero-phase filter')
+                       f'zero-phase filter (it needs at least {conditioning.min_samples})')
     return signal.sosfiltfilt(conditioning.sos, x)
 
 
 def resample(x: np.ndarray, conditioning: Conditioning) -> np.ndarray:
+    """``scipy.signal.resample_poly`` with its default filter (passed in, not redesigned)."""
     up, down = conditioning.ratio
-    return signal.resample_poly(np.asarray(x, dtype=float), up, down)
+    if up == down == 1:
+        return np.array(x, dtype=float)
+    return signal.resample_poly(np.asarray(x, dtype=float), up, down,
+                                window=conditioning.resample_taps)
 
 
 def condition(x: np.ndarray, conditioning: Conditioning) -> np.ndarray:

@@ -8,6 +8,8 @@ Warnings (:class:`DaqWarning`) let it finish but are reported (CLI: stderr and
 the record's maximum or at its minimum, one warning per side), header lines
 that parse as numbers, publication rate above the recording rate.
 Every message names the file and, where there is one, the line and the value.
+:class:`ImportInterrupted` is not an error of the input: SIGINT/SIGTERM stopped the
+import (a ``KeyboardInterrupt``, so an uncaught one ends a script as Ctrl-C does).
 """
 from __future__ import annotations
 
@@ -32,3 +34,30 @@ class DaqWarning(UserWarning):
         self.path, self.line, self.problem = str(path), line, problem
         where = f'{self.path}, line {line}' if line is not None else self.path
         super().__init__(f'{where}: {problem}')
+
+
+class ImportInterrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped an import before its end.
+
+    ``report`` is the :class:`~afv_ride.daq.importer.ImportReport` of the bag left behind
+    (its metadata says ``completeness: interrupted`` with the true counts), or ``None``
+    when the signal came before the bag was created (nothing written).
+    """
+
+    def __init__(self, source, signal_number: int, report=None) -> None:
+        from afv_ride.daq.stopping import signal_name
+        self.source, self.signal_number, self.report = str(source), int(signal_number), report
+        self.signal_name = signal_name(signal_number)
+        if report is None:
+            text = (f'import of {self.source} interrupted by {self.signal_name} while the file '
+                    'was being checked; no bag was written')
+        else:
+            text = (f'import of {self.source} interrupted by {self.signal_name}: '
+                    f'{report.published_count} of {report.samples_expected} samples written to '
+                    f'{report.bag}, marked completeness: interrupted; remove it and import '
+                    'again for the whole recording, or use it as it is with --accept-partial '
+                    '(daq replay, compare, ride --compare-with)')
+        super().__init__(text)
+
+    def __str__(self) -> str:
+        return str(self.args[0])

@@ -28,30 +28,58 @@ of a pass following the last of the previous one by one period (divided by
 messages' own (recorded) stamps repeat on every pass; ``/clock`` still moves
 forward monotonically.
 
+Topics: every topic of the bag, or those ``topics`` names (a list ``[/a, /b]`` or
+``"/a,/b"``); bags that ``ros2 bag record -a`` wrote hold /rosout and
+/parameter_events too, and they are played like the rest. A topic whose message
+type is not installed is refused (ERROR naming it and its type) unless
+``skip_unknown_types`` is set; then it is named in the log and the status and left
+out. Topics keep the durability their publishers offered (/rosout: transient local).
+
+Every message of the played topics goes out, in the bag's order (receive time; equal
+times in record order), however many share one time. At the end of each pass the
+count is checked against the bag's count for those topics (less the messages before
+``start_offset_s``): a shortfall is an ERROR that says what was lost, never a
+normal end of file. A ``start_offset_s`` beyond the bag's last message is refused at
+start (:class:`StartOffsetError`: the executable prints one line and exits 2).
+
 Status: ``diagnostic_msgs/DiagnosticArray`` on ``topics.DAQ_STATUS`` (progress,
-end of file; ERROR with the reason for a missing, truncated or corrupt bag, or a
-graph topic recorded with another message type than the graph's, e.g.
-``/daq/seat/imu`` not ``sensor_msgs/msg/Imu``). Errors are logged and reported,
-never raised out of the executor. ``done`` is true at the end (without ``loop``)
-or after an error.
+end of file; ERROR with the reason for a missing, truncated or corrupt bag, a
+short read, an uninstalled message type, or a graph topic recorded with another
+message type than the graph's, e.g. ``/daq/seat/imu`` not ``sensor_msgs/msg/Imu``).
+Errors are logged and reported, never raised out of the executor. ``done`` is true
+at the end (without ``loop``) or after an error.
 """
 from __future__ import annotations
 
+import re
 import sys
 from collections.abc import Iterator
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from afv_dynamics import topics
-from afv_ride.bags import BagError, BagTopicError, BagTruncatedError, bag_info, read_messages
+from afv_ride.bags import (
+    BagError,
+    BagInfo,
+    BagTopicError,
+    BagTruncatedError,
+    bag_info,
+    read_messages,
+    require_complete,
+)
 from afv_ride.nodes.recorder_node import message_class
 
 TICK_S = 0.002              # steady timer period
@@ -77,8 +105,90 @@ GRAPH_TOPIC_TYPES = {
 }
 
 
+class StartOffsetError(BagError):
+    """``start_offset_s`` is beyond the bag's last message: nothing would be played."""
+
+
+def start_offset_error(bag, offset_s: float, info: BagInfo, option: str = 'start_offset_s'
+                       ) -> StartOffsetError | None:
+    """The refusal of an ``offset_s`` past the last message of ``bag`` (None if it is inside).
+
+    The offset counts from the bag's first message; at the span exactly, the last message
+    (and those sharing its time) is played.
+    """
+    if not info.message_count:
+        return None
+    if int(round(offset_s * 1e9)) > info.end_ns - info.start_ns:
+        return StartOffsetError(
+            f'{option} {offset_s:g} s is beyond the end of bag {bag}: it is '
+            f'{info.duration_s:.6g} s long (first to last message), so nothing would be '
+            'replayed')
+    return None
+
+
+def topic_list(value) -> list[str]:
+    """``topics`` as given: a string array, or one string of names split by commas/spaces."""
+    if value is None:
+        return []
+    if isinstance(value, str):
+        return [t for t in re.split(r'[,\s]+', value) if t]
+    return [str(t) for t in value if str(t)]
+
+
+def unknown_types(info: BagInfo, selected: list[str]) -> list[tuple[str, str]]:
+    """``(topic, type)`` of the ``selected`` topics whose message type is not installed."""
+    unknown = []
+    for topic in selected:
+        try:
+            message_class(info.topics[topic].msgtype)
+        except ValueError:
+            unknown.append((topic, info.topics[topic].msgtype))
+    return unknown
+
+
+def select_topics(bag, info: BagInfo, wanted: list[str], skip_unknown: bool,
+                  options: tuple[str, str] = ('topics', 'skip_unknown_types:=true')
+                  ) -> tuple[list[str], list[tuple[str, str]]]:
+    """The topics to play and those skipped for an uninstalled type; refusals as BagError.
+
+    ``options`` name the two settings in the messages (node parameters, or CLI options).
+    """
+    missing = [t for t in wanted if t not in info.topics]
+    if missing:
+        raise BagTopicError(f'bag {bag}: topic(s) {", ".join(missing)} not in the bag '
+                            f'(topics: {", ".join(info.topics) or "none"})')
+    selected = list(wanted) if wanted else list(info.topics)
+    unknown = unknown_types(info, selected)
+    if unknown and not skip_unknown:
+        names = ', '.join(f'{t} ({m})' for t, m in unknown)
+        raise BagTopicError(
+            f'bag {bag}: message type not installed for {names}; play the other topics with '
+            f'{options[1]}, or choose the topics with {options[0]}')
+    skipped = {t for t, _ in unknown}
+    selected = [t for t in selected if t not in skipped]
+    if not selected:
+        raise BagTopicError(f'bag {bag}: no topic left to play (skipped for their types: '
+                            f'{", ".join(sorted(skipped))})')
+    return selected, unknown
+
+
+def publisher_qos(offered: tuple) -> QoSProfile:
+    """SIMULATION_CHAIN, transient local when every recorded publisher offered that.
+
+    A latched topic (/rosout, a map) stays latched for late subscribers; a transient
+    local publisher also serves volatile subscriptions.
+    """
+    qos = QoSProfile(history=topics.SIMULATION_CHAIN.history, depth=topics.SIMULATION_CHAIN.depth,
+                     reliability=topics.SIMULATION_CHAIN.reliability,
+                     durability=topics.SIMULATION_CHAIN.durability)
+    if offered and all(getattr(q.durability, 'name', '') == 'TRANSIENT_LOCAL' for q in offered):
+        qos.durability = DurabilityPolicy.TRANSIENT_LOCAL
+    return qos
+
+
 class DaqReplayNode(Node):
     executable = 'daq_replay_node'
+
     def __init__(self, **kwargs) -> None:
         super().__init__('daq_replay', **kwargs)
         self.add_on_set_parameters_callback(self._validate)
@@ -103,12 +213,23 @@ class DaqReplayNode(Node):
         self.declare_parameter('wait_for_subscribers', 0, ParameterDescriptor(
             description='Start only when every replayed topic has this many subscribers',
             read_only=True, integer_range=[IntegerRange(from_value=0, to_value=100)]))
+        self.declare_parameter('topics', '', ParameterDescriptor(
+            description='Topics to play: a list [/a, /b] or one string "/a,/b"; empty = every '
+                        'topic of the bag', read_only=True, dynamic_typing=True))
+        self.declare_parameter('skip_unknown_types', False, ParameterDescriptor(
+            description='Leave out (and name) the topics whose message type is not installed '
+                        'instead of refusing the bag', read_only=True))
+        self.declare_parameter('accept_partial', False, ParameterDescriptor(
+            description='Play a bag marked as partial (an interrupted import); refused '
+                        'otherwise', read_only=True))
         get = lambda name: self.get_parameter(name).value  # noqa: E731
         self.bag_path = get('bag_path')
         self._fast, self._restamp = get('fast'), get('restamp')
         self._offset_ns = int(round(get('start_offset_s') * 1e9))
         self._wait_for = get('wait_for_subscribers')
         self._rate, self._loop = get('rate'), get('loop')
+        self._wanted = topic_list(get('topics'))
+        self._skip_unknown = get('skip_unknown_types')
         self.add_post_set_parameters_callback(self._apply)
 
         self._status_pub = self.create_publisher(DiagnosticArray, topics.DAQ_STATUS, topics.STATUS)
@@ -128,14 +249,19 @@ class DaqReplayNode(Node):
         self._pass_last_ns: int | None = None
         self._pass_count = 0
         self.published = 0
-        self.total = 0
+        self.total = 0              # messages of the played topics in the bag
         self.loops = 0
+        self.played_topics: list[str] = []
+        self.skipped_topics: list[tuple[str, str]] = []    # (topic, type not installed)
+        self._skipped_before_offset = 0
         self.done = False
         self.error: str | None = None
         self._state = 'waiting for subscribers' if self._wait_for else 'starting'
         self._tick = self._status_timer = None
         try:
             self._prepare()
+        except StartOffsetError:
+            raise                   # a start parameter refused: the node does not start
         except Exception as exc:    # noqa: BLE001 - a bad bag must not kill the node
             self._fail(self._reason(exc))
             return
@@ -147,6 +273,16 @@ class DaqReplayNode(Node):
         for p in params:
             if p.name == 'bag_path' and not str(p.value).strip():
                 return SetParametersResult(successful=False, reason='bag_path is empty')
+            if p.name == 'topics':
+                if not isinstance(p.value, (str, list, tuple)) or (
+                        not isinstance(p.value, str) and not all(isinstance(t, str)
+                                                                 for t in p.value)):
+                    return SetParametersResult(successful=False, reason=(
+                        f'topics: {p.value!r} is not a list of topic names or one string'))
+                bad = [t for t in topic_list(p.value) if not t.startswith('/')]
+                if bad:
+                    return SetParametersResult(successful=False, reason=(
+                        f'topics: {bad[0]!r} is not an absolute topic name (expected /a/b)'))
         return SetParametersResult(successful=True)
 
     def _apply(self, params: list[Parameter]) -> None:
@@ -165,36 +301,51 @@ class DaqReplayNode(Node):
     def _prepare(self) -> None:
         if not self.bag_path:
             raise BagError('bag_path is not set')
+        require_complete(self.bag_path, self.get_parameter('accept_partial').value,
+                         override='set accept_partial:=true')
         info = bag_info(self.bag_path)
         if not info.message_count:
             raise BagError(f'bag {self.bag_path} has no messages')
+        refusal = start_offset_error(self.bag_path, self._offset_ns * 1e-9, info)
+        if refusal is not None:
+            raise refusal          # one line from the runner (exit 2), not a log line too
         self._first_ns = info.start_ns + self._offset_ns
+        selected, self.skipped_topics = select_topics(self.bag_path, info, self._wanted,
+                                                      self._skip_unknown)
+        if self.skipped_topics:
+            self.get_logger().warning(
+                f'{self.bag_path}: skipping ' + ', '.join(
+                    f'{t} ({m}: not installed, {info.topics[t].message_count} messages)'
+                    for t, m in self.skipped_topics))
         classes = {}
-        for topic, summary in info.topics.items():     # check every topic before publishing
+        for topic in selected:     # check every topic before publishing
+            summary = info.topics[topic]
             expected = GRAPH_TOPIC_TYPES.get(topic)
             if expected is not None and summary.msgtype != expected:
                 raise BagTopicError(f'bag {self.bag_path}: topic {topic} carries '
                                     f'{summary.msgtype}, expected {expected} (the graph\'s type '
                                     f'of {topic})')
-            try:
-                classes[topic] = message_class(summary.msgtype)
-            except ValueError as exc:
-                raise BagError(f'bag {self.bag_path}: topic {topic}: {exc}') from None
-        for topic, summary in info.topics.items():
+            classes[topic] = message_class(summary.msgtype)
+        for topic in selected:
             cls = classes[topic]
+            summary = info.topics[topic]
             has_header = 'header' in cls.get_fields_and_field_types()
-            self._publishers_by_topic[topic] = (
-                self.create_publisher(cls, topic, topics.SIMULATION_CHAIN), cls, has_header)
+            qos = (topics.SIMULATION_CHAIN if topic in GRAPH_TOPIC_TYPES
+                   else publisher_qos(summary.offered_qos))
+            self._publishers_by_topic[topic] = (self.create_publisher(cls, topic, qos), cls,
+                                                has_header)
             self.total += summary.message_count
-        self.get_logger().info(f'replaying {self.bag_path}: {info.message_count} messages on '
-                               f'{", ".join(info.topics)}'
+        self.played_topics = selected
+        self.get_logger().info(f'replaying {self.bag_path}: {self.total} messages on '
+                               f'{", ".join(selected)}'
                                + (' (fast, publishing /clock)' if self._fast else
                                   f' at {self._rate:g}x'))
 
     def _open_stream(self) -> None:
-        self._messages = iter(read_messages(self.bag_path))
+        self._messages = iter(read_messages(self.bag_path, self.played_topics))
         self._pending = None
         self._pass_count = 0
+        self._skipped_before_offset = 0
 
     def _next(self):
         """The next message at or after the start offset, or None at the end."""
@@ -209,6 +360,7 @@ class DaqReplayNode(Node):
                     f'pass {self.loops}: {type(exc).__name__}: {exc}') from None
             if item is None or item[2] >= self._first_ns:
                 return item
+            self._skipped_before_offset += 1
 
     def _effective_ns(self, t_ns: int) -> int:
         """Bag time shifted by the loops played so far (monotonic over the loops)."""
@@ -294,7 +446,24 @@ class DaqReplayNode(Node):
         pub.publish(raw)
         self.published += 1
 
+    def _check_pass(self) -> None:
+        """Every message of the played topics went out (the reader raises on a short read;
+        this is the node's own count).
+        """
+        played = self._pass_count + self._skipped_before_offset
+        if played != self.total:
+            raise BagTruncatedError(
+                f'bag {self.bag_path}: pass {self.loops} played {self._pass_count} messages and '
+                f'skipped {self._skipped_before_offset} before the start offset, but the bag '
+                f'holds {self.total} on {", ".join(self.played_topics)}: '
+                f'{self.total - played} lost')
+        if not self._pass_count:
+            raise BagTruncatedError(f'bag {self.bag_path}: no message of '
+                                    f'{", ".join(self.played_topics)} at or after the start '
+                                    'offset')
+
     def _end_of_file(self) -> None:
+        self._check_pass()
         if self._loop and self._pass_count:
             if self._loop_len_ns is None:   # after the first pass: span + one mean period
                 span = self._pass_last_ns - self._pass_first_ns
@@ -324,6 +493,8 @@ class DaqReplayNode(Node):
             message=f'error: {self.error}' if self.error else self._state)
         values = {'bag': str(self.bag_path), 'state': self._state,
                   'published': str(self.published), 'messages_in_bag': str(self.total),
+                  'topics': ','.join(self.played_topics),
+                  'skipped_topics': ','.join(t for t, _ in self.skipped_topics),
                   'loops': str(self.loops),
                   'progress': f'{min(self._pass_count / self.total, 1.0):.4f}'
                               if self.total else '0',

@@ -8,30 +8,54 @@ clock (simulation time when ``use_sim_time``).
 
 Parameters: ``bag_path`` (output directory, default ``bags/ride_<UTC>``), ``topics``
 (names; empty = every topic discovered, except ``/rosout`` and ``/parameter_events``),
-``discovery_period_s`` (graph polling and chunk flush period), ``run_metadata`` (a
-JSON object, stored in the bag's custom data under ``run_metadata``).
+``discovery_period_s`` (graph polling and chunk flush period, on the steady clock even
+with ``use_sim_time``), ``run_metadata`` (a JSON object, stored in the bag's custom data
+under ``run_metadata``). Every parameter has a value (``topics``: ``[]``), so
+``ros2 param get/dump`` show them all; a refused value stops the node with one line and
+status 2 before any bag exists.
 
-Ctrl-C and SIGTERM: rclpy's signal handlers shut the context down, ``main`` closes
-the writer in ``finally``, so the bag is complete. After a SIGKILL, see
-``afv_ride.bags.recover_bag`` (at most the last ``discovery_period_s`` is lost).
+Every ``discovery_period_s`` the node reports the messages written so far per topic on
+/diagnostics (status ``recorder: bag``, one value per topic), as ROS drivers report.
+
+Ctrl-C and SIGTERM (any number of them) end the spin, and ``main`` closes the writer
+before the context goes (``afv_dynamics.nodes.runner.run_node``), so the bag is complete.
+The bag is on disk from the start: its MCAP header when the node logs ``recording into
+BAG``, each topic's schema and channel when it logs ``recording TOPIC``, then chunk by
+chunk. After a SIGKILL at any moment ``afv-ride daq recover BAG`` repairs it; what is
+lost is the open chunk (under 64 KiB, and at most the last ``discovery_period_s``).
 """
 from __future__ import annotations
 
 import importlib
 import json
 import os
-import signal
 import sys
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
-from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
-                                SetParametersResult)
+import rclpy.logging
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
-                                QosTime)
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 
+from afv_dynamics import topics
+from afv_dynamics.nodes.messages import diagnostic_array, diagnostic_status
 from afv_ride.bags import BagError, BagWriter
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
@@ -39,7 +63,7 @@ SUBSCRIPTION_DEPTH = 5000     # as topics.SIMULATION_CHAIN: absorbs bursts of fa
 
 
 def default_bag_path() -> str:
-    return os.path.join('bags', 'runs', 'ride_' + datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%SZ'))
+    return os.path.join('bags', 'runs', 'ride_' + datetime.now(UTC).strftime('%Y%m%dT%H%M%SZ'))
 
 
 def message_class(type_name: str):
@@ -70,7 +94,7 @@ def _qos_time(duration) -> QosTime:
 
 
 def to_bag_qos(profile: QoSProfile) -> Qos:
-    """rclpy QoS -> rosbags QoS (same enumeration values)."""
+    """A QoS of rclpy as one of rosbags (same enumeration values)."""
     return Qos(QosHistory(int(profile.history)), int(profile.depth),
                QosReliability(int(profile.reliability)), QosDurability(int(profile.durability)),
                _qos_time(profile.deadline), _qos_time(profile.lifespan),
@@ -82,6 +106,8 @@ def to_bag_qos(profile: QoSProfile) -> Qos:
 class RecorderNode(Node):
     """Records topics into a bag; ``close()`` finishes the bag (also on ``destroy_node``)."""
 
+    executable = 'recorder_node'
+
     def __init__(self, **kwargs) -> None:
         super().__init__('recorder', **kwargs)
         self.add_on_set_parameters_callback(self._validate)
@@ -92,6 +118,13 @@ class RecorderNode(Node):
             type=ParameterType.PARAMETER_STRING_ARRAY,
             description='Topics to record; empty = every topic discovered. New names are '
                         'picked up at the next discovery.'))
+        try:
+            self.get_parameter('topics')
+        except ParameterUninitializedException:
+            # An empty list cannot be declared (rclpy infers BYTE_ARRAY from []), and a
+            # parameter without a value makes GetParameters answer nothing at all (so
+            # `ros2 param dump/get` show nothing): give it its empty default explicitly.
+            self.set_parameters([Parameter('topics', Parameter.Type.STRING_ARRAY, [])])
         self.declare_parameter('discovery_period_s', 0.5, ParameterDescriptor(
             description='Period of graph discovery and of flushing the open bag chunk [s]',
             read_only=True,
@@ -99,8 +132,7 @@ class RecorderNode(Node):
         self.declare_parameter('run_metadata', '{}', ParameterDescriptor(
             description='Run metadata as a JSON object, stored in the bag custom data',
             read_only=True))
-        self._wanted = self._topic_list(self.get_parameter_or(
-            'topics', Parameter('topics', Parameter.Type.STRING_ARRAY, [])).value)
+        self._wanted = self._topic_list(self.get_parameter('topics').value)
         self.add_post_set_parameters_callback(self._apply)
         path = self.get_parameter('bag_path').value
         metadata = self.get_parameter('run_metadata').value
@@ -111,9 +143,15 @@ class RecorderNode(Node):
         self._recording: dict[str, object] = {}
         self._failed: set[str] = set()
         self._counts: dict[str, int] = {}
+        # Progress on /diagnostics (as ROS drivers report): what is in the bag so far.
+        self._status_pub = self.create_publisher(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS,
+                                                 topics.STATUS)
         try:
             period = self.get_parameter('discovery_period_s').value
-            self._discovery_timer = self.create_timer(period, self._discover)
+            # Housekeeping runs on the steady clock: with use_sim_time the node clock
+            # stands still until /clock flows, which may wait for this very recorder.
+            self._discovery_timer = self.create_timer(
+                period, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
             what = ', '.join(self._wanted) if self._wanted else 'all topics'
             self.get_logger().info(f'recording into {self.bag_path} ({what})')
         except BaseException:
@@ -154,6 +192,7 @@ class RecorderNode(Node):
         if self._writer is None or not self.context.ok():
             return
         self._writer.flush()
+        self._publish_status()
         for topic, types in self.get_topic_names_and_types():
             if topic in self._recording or topic in self._failed:
                 continue
@@ -201,6 +240,15 @@ class RecorderNode(Node):
             return
         self._counts[topic] += 1
 
+    def _publish_status(self) -> None:
+        """The messages written per topic, on /diagnostics (each period: late joiners too)."""
+        total = sum(self._counts.values())
+        self._status_pub.publish(diagnostic_array(
+            self._clock_handle.get_now().nanoseconds, [diagnostic_status(
+                f'{self.get_name()}: bag', self.get_name(), DiagnosticStatus.OK,
+                f'{total} messages on {len(self._counts)} topics in {self.bag_path}',
+                {'bag_path': str(self.bag_path), **self._counts})]))
+
     # --- results and shutdown ---------------------------------------------
     @property
     def message_counts(self) -> dict[str, int]:
@@ -221,7 +269,12 @@ class RecorderNode(Node):
             self.destroy_subscription(sub)
         self._recording.clear()
         writer.close()
-        self.get_logger().info(f'bag {self.bag_path} closed: {self._counts}')
+        # The node's logger also publishes on /rosout, which fails loudly ("Failed to
+        # publish log message to rosout") once the context is gone: then log to the
+        # console only, through a logger that has no /rosout publisher.
+        logger = (self.get_logger() if self.context.ok()
+                  else rclpy.logging.get_logger(f'{self.get_logger().name}.close'))
+        logger.info(f'bag {self.bag_path} closed: {self._counts}')
 
     def destroy_node(self) -> None:
         self.close()
@@ -229,40 +282,10 @@ class RecorderNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from afv_dynamics.nodes.runner import node_cli
-    args = node_cli(args, __doc__, 'recorder_node')
-    rclpy.init(args=args)      # installs SIGINT and SIGTERM handlers: both end the spin
-    node = None
-    status = 0
-    stop_signals = {signal.SIGINT, signal.SIGTERM}
-    try:
-        # a signal during construction is held until ``node`` is assigned, so that the
-        # finally clause below always has the writer to close
-        signal.pthread_sigmask(signal.SIG_BLOCK, stop_signals)
-        try:
-            node = RecorderNode()
-        finally:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, stop_signals)
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except BagError as exc:
-        print(f'recorder_node: error: {exc}', file=sys.stderr)
-        status = 1
-    finally:
-        # rclpy's handler both shuts the context down and chains to Python's, so a
-        # KeyboardInterrupt may still be pending here: ignore further stop signals until
-        # the bag is closed, or it could interrupt the writer's close.
-        for sig in stop_signals:
-            signal.signal(sig, signal.SIG_IGN)
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
-
+    from afv_dynamics.nodes.runner import run_node
+    # run_node: a stop signal ends the spin between two callbacks; the bag is closed
+    # (node.close) with the context still valid, whatever further signals arrive.
+    return run_node(RecorderNode, args)
 
 if __name__ == '__main__':
     sys.exit(main())

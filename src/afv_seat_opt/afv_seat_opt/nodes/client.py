@@ -1,17 +1,24 @@
 """A small Python client of the seat_optimiser node (standard interfaces only).
 
 >>> client = SeatOptimiserClient(node)             # any rclpy node of yours
->>> client.set_request(executor, method='invariant-ga', seed=3)
->>> client.get_request(executor, 'method', 'seed')  # -> {'method': 'invariant-ga', 'seed': 3}
+>>> client.set_request(executor, 'invariant-ga', seed=3)   # method + invariant_ga.seed
+>>> client.get_parameters(executor, 'method', 'invariant_ga.seed')
+{'method': 'invariant-ga', 'invariant_ga.seed': 3}
 >>> client.optimise(executor)                      # -> (accepted, message)
 >>> client.wait_result(executor, timeout=60.0)     # -> dict from the latched JSON
+>>> client.cancel(executor)                        # -> (was running, message)
+
+Progress messages are collected in ``client.progress`` (dicts of the status values, with
+numbers as numbers), results in ``client.results``.
 """
 from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable, Mapping
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.parameter import parameter_value_to_python
@@ -19,7 +26,13 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from afv_dynamics import topics
-from afv_seat_opt.request_parameters import NODE_NAME, RESULT_SERVICE
+from afv_dynamics.nodes.messages import diagnostic_values
+from afv_seat_opt.nodes.seat_optimiser_node import NODE_NAME
+from afv_seat_opt.settings import REQUEST_TYPES, parameter_prefix
+
+#: Progress values that are numbers ('unknown' -> None).
+_NUMBERS = {'run_id': int, 'evaluations': int, 'generations': int, 'best_objective': float,
+            'elapsed_s': float}
 
 
 def _value(v: Any) -> ParameterValue:
@@ -37,19 +50,38 @@ def _value(v: Any) -> ParameterValue:
                           double_array_value=[float(x) for x in v])
 
 
+def progress_values(msg: DiagnosticArray) -> list[dict[str, Any]]:
+    """The progress statuses of a message as dicts, numbers parsed ('unknown' -> None)."""
+    out = []
+    for status in msg.status:
+        values: dict[str, Any] = dict(diagnostic_values(status))
+        for key, kind in _NUMBERS.items():
+            if key in values:
+                values[key] = None if values[key] == 'unknown' else kind(values[key])
+        values['finished'] = values.get('finished') == 'true'
+        values['level'] = status.level
+        out.append(values)
+    return out
+
+
 class SeatOptimiserClient:
-    """Set the request parameters, trigger, and read the latched result."""
+    """Set the request parameters, trigger, follow the progress, cancel, read the result."""
 
     def __init__(self, node, server: str = NODE_NAME) -> None:
         self.node = node
         self.results: list[dict[str, Any]] = []
+        self.progress: list[dict[str, Any]] = []
         self._set = node.create_client(SetParameters, f'/{server}/set_parameters')
         self._get_parameters = node.create_client(GetParameters, f'/{server}/get_parameters')
         self._optimise = node.create_client(Trigger, topics.SEAT_OPTIMISE)
-        self._get = node.create_client(Trigger, RESULT_SERVICE)
+        self._cancel = node.create_client(Trigger, topics.SEAT_OPTIMISER_CANCEL)
+        self._get = node.create_client(Trigger, topics.SEAT_OPTIMISER_GET_RESULT)
         node.create_subscription(String, topics.SEAT_PARAMETERS,
                                  lambda m: self.results.append(json.loads(m.data)),
                                  topics.LATCHED)
+        node.create_subscription(DiagnosticArray, topics.SEAT_OPTIMISER_PROGRESS,
+                                 lambda m: self.progress.extend(progress_values(m)),
+                                 topics.STATUS)
 
     def _call(self, executor, client, request, timeout: float):
         if not client.wait_for_service(timeout_sec=timeout):
@@ -60,21 +92,35 @@ class SeatOptimiserClient:
             raise TimeoutError(f'no answer from {client.srv_name} within {timeout} s')
         return future.result()
 
-    def set_request(self, executor, timeout: float = 5.0, **values) -> list[tuple[bool, str]]:
-        """Set parameters by name; returns (successful, reason) per parameter."""
+    def set_parameters(self, executor, values: Mapping[str, Any],
+                       timeout: float = 5.0) -> list[tuple[bool, str]]:
+        """Set parameters by full name (as ``ros2 param set`` does, one by one); returns
+        (successful, reason) per parameter.
+        """
         req = SetParameters.Request(parameters=[Parameter(name=k, value=_value(v))
                                                 for k, v in values.items()])
         res = self._call(executor, self._set, req, timeout)
         return [(r.successful, r.reason) for r in res.results]
 
-    def get_request(self, executor, *names: str, timeout: float = 5.0) -> dict[str, Any]:
-        """The current values of the named request parameters."""
+    def set_request(self, executor, method: str, timeout: float = 5.0,
+                    **settings: Any) -> list[tuple[bool, str]]:
+        """``method`` and settings of that method by name (``travel_limit_m=0.02``)."""
+        prefix = parameter_prefix(REQUEST_TYPES[method])
+        return self.set_parameters(executor, {'method': method, **{
+            prefix + key: value for key, value in settings.items()}}, timeout)
+
+    def get_parameters(self, executor, *names: str, timeout: float = 5.0) -> dict[str, Any]:
+        """The current values of the named parameters (what ``ros2 param get`` shows)."""
         res = self._call(executor, self._get_parameters, GetParameters.Request(names=list(names)),
                          timeout)
-        return {n: parameter_value_to_python(v) for n, v in zip(names, res.values)}
+        return {n: parameter_value_to_python(v) for n, v in zip(names, res.values, strict=True)}
 
     def optimise(self, executor, timeout: float = 5.0) -> tuple[bool, str]:
         res = self._call(executor, self._optimise, Trigger.Request(), timeout)
+        return res.success, res.message
+
+    def cancel(self, executor, timeout: float = 5.0) -> tuple[bool, str]:
+        res = self._call(executor, self._cancel, Trigger.Request(), timeout)
         return res.success, res.message
 
     def get_result(self, executor, timeout: float = 5.0) -> tuple[bool, str]:
@@ -89,3 +135,18 @@ class SeatOptimiserClient:
                     return r
             executor.spin_once(timeout_sec=0.05)
         return None
+
+    def wait_progress(self, executor, condition: Callable[[dict[str, Any]], bool],
+                      timeout: float = 60.0) -> dict[str, Any] | None:
+        """The first progress message that meets ``condition``, spinning until one comes."""
+        end = time.monotonic() + timeout
+        seen = 0
+        while time.monotonic() < end:
+            while seen < len(self.progress):
+                p = self.progress[seen]
+                seen += 1
+                if condition(p):
+                    return p
+            executor.spin_once(timeout_sec=0.05)
+        return None
+

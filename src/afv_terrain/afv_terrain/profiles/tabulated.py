@@ -57,57 +57,100 @@ class TabulatedProfile(RoadProfile):
                 'start_m': f'{self.distance[0]:g}', 'length_m': f'{self.length:g}'}
 
 
+QUOTE_LIMIT = 60        # characters of a bad line quoted in an error
+SEPARATORS = ((';', 'semicolons'), ('\t', 'tabs'), (',', 'commas'))
+
+
+def _quoted(text: str) -> str:
+    text = text.strip()
+    return repr(text if len(text) <= QUOTE_LIMIT else text[:QUOTE_LIMIT - 1] + '…')
+
+
+def _separator(line: str) -> tuple[str | None, str]:
+    """The column separator of a file, from its first content line: semicolon, tab or comma,
+    in that order (a semicolon file may hold decimal commas), else runs of whitespace (None).
+    """
+    for separator, name in SEPARATORS:
+        if separator in line:
+            return separator, name
+    return None, 'whitespace'
+
+
+def _cells(line: str, separator: str | None) -> list[str]:
+    if separator is None:
+        return line.split()
+    return [cell.strip() for cell in next(csv.reader([line], delimiter=separator))]
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def _number(text: str, column: str, where: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise ProfileFileError(f'{where}: {column}: expected a number, got {text!r}') from None
+        hint = " (decimal point '.', not ',')" if ',' in text else ''
+        raise ProfileFileError(f'{where}: {column}: expected a number{hint}, '
+                               f'got {_quoted(text)}') from None
     if not math.isfinite(value):
         raise ProfileFileError(f'{where}: {column}: expected a finite number, got {text!r}')
     return value
 
 
-def _is_header(row: list[str]) -> bool:
-    try:
-        float(row[0])
-    except ValueError:
-        return True
-    return False
-
-
 def load_csv_profile(path: str | Path) -> TabulatedProfile:
-    """Read a CSV profile: columns distance (m), elevation (m); optional header row.
+    """Read a CSV profile: two columns, distance (m) and elevation (m); optional header row.
 
-    Blank lines and lines starting with '#' are skipped. Errors name the file, the line, the
-    column and the value.
+    Columns are separated by commas, semicolons, tabs or whitespace (found on the first
+    content line, the same for the whole file). The first content line is a header only if
+    none of its cells is a number. Blank lines and lines starting with '#' are skipped; a
+    UTF-8 byte-order mark is ignored. Errors name the file and the line (file:line), and what
+    was expected.
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding='utf-8')
+        # utf-8-sig: a byte-order mark (spreadsheet exports) would otherwise turn the first
+        # row into a "header" and drop it.
+        text = path.read_text(encoding='utf-8-sig')
     except (OSError, UnicodeDecodeError) as exc:
         reason = getattr(exc, 'strerror', None) or str(exc)
         raise ProfileFileError(f'{path}: cannot read profile: {reason}') from exc
     rows: list[tuple[float, float]] = []
-    seen_first = False
-    for line, row in enumerate(csv.reader(text.splitlines()), start=1):
-        row = [cell.strip() for cell in row]
-        if not any(row) or row[0].startswith('#'):
+    separator: str | None = None
+    separator_name = ''         # set by the first data line
+    first_content = True
+    last_line = 0
+    for line, raw in enumerate(text.splitlines(), start=1):
+        content = raw.strip()
+        if not content or content.startswith('#'):
             continue
-        if not seen_first:
-            seen_first = True
-            if _is_header(row):
+        if not separator_name:
+            separator, separator_name = _separator(content)
+        cells = _cells(content, separator)
+        if first_content:
+            first_content = False
+            if not any(_is_number(cell) for cell in cells):
+                separator_name = ''     # a header; the data may be separated otherwise
                 continue
         where = f'{path}:{line}'
-        if len(row) < 2:
-            raise ProfileFileError(f'{where}: expected 2 columns ({", ".join(COLUMNS)}), '
-                                   f'got {len(row)}: {",".join(row)!r}')
-        distance = _number(row[0], 'distance', where)
-        elevation = _number(row[1], 'elevation', where)
+        if len(cells) != len(COLUMNS):
+            raise ProfileFileError(
+                f'{where}: expected 2 columns (distance m, elevation m) separated by '
+                f'{separator_name}, got {len(cells)}: {_quoted(content)}')
+        distance = _number(cells[0], 'distance', where)
+        elevation = _number(cells[1], 'elevation', where)
         if rows and distance <= rows[-1][0]:
             raise ProfileFileError(f'{where}: distance: expected > {rows[-1][0]!r} m (strictly '
-                                   f'increasing), got {row[0]!r}')
+                                   f'increasing), got {cells[0]!r}')
         rows.append((distance, elevation))
+        last_line = line
     if len(rows) < 2:
-        raise ProfileFileError(f'{path}: expected at least 2 data rows, got {len(rows)}')
+        where = f'{path}:{last_line}' if rows else str(path)
+        raise ProfileFileError(f'{where}: expected at least 2 data rows (distance m, elevation '
+                               f'm), got {len(rows)}')
     table = np.array(rows)
     return TabulatedProfile(table[:, 0], table[:, 1], source=str(path))

@@ -1,0 +1,59 @@
+"""Suite-wide pytest hooks.
+
+Where ROS 2 is not importable (the Python 3.12 run of ``scripts/test-py312.sh``: the Jazzy
+wheels exist for CPython 3.11 only), a test module that needs rclpy or ROS messages is
+reported as skipped with the missing module named, instead of failing collection; the
+numerical core is tested there all the same. Where rclpy imports, these hooks do nothing.
+"""
+from __future__ import annotations
+
+import importlib.util
+
+import pytest
+
+ROS_AVAILABLE = importlib.util.find_spec('rclpy') is not None
+#: Top-level modules that only the ROS 2 wheels provide.
+ROS_MODULES = ('rclpy', 'rosidl_runtime_py', 'rosgraph_msgs', 'sensor_msgs', 'std_msgs',
+               'std_srvs', 'diagnostic_msgs', 'rcl_interfaces', 'builtin_interfaces')
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    report = outcome.get_result()
+    if ROS_AVAILABLE or not report.failed:
+        return
+    text = str(report.longrepr)
+    missing = next((m for m in ROS_MODULES if f"No module named '{m}" in text), None)
+    if missing is not None:
+        report.outcome = 'skipped'
+        report.longrepr = (str(collector.path), 0, f'Skipped: needs ROS 2 ({missing}), '
+                           'not installable for this Python')
+
+
+def pytest_configure(config):
+    config.addinivalue_line('markers', 'ros: needs ROS 2 at run time (rclpy, the node '
+                                       'executables or colcon); skipped where it is missing')
+
+
+def pytest_collection_modifyitems(config, items):
+    if ROS_AVAILABLE:
+        return
+    skip = pytest.mark.skip(reason='needs ROS 2 (rclpy), not installable for this Python')
+    for item in items:
+        if 'ros' in item.keywords:
+            item.add_marker(skip)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """A test that imports a ROS module inside its body is skipped, not failed, without ROS."""
+    outcome = yield
+    report = outcome.get_result()
+    if ROS_AVAILABLE or call.excinfo is None or not report.failed:
+        return
+    exc = call.excinfo.value
+    if isinstance(exc, ModuleNotFoundError) and (exc.name or '').split('.')[0] in ROS_MODULES:
+        report.outcome = 'skipped'
+        report.longrepr = (str(item.path), item.location[1] or 0,
+                           f'Skipped: needs ROS 2 ({exc.name}), not installable for this Python')

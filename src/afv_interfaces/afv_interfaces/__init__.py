@@ -1,0 +1,1 @@
+"""The AFV Ride graph contract (see docs/ARCHITECTURE.md)."""

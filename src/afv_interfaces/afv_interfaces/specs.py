@@ -1,0 +1,406 @@
+"""Typed settings: one source for every default, unit, range and check (no rclpy).
+
+A settings class is a frozen dataclass whose fields are made with :func:`setting`::
+
+    @dataclass(frozen=True)
+    class SeatRequest(Settings):
+        seat_stiffness: float = setting(20000.0, 'seat suspension stiffness Kp', unit='N/m',
+                                        above=0.0)
+        method: str = setting('comfort', 'what to optimise', choices=('comfort', 'ga'))
+
+Building an instance checks every field (:class:`SpecError` names the field, the value and
+what was expected); :meth:`Settings.check_together` adds checks across fields. From the
+same class come the command-line options (:func:`add_options`, :func:`from_options`), the
+JSON schema (:func:`json_schema`), a mapping with unknown keys refused (:func:`from_mapping`)
+and, in :mod:`afv_interfaces.ros_parameters`, the ROS parameter declarations.
+
+Supported field types: ``float``, ``int``, ``bool``, ``str``, ``tuple[float, ...]``,
+``tuple[int, ...]``, ``tuple[str, ...]`` and ``float | None`` (None travels as NaN in a ROS
+parameter, where no None exists).
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import difflib
+import math
+import types
+import typing
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+SPEC_KEY = 'afv_spec'
+S = TypeVar('S', bound='Settings')
+
+
+class SpecError(ValueError):
+    """A setting outside what its spec allows (the message names field, value, expectation)."""
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What a setting means and allows; read by every generator."""
+
+    description: str
+    unit: str = ''                       # SI unit symbol; '' when dimensionless
+    minimum: float | None = None         # value >= minimum
+    above: float | None = None           # value > above
+    maximum: float | None = None         # value <= maximum
+    choices: tuple[Any, ...] | None = None
+    length: int | None = None            # exact length of a tuple setting
+    read_only: bool = False              # ROS: set at start only
+    min_length: int | None = None        # least length of a tuple setting
+    unique: bool = False                 # a tuple setting's items are all different
+
+
+def setting(default: Any, description: str, *, unit: str = '', minimum: float | None = None,
+            above: float | None = None, maximum: float | None = None,
+            choices: Iterable[Any] | None = None, length: int | None = None,
+            read_only: bool = False, min_length: int | None = None,
+            unique: bool = False) -> Any:
+    """A dataclass field with its :class:`Spec` (lists are stored as tuples)."""
+    if isinstance(default, list):
+        default = tuple(default)
+    spec = Spec(description, unit, minimum, above, maximum,
+                None if choices is None else tuple(choices), length, read_only, min_length,
+                unique)
+    return dataclasses.field(default=default, metadata={SPEC_KEY: spec})
+
+
+@dataclass(frozen=True)
+class Field:
+    """One setting as the generators see it."""
+
+    name: str
+    kind: type                 # float, int, bool, str
+    sequence: bool             # a tuple of ``kind``
+    optional: bool             # float | None
+    default: Any
+    spec: Spec
+
+    @property
+    def option(self) -> str:
+        return '--' + self.name.replace('_', '-')
+
+    def expectation(self) -> str:
+        """'a number > 0 (N/m)' and the like, for messages and help."""
+        s = self.spec
+        if s.choices is not None:
+            text = 'one of ' + ', '.join(str(c) for c in s.choices)
+        elif self.kind is bool:
+            text = 'true or false'
+        elif self.kind is str:
+            text = 'a text'
+        else:
+            noun = 'an integer' if self.kind is int else 'a number'
+            bounds = []
+            if s.above is not None:
+                bounds.append(f'> {s.above:g}')
+            if s.minimum is not None:
+                bounds.append(f'>= {s.minimum:g}')
+            if s.maximum is not None:
+                bounds.append(f'<= {s.maximum:g}')
+            text = noun + (' ' + ' and '.join(bounds) if bounds else '')
+        if self.sequence:
+            count = (f'{s.length} ' if s.length else
+                     f'at least {s.min_length} ' if s.min_length else '')
+            distinct = 'different ' if s.unique else ''
+            text = f'a list of {count}{distinct}values, each {text}'
+        if s.unit:
+            text += f' ({s.unit})'
+        if self.optional:
+            text += ', or none'
+        return text
+
+    def check(self, value: Any, source: str = '') -> Any:
+        """``value`` converted to the field's type, or :class:`SpecError`."""
+        where = f'{source}: ' if source else ''
+        if self.optional and (value is None or (isinstance(value, float) and math.isnan(value))):
+            return None
+        if self.sequence:
+            if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+                raise SpecError(f'{where}{self.name}: expected {self.expectation()}, '
+                                f'got {value!r}')
+            items = tuple(value)
+            s = self.spec
+            if ((s.length is not None and len(items) != s.length)
+                    or (s.min_length is not None and len(items) < s.min_length)):
+                raise SpecError(f'{where}{self.name}: expected {self.expectation()}, got '
+                                f'{len(items)} value(s) {list(items)!r}')
+            if s.unique and len(set(items)) != len(items):
+                raise SpecError(f'{where}{self.name}: expected {self.expectation()}, got '
+                                f'repeated values {list(items)!r}')
+            checked = tuple(self._scalar(item, value, where) for item in items)
+            # A tuple already in its checked form is kept as is, so that a default stays the
+            # spec's own object wherever it travels (CLI, ROS parameter, settings instance).
+            if isinstance(value, tuple) and all(
+                    a is b for a, b in zip(checked, value, strict=True)):
+                return value
+            return checked
+        return self._scalar(value, value, where)
+
+    def _scalar(self, value: Any, shown: Any, where: str) -> Any:
+        def refuse() -> SpecError:
+            return SpecError(f'{where}{self.name}: expected {self.expectation()}, got {shown!r}')
+        kind = self.kind
+        if kind is bool:
+            if not isinstance(value, bool):
+                raise refuse()
+        elif kind is str:
+            if not isinstance(value, str):
+                raise refuse()
+        elif kind is int:
+            if isinstance(value, bool) or not isinstance(value, int):
+                if not (isinstance(value, float) and value.is_integer()):
+                    raise refuse()
+            value = int(value)
+        else:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise refuse()
+            value = float(value)
+            if not math.isfinite(value):
+                raise refuse()
+        s = self.spec
+        if s.choices is not None and value not in s.choices:
+            raise refuse()
+        if kind in (int, float):
+            if ((s.minimum is not None and value < s.minimum)
+                    or (s.above is not None and value <= s.above)
+                    or (s.maximum is not None and value > s.maximum)):
+                raise refuse()
+        return value
+
+
+def _kind(annotation: Any) -> tuple[type, bool, bool]:
+    """(scalar type, is a tuple, is optional) of a field annotation."""
+    args = typing.get_args(annotation)
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType) and type(None) in args:
+        [inner] = [a for a in args if a is not type(None)]
+        kind, sequence, _ = _kind(inner)
+        if kind is not float or sequence:
+            raise TypeError(f'only float | None may be optional, not {annotation!r}')
+        return kind, False, True
+    if origin is tuple:
+        if len(args) != 2 or args[1] is not Ellipsis or args[0] not in (float, int, str):
+            raise TypeError(f'tuple settings are tuple[float|int|str, ...], not {annotation!r}')
+        return args[0], True, False
+    if annotation in (float, int, bool, str):
+        return annotation, False, False
+    raise TypeError(f'unsupported setting type {annotation!r}')
+
+
+def fields(cls: type[Settings] | Settings) -> tuple[Field, ...]:
+    """The settings of ``cls``, in declaration order."""
+    cls = cls if isinstance(cls, type) else type(cls)
+    cached = cls.__dict__.get('_afv_fields')
+    if cached is not None:
+        return cached
+    hints = typing.get_type_hints(cls)
+    out = []
+    for f in dataclasses.fields(cls):
+        spec = f.metadata.get(SPEC_KEY)
+        if spec is None:
+            raise TypeError(f'{cls.__name__}.{f.name}: make it with afv_interfaces.specs.setting')
+        kind, sequence, optional = _kind(hints[f.name])
+        out.append(Field(f.name, kind, sequence, optional, f.default, spec))
+    result = tuple(out)
+    setattr(cls, '_afv_fields', result)
+    return result
+
+
+def field(cls: type[Settings] | Settings, name: str) -> Field:
+    for f in fields(cls):
+        if f.name == name:
+            return f
+    raise KeyError(name)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Base of every settings class: checks each field, then :meth:`check_together`."""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            object.__setattr__(self, f.name, f.check(getattr(self, f.name),
+                                                     type(self).source_name()))
+        self.check_together()
+
+    @classmethod
+    def source_name(cls) -> str:
+        """How messages name these settings (override: 'seat-opt request', ...)."""
+        return ''
+
+    def check_together(self) -> None:
+        """Checks across fields; raise :class:`SpecError` naming the fields."""
+
+    @classmethod
+    def json_schema_extras(cls) -> dict[str, dict[str, Any]]:
+        """Extra JSON Schema keywords per field, for the checks of :meth:`check_together`.
+
+        Only what JSON Schema can express, e.g. ``{'weights': {'contains':
+        {'exclusiveMinimum': 0}}}``.
+        """
+        return {}
+
+    def replace(self: S, **changes: Any) -> S:
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v)
+                for f in fields(self)}
+
+
+def unknown_keys_message(unknown: Sequence[str], known: Sequence[str]) -> str:
+    """"'metod' (did you mean 'method'?), 'x'" for keys that are not settings."""
+    parts = []
+    for key in unknown:
+        close = difflib.get_close_matches(str(key), list(known), n=1)
+        parts.append(f'{key!r}' + (f' (did you mean {close[0]!r}?)' if close else ''))
+    return ', '.join(parts)
+
+
+def from_mapping(cls: type[S], values: Mapping[str, Any], source: str = '',
+                 base: S | None = None) -> S:
+    """``cls`` from ``values`` over ``base`` (default: the defaults); unknown keys refused."""
+    if not isinstance(values, Mapping):
+        raise SpecError(f'{source or cls.source_name() or cls.__name__}: expected a mapping of '
+                        f'setting names to values, got {type(values).__name__}')
+    names = [f.name for f in fields(cls)]
+    unknown = [key for key in values if key not in names]
+    if unknown:
+        where = source or cls.source_name() or cls.__name__
+        raise SpecError(f'{where}: unknown setting(s) {unknown_keys_message(unknown, names)}; '
+                        f'expected one of {", ".join(names)}')
+    start = base if base is not None else cls()
+    return dataclasses.replace(start, **dict(values))
+
+
+# --- command line ------------------------------------------------------------------------
+def help_text(f: Field) -> str:
+    unit = f' [{f.spec.unit}]' if f.spec.unit else ''
+    default = f.default
+    if f.optional and default is None:
+        shown = 'none'
+    elif isinstance(default, tuple):
+        shown = ' '.join(str(v) for v in default)
+    else:
+        shown = f'{default:g}' if isinstance(default, float) else str(default)
+    return f'{f.spec.description}{unit}: {f.expectation()} (default: {shown})'
+
+
+def add_options(parser: argparse.ArgumentParser | Any, cls: type[Settings],
+                names: Iterable[str] | None = None, skip: Iterable[str] = ()) -> None:
+    """One option per setting (``--seat-stiffness``); its default is the spec's own object."""
+    wanted = None if names is None else set(names)
+    for f in fields(cls):
+        if f.name in skip or (wanted is not None and f.name not in wanted):
+            continue
+        kwargs: dict[str, Any] = {'dest': f.name, 'default': f.default, 'help': help_text(f)}
+        if f.kind is bool:
+            kwargs['action'] = argparse.BooleanOptionalAction
+        else:
+            kwargs['type'] = _parse_none if f.optional else f.kind
+            if f.spec.choices is not None:
+                kwargs['choices'] = f.spec.choices
+            else:
+                kwargs['metavar'] = (f.spec.unit.replace(' ', '') or f.kind.__name__).upper()
+            if f.sequence:
+                kwargs['nargs'] = f.spec.length or '+'
+        parser.add_argument(f.option, **kwargs)
+
+
+def _parse_none(text: str) -> float | None:
+    return None if text.strip().lower() in ('none', 'nan') else float(text)
+
+
+def from_options(cls: type[S], namespace: argparse.Namespace, **extra: Any) -> S:
+    """``cls`` from the options :func:`add_options` made (missing ones keep their default)."""
+    values = {f.name: getattr(namespace, f.name) for f in fields(cls)
+              if hasattr(namespace, f.name)}
+    values.update(extra)
+    return cls(**values)
+
+
+# --- JSON schema ---------------------------------------------------------------------------
+_JSON_TYPES = {float: 'number', int: 'integer', bool: 'boolean', str: 'string'}
+
+
+def json_schema(cls: type[Settings], title: str | None = None) -> dict[str, Any]:
+    """JSON Schema (draft 2020-12) of the settings as a request object."""
+    properties: dict[str, Any] = {}
+    for f in fields(cls):
+        item: dict[str, Any] = {'type': _JSON_TYPES[f.kind]}
+        s = f.spec
+        if s.choices is not None:
+            item['enum'] = list(s.choices)
+        if s.minimum is not None:
+            item['minimum'] = s.minimum
+        if s.above is not None:
+            item['exclusiveMinimum'] = s.above
+        if s.maximum is not None:
+            item['maximum'] = s.maximum
+        if f.sequence:
+            item = {'type': 'array', 'items': item}
+            if s.length is not None:
+                item['minItems'] = item['maxItems'] = s.length
+            elif s.min_length is not None:
+                item['minItems'] = s.min_length
+            if s.unique:
+                item['uniqueItems'] = True
+        item.update(cls.json_schema_extras().get(f.name, {}))
+        if f.optional:
+            item = {'anyOf': [item, {'type': 'null'}]}
+        default = f.default
+        item['default'] = list(default) if isinstance(default, tuple) else default
+        item['description'] = s.description + (f' [{s.unit}]' if s.unit else '')
+        properties[f.name] = item
+    return {'$schema': 'https://json-schema.org/draft/2020-12/schema',
+            'title': title or cls.__name__, 'type': 'object', 'properties': properties,
+            'additionalProperties': False}
+
+
+# --- requests that name their kind ---------------------------------------------------------
+def tagged_json_schema(variants: Mapping[str, type[Settings]], tag: str, title: str,
+                       description: str = '') -> dict[str, Any]:
+    """JSON Schema of a request that names its kind in ``tag`` and carries that kind's settings.
+
+    ``variants`` maps each value of ``tag`` (``'comfort'``) to its settings class; the schema
+    has one ``oneOf`` branch per variant, each refusing the settings of the others.
+    """
+    branches = []
+    for value, cls in variants.items():
+        branch = json_schema(cls, title=f'{tag} {value}')
+        del branch['$schema']
+        branch['properties'] = {tag: {'const': value}, **branch['properties']}
+        branch['required'] = [tag]
+        branches.append(branch)
+    schema: dict[str, Any] = {'$schema': 'https://json-schema.org/draft/2020-12/schema',
+                              'title': title}
+    if description:
+        schema['description'] = description
+    schema.update({'type': 'object', 'required': [tag],
+                   'properties': {tag: {'enum': list(variants)}}, 'oneOf': branches})
+    return schema
+
+
+def from_tagged_mapping(variants: Mapping[str, type[S]], values: Mapping[str, Any], tag: str,
+                        source: str = '') -> S:
+    """The settings of the kind ``values[tag]`` names, from the other keys of ``values``."""
+    where = f'{source}: ' if source else ''
+    if not isinstance(values, Mapping):
+        raise SpecError(f'{where}expected a mapping with {tag!r} and settings, got '
+                        f'{type(values).__name__}')
+    kinds = ', '.join(variants)
+    if tag not in values:
+        close = [key for key in values if difflib.get_close_matches(str(key), [tag], n=1)]
+        hint = f' ({unknown_keys_message(close, [tag])})' if close else ''
+        raise SpecError(f'{where}{tag}: missing{hint}; expected one of {kinds}')
+    kind = values[tag]
+    if not isinstance(kind, str) or kind not in variants:
+        raise SpecError(f'{where}{tag}: expected one of {kinds}, got {kind!r}')
+    cls = variants[kind]
+    rest = {key: value for key, value in values.items() if key != tag}
+    return from_mapping(cls, rest, source=f'{source} ({tag} {kind})' if source else
+                        f'{tag} {kind}')

@@ -1,0 +1,8 @@
+"""Errors of the live view (subclasses of ``ValueError``, as every per-area error)."""
+from __future__ import annotations
+
+
+class LiveViewError(ValueError):
+    """The live view cannot start or cannot serve a topic; the message names the option,
+    address or topic and what was expected.
+    """

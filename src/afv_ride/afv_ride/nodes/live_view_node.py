@@ -1,0 +1,259 @@
+"""Live view: serves the graph's topics to the Foxglove app (``live_view``; ``ride --live``).
+
+A Foxglove WebSocket server (:class:`afv_ride.live.LiveServer`, subprotocol
+``foxglove.sdk.v1``, on ``host``:``port``, 127.0.0.1:8765 by default) with one channel per
+topic of the graph: the node discovers topics like the recorder (every
+``discovery_period_s``), advertises each with its ``ros2msg`` definition, and subscribes to a
+topic raw, with a QoS every publisher matches, once a viewer subscribes to its channel: the
+messages go out as they came off the wire (CDR), so the app decodes them itself. Until then
+a topic costs the graph nothing; a viewer that stalls or leaves costs the graph nothing
+either (the server drops what a client does not read). /clock, when the graph has one, sets
+the viewer's time (the ``time`` capability), else the wall clock does (real-time stamps are
+on it).
+
+Parameters: ``host`` (127.0.0.1; another address serves the network), ``port`` (8765; 0 =
+any free port, logged), ``topics`` (names; empty = every topic except /parameter_events),
+``discovery_period_s``, ``message_backlog`` (messages queued per client before the oldest
+is dropped). Logs ``serving ws://HOST:PORT`` once it listens. Ctrl-C/SIGTERM stop it; the
+server is stopped before the context (``afv_dynamics.nodes.runner.run_node``).
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+)
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+
+from afv_dynamics import topics as graph_topics
+from afv_ride.live import (
+    DEFAULT_HOST,
+    DEFAULT_PORT,
+    LiveClock,
+    LiveServer,
+    LiveViewError,
+    clock_ns_from_cdr,
+    is_loopback,
+)
+from afv_ride.nodes.recorder_node import compatible_qos, message_class
+
+IGNORED_TOPICS = frozenset({'/parameter_events'})
+#: Messages a live subscription queues in the executor: a viewer needs no more, and
+#: KEEP_LAST drops the oldest instead of holding anything back.
+SUBSCRIPTION_DEPTH = 1000
+#: Steady period of the housekeeping: subscribe what viewers asked for, send the wall time.
+HOUSEKEEPING_PERIOD_S = 0.05
+#: A topic no viewer has wanted for this long (steady s) is unsubscribed: a viewer that left
+#: leaves no work behind (the grace spares a viewer that re-subscribes at once).
+UNSUBSCRIBE_AFTER_S = 2.0
+
+
+def live_qos(offered) -> QoSProfile:
+    """What the recorder subscribes with (matches every publisher; latched stays latched),
+    with a viewer's queue depth.
+    """
+    qos = compatible_qos(offered)
+    qos.depth = SUBSCRIPTION_DEPTH
+    return qos
+
+
+class LiveViewNode(Node):
+    """Serves the graph's topics; ``server``: an already started :class:`LiveServer` (the
+    composed graph's, which its caller stops), else one is started from the parameters and
+    stopped by :meth:`close`.
+    """
+
+    executable = 'live_view'
+
+    def __init__(self, server: LiveServer | None = None, **kwargs) -> None:
+        super().__init__('live_view', **kwargs)
+        self.declare_parameter('host', DEFAULT_HOST, ParameterDescriptor(
+            description='Address the WebSocket server listens on (127.0.0.1: this machine '
+                        'only; 0.0.0.0: every interface)', read_only=True))
+        self.declare_parameter('port', DEFAULT_PORT, ParameterDescriptor(
+            description='TCP port of the WebSocket server (0: any free port)', read_only=True,
+            integer_range=[IntegerRange(from_value=0, to_value=65535, step=1)]))
+        self.declare_parameter('topics', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING_ARRAY,
+            description='Topics to serve; empty = every topic discovered. New names are '
+                        'picked up at the next discovery.'))
+        try:
+            self.get_parameter('topics')
+        except ParameterUninitializedException:   # as the recorder: [] needs a typed set
+            self.set_parameters([Parameter('topics', Parameter.Type.STRING_ARRAY, [])])
+        self.declare_parameter('discovery_period_s', 0.5, ParameterDescriptor(
+            description='Period of topic discovery [s]', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
+        self.declare_parameter('message_backlog', 1024, ParameterDescriptor(
+            description='Messages queued per viewer before the oldest is dropped',
+            read_only=True, integer_range=[IntegerRange(from_value=1, to_value=1_000_000,
+                                                        step=1)]))
+        self._wanted = set(self.get_parameter('topics').value or [])
+        self.add_post_set_parameters_callback(self._apply)
+        self._owns_server = server is None
+        if server is None:
+            host = self.get_parameter('host').value
+            server = LiveServer(host, self.get_parameter('port').value, option='port',
+                                message_backlog_size=self.get_parameter('message_backlog').value)
+        self.server = server
+        self.live_clock = LiveClock()
+        self._served: dict[str, str] = {}          # advertised topic -> type
+        self._live_subs: dict[str, object] = {}
+        self._unwanted_since: dict[str, float] = {}
+        self._failed: set[str] = set()
+        #: Messages handed to the server per topic (while a viewer was subscribed).
+        self.forwarded: dict[str, int] = {}
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        try:
+            # Housekeeping on the steady clock: with use_sim_time the node clock may stand.
+            self._discovery_timer = self.create_timer(
+                self.get_parameter('discovery_period_s').value, self.discover, clock=steady)
+            self._housekeeping_timer = self.create_timer(HOUSEKEEPING_PERIOD_S,
+                                                         self._housekeeping, clock=steady)
+        except BaseException:
+            self.close()
+            raise
+        where = '' if is_loopback(server.host) else ' (reachable from the network)'
+        self.get_logger().info(f'serving {server.url}{where}: connect Foxglove or Lichtblick '
+                               '(Open connection > Foxglove WebSocket)')
+
+    def _apply(self, params: list[Parameter]) -> None:
+        for p in params:
+            if p.name == 'topics':
+                self._wanted = set(p.value or [])
+
+    # --- discovery, subscriptions ----------------------------------------------------------
+    def discover(self) -> None:
+        """Advertise every new topic (and follow /clock for the time axis)."""
+        if not self.context.ok():
+            return
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._served or topic in self._failed:
+                continue
+            if (self._wanted and topic not in self._wanted) or topic in IGNORED_TOPICS:
+                continue
+            if len(types) != 1:
+                self._failed.add(topic)
+                self.get_logger().error(f'not serving {topic}: several types {types}')
+                continue
+            if not self.get_publishers_info_by_topic(topic):
+                continue        # only subscribers so far: no offered QoS to match yet
+            try:
+                message_class(types[0])
+                self.server.advertise(topic, types[0])
+            except (LiveViewError, ValueError) as exc:
+                self._failed.add(topic)
+                self.get_logger().error(f'not serving {topic}: {exc}')
+                continue
+            self._served[topic] = types[0]
+            if topic == graph_topics.CLOCK:
+                self._subscribe(topic)     # the time axis, with or without a viewer
+
+    def _subscribe(self, topic: str) -> None:
+        offered = [p.qos_profile for p in self.get_publishers_info_by_topic(topic)]
+        channel = self.server.advertise(topic, self._served[topic])
+        self.forwarded.setdefault(topic, 0)
+        if topic == graph_topics.CLOCK:
+            callback = self._clock_callback(channel)
+        else:
+            callback = self._forward_callback(topic, channel)
+        self._live_subs[topic] = self.create_subscription(
+            message_class(self._served[topic]), topic, callback, live_qos(offered), raw=True)
+        self.get_logger().info(f'serving {topic} ({self._served[topic]})')
+
+    def _forward_callback(self, topic: str, channel):
+        clock, forwarded = self.live_clock, self.forwarded
+
+        def forward(data: bytes) -> None:
+            # The SDK queues per client and never blocks; no viewer: it returns at once.
+            if channel.has_sinks():
+                channel.log(data, log_time=clock.graph_ns)
+                forwarded[topic] += 1
+        return forward
+
+    def _clock_callback(self, channel):
+        def on_clock(data: bytes) -> None:
+            try:
+                due = self.live_clock.on_clock(clock_ns_from_cdr(data))
+            except ValueError as exc:
+                self.get_logger().warning(f'{graph_topics.CLOCK}: {exc}',
+                                          throttle_duration_sec=5.0)
+                return
+            if channel.has_sinks():
+                channel.log(data, log_time=self.live_clock.graph_ns)
+                self.forwarded[graph_topics.CLOCK] += 1
+            if due is not None:
+                self.server.broadcast_time(due)
+        return on_clock
+
+    def _housekeeping(self) -> None:
+        wanted = self.server.subscribed_topics()
+        for topic in wanted - set(self._live_subs):
+            if topic in self._served:
+                self._subscribe(topic)
+        now = time.monotonic()
+        for topic in set(self._live_subs) - wanted - {graph_topics.CLOCK}:
+            since = self._unwanted_since.setdefault(topic, now)
+            if now - since >= UNSUBSCRIBE_AFTER_S:
+                self.destroy_subscription(self._live_subs.pop(topic))
+                del self._unwanted_since[topic]
+                self.get_logger().info(f'no viewer for {topic}: unsubscribed')
+        for topic in wanted:
+            self._unwanted_since.pop(topic, None)
+        due = self.live_clock.tick()
+        if due is not None:
+            self.server.broadcast_time(due)
+
+    # --- state -----------------------------------------------------------------------------
+    @property
+    def served_topics(self) -> list[str]:
+        """Topics advertised to viewers."""
+        return sorted(self._served)
+
+    def viewer_ready(self) -> bool:
+        """A viewer is subscribed, and every topic it asked for is subscribed here and matched
+        with its publishers (nothing it wants from now on is lost on the ROS side).
+        """
+        wanted = self.server.subscribed_topics() & set(self._served)
+        return bool(wanted) and all(
+            topic in self._live_subs and self._live_subs[topic].get_publisher_count()
+            for topic in wanted)
+
+    def close(self) -> None:
+        """Stop serving (idempotent); the server too if this node started it."""
+        server, self._owns_server = (self.server if self._owns_server else None), False
+        if server is not None:
+            server.stop()
+
+    def destroy_node(self) -> None:
+        self.close()
+        super().destroy_node()
+
+
+def _events_executor():
+    from rclpy.experimental import EventsExecutor
+    # EventsExecutor calls faulthandler.enable(), which needs a real stderr file.
+    saved, sys.stderr = sys.stderr, sys.__stderr__
+    try:
+        return EventsExecutor()
+    finally:
+        sys.stderr = saved
+
+
+def main(args: list[str] | None = None) -> int:
+    from afv_dynamics.nodes.runner import run_node
+    # The EventsExecutor: several times the message rate of the SingleThreadedExecutor.
+    return run_node(LiveViewNode, args, executor=_events_executor)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,204 @@
+"""When the terrain publishes which sample (pure Python, no rclpy): the terrain node's pacing.
+
+A :class:`Pacer` is the schedule of one run. The node asks it, at a steady-clock reading
+(integer ns) it passes in, which samples to publish now and when to call again
+(:meth:`Pacer.tick`), so tests drive it with a fake clock.
+
+Modes:
+
+* ``'realtime'``: sample k is due at ``start_ns + k / rate`` (steady clock) and its stamp is
+  ``stamp_origin_ns + k / rate`` (the node clock at the start: the same instant). A call
+  returns every sample due at that reading and not yet published, in order, and never one
+  that is not due yet. The calls come on a grid of ticks of ``realtime_batch`` samples
+  (``wake_ns``: the due time of the next multiple of the batch; one in the past means at
+  once), so a sample waits at most one tick (plus the timer's lateness) before it is sent;
+  ``realtime_batch = 1`` sends each sample at its own due time. The node's periodic
+  steady-clock timer, started with the run, is that grid.
+* ``'fast'``: simulation time; nothing is due by the clock. Each call returns up to
+  ``fast_batch`` samples and never more than the flow-control ``credit`` (the samples the
+  consumers can take now, composed graph; None: no flow control), and asks to be called
+  again ``fast_period_s`` later (0: at once).
+
+Catch-up after a stall (a starved process, a debugger, SIGSTOP) in real time: the overdue
+samples are published at the next call, in order, with their own stamps (none skipped, none
+re-stamped: the dynamics node sees the stall as lag behind the wall clock, not as a gap), at
+most :attr:`Pacer.max_burst` per call (10 ticks' worth, and at least 0.1 s of samples), so
+that one callback never floods the subscribers' KEEP_LAST queues; the rest follow at the
+next calls, which catch up ``max_burst - realtime_batch`` samples per tick.
+
+End of a run: the call that returns the last sample of a bounded run (``sample_count``)
+returns ``wake_ns = None``; :attr:`Pacer.done` is then true. Endless runs
+(``sample_count = None``) never end.
+
+Restart: a stream parameter change starts a new run with a new Pacer from sample 0, whose
+stamps continue one sample after the last one published (:func:`stamp_origin_ns`), so
+stamps and /clock never go back. :meth:`Pacer.retune` changes the throttle of the current
+run from the next call on (the due times stay those of the run's start).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from afv_terrain.run import Limits, SettingError
+
+MODES = ('realtime', 'fast')
+CATCH_UP_TICKS = 10        # a catch-up call publishes at most this many ticks' worth ...
+CATCH_UP_MIN_S = 0.1       # ... and at least this much run time of samples
+
+#: Ranges of the throttle settings (the terrain node's descriptors are built from them).
+THROTTLE_LIMITS: dict[str, Limits] = {
+    'realtime_batch': Limits(1, 1000, 'samples', 'realtime batch', integer=True),
+    'fast_batch': Limits(1, 10000, 'samples', 'fast batch', integer=True),
+    'fast_period_s': Limits(0.0, 1.0, 's', 'fast period'),
+}
+
+
+def check_mode(mode: str) -> str:
+    """``mode`` if it is one of MODES, else a SettingError naming it."""
+    if mode not in MODES:
+        raise SettingError(f'mode: expected one of {", ".join(MODES)}, got {mode!r}')
+    return mode
+
+
+@dataclass(frozen=True)
+class Throttle:
+    """The throttle settings (terrain node parameters of the same names)."""
+
+    realtime_batch: int = 1       # realtime: samples per tick (tick = batch / rate)
+    fast_batch: int = 50          # fast: samples per call at most
+    fast_period_s: float = 0.02   # fast: steady seconds between calls
+
+    def __post_init__(self) -> None:
+        for name, limits in THROTTLE_LIMITS.items():
+            limits.check(getattr(self, name), name)
+
+
+@dataclass(frozen=True)
+class Tick:
+    """The answer of one call: publish samples ``first .. first + count - 1`` now."""
+
+    first: int
+    count: int
+    wake_ns: int | None      # steady time of the next call; None: the run is complete
+
+    @property
+    def indices(self) -> range:
+        return range(self.first, self.first + self.count)
+
+
+def offset_ns(index: int, sample_rate_hz: float) -> int:
+    """Time of sample ``index`` after sample 0 (ns): its stamp and due-time offset."""
+    return round(index * 1e9 / sample_rate_hz)
+
+
+def stamp_origin_ns(mode: str, sample_rate_hz: float, last_stamp_ns: int | None,
+                    clock_now_ns: int) -> int:
+    """Stamp of sample 0 of a new run.
+
+    Fast mode: simulation time from 0. Real time: the node clock's reading. After an earlier
+    run (``last_stamp_ns``), never less than one sample after its last stamp, so stamps keep
+    going forward across a restart whatever the clock says (a sim-time clock that stands
+    still, a fast run followed by a realtime one).
+    """
+    origin = 0 if check_mode(mode) == 'fast' else clock_now_ns
+    if last_stamp_ns is not None:
+        origin = max(origin, last_stamp_ns + offset_ns(1, sample_rate_hz))
+    return origin
+
+
+class Pacer:
+    """Which samples of one run to publish at a steady-clock reading, and when to call again."""
+
+    def __init__(self, mode: str, sample_rate_hz: float, sample_count: int | None,
+                 throttle: Throttle, start_ns: int, stamp_origin_ns: int = 0) -> None:
+        if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+            raise SettingError(f'sample_rate_hz: expected a rate > 0 Hz, got {sample_rate_hz}')
+        if sample_count is not None and sample_count < 0:
+            raise SettingError(f'sample_count: expected >= 0 or endless, got {sample_count}')
+        self.mode = check_mode(mode)
+        self.sample_rate_hz = float(sample_rate_hz)
+        self.sample_count = sample_count
+        self.start_ns = int(start_ns)
+        self.stamp_origin_ns = int(stamp_origin_ns)
+        self.throttle = throttle
+        self._next = 0
+
+    # --- state -------------------------------------------------------------------------
+    @property
+    def published(self) -> int:
+        """Samples of the run returned by the calls so far."""
+        return self._next
+
+    @property
+    def remaining(self) -> float:
+        return math.inf if self.sample_count is None else self.sample_count - self._next
+
+    @property
+    def done(self) -> bool:
+        return self.remaining <= 0
+
+    @property
+    def tick_period_s(self) -> float:
+        """Steady seconds between calls: the node's timer period."""
+        if self.mode == 'fast':
+            return self.throttle.fast_period_s
+        return self.throttle.realtime_batch / self.sample_rate_hz
+
+    @property
+    def max_burst(self) -> int:
+        """Samples one call returns at most (real time: the catch-up bound; fast: the batch)."""
+        if self.mode == 'fast':
+            return self.throttle.fast_batch
+        return max(CATCH_UP_TICKS * self.throttle.realtime_batch,
+                   math.ceil(CATCH_UP_MIN_S * self.sample_rate_hz))
+
+    def stamp_ns(self, index: int) -> int:
+        """Stamp of sample ``index`` of the run."""
+        return self.stamp_origin_ns + offset_ns(index, self.sample_rate_hz)
+
+    def due_ns(self, index: int) -> int:
+        """Steady time at which sample ``index`` is due (real time)."""
+        return self.start_ns + offset_ns(index, self.sample_rate_hz)
+
+    def due_count(self, now_ns: int) -> int:
+        """How many samples of the run are due at ``now_ns`` (real time), ignoring the end."""
+        elapsed = now_ns - self.start_ns
+        if elapsed < 0:
+            return 0
+        count = int(elapsed * self.sample_rate_hz // 1e9) + 1
+        # offset_ns rounds: settle the float estimate on the exact due times
+        while count > 0 and offset_ns(count - 1, self.sample_rate_hz) > elapsed:
+            count -= 1
+        while offset_ns(count, self.sample_rate_hz) <= elapsed:
+            count += 1
+        return count
+
+    # --- the schedule ------------------------------------------------------------------
+    def retune(self, throttle: Throttle) -> None:
+        """New throttle settings from the next call on (same run, same due times)."""
+        self.throttle = throttle
+
+    def tick(self, now_ns: int, credit: int | None = None) -> Tick:
+        """The samples to publish at steady time ``now_ns``; counts them as published.
+
+        ``credit``: fast mode only, how many more samples the consumers can take now.
+        """
+        first = self._next
+        if self.mode == 'fast':
+            count = min(self.max_burst, self.remaining)
+            if credit is not None:
+                count = min(count, max(0, int(credit)))
+        else:
+            count = min(self.due_count(now_ns) - first, self.max_burst, self.remaining)
+        count = max(0, int(count))
+        self._next += count
+        return Tick(first, count, None if self.done else self._wake_ns(now_ns))
+
+    def _wake_ns(self, now_ns: int) -> int:
+        if self.mode == 'fast':
+            return now_ns + round(self.throttle.fast_period_s * 1e9)
+        # The next batch boundary at or after the next sample: in the past while catching
+        # up (call again at once), else the next tick of the grid.
+        batch = self.throttle.realtime_batch
+        return self.due_ns(-(-self._next // batch) * batch)

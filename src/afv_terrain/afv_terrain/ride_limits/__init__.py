@@ -1,0 +1,42 @@
+"""Ride-limiting speeds (NRMM's method) of the 14-dof model (plain numpy/scipy, no rclpy).
+
+* random terrain (:mod:`.random_road`): the speed at which the seat's average absorbed
+  power reaches 6 W, or its ISO 2631-1 Wk-weighted r.m.s. a given a_w, on an ISO 8608 road
+  (class A-H at its geometric mean, or a given r.m.s. elevation), in the frequency domain;
+* discrete obstacle (:mod:`.obstacle`): the speed at which the low-passed peak seat
+  acceleration over a half-round reaches 2.5 g, by time-domain runs.
+
+Both scan a speed grid and bisect the first crossing (:mod:`.scan`). A case is a small
+frozen dataclass (:class:`RandomRoadCase`, :class:`ObstacleCase`) and :func:`ride_limit` a
+pure function of it: a sweep can send cases to worker processes; each process caches the
+vehicle's responses (:mod:`.vehicle`).
+
+Lives in afv_terrain (not afv_ride) so that afv_seat_opt can optimise a seat for its limit
+(dependency direction afv_dynamics <- afv_terrain <- afv_seat_opt <- afv_ride).
+"""
+from .criteria import (CRITERIA, INCH, STANDARD_GRAVITY, Criterion, RideLimitError,
+                       parse_criterion)
+from .obstacle import (ObstacleCase, ObstacleRecord, ObstacleRun, PeakFilter, obstacle_limit,
+                       obstacle_record)
+from .random_road import (RandomRoad, RandomRoadCase, RandomRoadFigures, random_road_figures,
+                          random_road_limit, seat_spectrum)
+from .scan import AT_LOWEST, CROSSED, NOT_REACHED, LimitResult, SpeedScan, find_limit
+from .vehicle import DisplacementSystem, VehicleSpec
+
+
+def ride_limit(case: RandomRoadCase | ObstacleCase) -> LimitResult:
+    """The ride-limiting speed of one case (dispatch on its type)."""
+    if isinstance(case, ObstacleCase):
+        return obstacle_limit(case)
+    if isinstance(case, RandomRoadCase):
+        return random_road_limit(case)
+    raise RideLimitError(f'ride_limit: expected a RandomRoadCase or an ObstacleCase, got '
+                         f'{type(case).__name__}')
+
+
+__all__ = ['AT_LOWEST', 'CRITERIA', 'CROSSED', 'INCH', 'NOT_REACHED', 'STANDARD_GRAVITY',
+           'Criterion', 'DisplacementSystem', 'LimitResult', 'ObstacleCase', 'ObstacleRecord',
+           'ObstacleRun', 'PeakFilter', 'RandomRoad', 'RandomRoadCase', 'RandomRoadFigures',
+           'RideLimitError', 'SpeedScan', 'VehicleSpec', 'find_limit', 'obstacle_limit',
+           'obstacle_record', 'parse_criterion', 'random_road_figures', 'random_road_limit',
+           'ride_limit', 'seat_spectrum']
