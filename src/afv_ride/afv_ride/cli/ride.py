@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import uuid
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -116,7 +117,10 @@ def run(args) -> int:
     check_output_file(args.png, '--png')
     if args.compare_with:
         check_daq_bag(args.compare_with, args.accept_partial)
-    metadata = json.dumps({'command': 'afv-ride ride', **spec.describe()})
+    # run_id: bags of this run (recorded here or by other recorders given the same metadata)
+    # share one clock, which `afv-ride compare --stamps auto` then trusts.
+    metadata = json.dumps({'command': 'afv-ride ride', 'run_id': uuid.uuid4().hex,
+                           **spec.describe()})
 
     live = start_live(args)     # a port that cannot be served: refused before the graph
     from afv_ride.graph import GraphError, run_graph
@@ -194,6 +198,9 @@ def run(args) -> int:
               f"{comparison['lag_s'] * 1e3:.2f} ms, Wk-weighted r.m.s. ratio recording/model "
               f"{comparison['weighted_rms_ratio']:.4f}, correlation "
               f"{comparison['correlation']:.4f} (afv-ride compare for the full table)")
+        if not comparison.get('alignment_confident', True):
+            print(f"WARNING: the alignment is not confident ({comparison['alignment_reason']}); "
+                  'the lag and the figures may be wrong', file=sys.stderr)
     if args.compare_with and result.incomplete:
         print(f'recording {args.compare_with} vs the model: not compared, the run is '
               'incomplete')
