@@ -1,26 +1,30 @@
-"""Benchmark of the streamed DAQ import (afv_ride.daq.import_recording), issue: bounded memory.
+"""Benchmark of the DAQ import (afv_ride.daq.import_recording): throughput and bounded memory.
 
 Generates, in a temp dir, two seeded ASCII accelerometer files in the paper's format
 (``#`` header lines, then ``time_s acceleration_m_s2`` at 100 kHz, ``%.5f %.6e``, as
 ``scripts/make_synthetic_daq.py`` writes): a small one (10 MB) and a large one (``--mb``,
 default 100 MB). Each measurement runs in a fresh subprocess (this script with ``--child``)
 that reads its own peak RSS (``VmHWM`` of /proc/self/status, else ``ru_maxrss``), so the
-peak belongs to that one run. Every child imports the same modules first (numpy, scipy,
-afv_ride.daq, tqdm), so the interpreter + library floor is the same in all of them.
+peak belongs to that one run. Every child loads the same modules first (numpy, scipy,
+pyarrow.csv, tqdm, afv_ride.daq and the rosbags ROS 2 Jazzy type store), so the
+interpreter + library floor is the same in all of them; what loading them costs once per
+``afv-ride daq import`` is measured on its own ("start-up") and is not in the MB/s.
 
-Measured in the same run:
-* import of the small and the large file (progress bar off): wall time, MB/s, peak RSS;
-* floor: a child that only imports the modules;
-* baseline memory: ``numpy.loadtxt`` of the large file (the whole file in memory, the
-  in-memory way of reading it), and "in-memory": loadtxt + the same conditioning in one
-  piece (``afv_ride.daq.conditioning.condition``: offset, zero-phase 100 Hz low-pass,
-  resample to 1 kHz), i.e. what an unstreamed import holds before writing;
-* baseline speed: reading the large file line by line in Python (``for line in f``).
+Measured in the same run (min time and max peak RSS over ``--repeats`` fresh children):
+* import of the small and the large file (``--time-column``, progress bar off, 1 kHz bag);
+* ``numpy.loadtxt`` of the large file (the issue's baseline: the whole file in memory);
+* pyarrow alone: ``pyarrow.csv.open_csv`` streaming the large file (column types given,
+  1 MiB blocks, header lines skipped), every batch turned into numpy arrays: the C parser
+  with no checks, one thread parsing;
+* where the time of the import goes: pass 1 alone (``ascii_file.scan_file``: read, parse,
+  check, keep the values; no bag), conditioning alone (the same number of values through
+  ``condition_blocks``, in memory), the rest (writing the bag, bookkeeping) by difference;
+* "in-memory": loadtxt + the same conditioning in one piece, what an unstreamed import holds.
 
-Prints ratios: peak RSS large / small import (bounded memory: ~1 while the file grows
-10x), import vs loadtxt peak RSS, import throughput vs line-by-line reading, and PASS/MISS
-(information only) for "peak RSS grows < 1.5x when the file grows 10x".
-MB = 10^6 bytes throughout. Files are read from the page cache (they were just written).
+Prints throughput import / loadtxt and import / pyarrow, PASS/MISS (information only) for
+"import >= loadtxt in MB/s" (issue 11) and for "peak RSS grows < 1.5x when the file grows
+10x" (bounded memory), and the peak RSS ratios. MB = 10^6 bytes. Files are read from the
+page cache (they were just written); the 2 cores are shared, so timings are noisy: repeat.
 """
 from __future__ import annotations
 
@@ -37,12 +41,11 @@ from pathlib import Path
 
 import numpy as np
 
-from afv_ride.daq.importer import ImportOptions
-
 MB = 1e6
 RATE_HZ = 100_000
 BLOCK_LINES = 250_000
 SMALL_MB = 10.0
+HEADER_LINES = 6
 TARGET_GROWTH = 1.5      # peak RSS may grow < 1.5x while the file grows 10x
 
 
@@ -59,6 +62,7 @@ def write_recording(path: Path, size_bytes: int, seed: int) -> int:
         '# units: m/s^2',
         '# columns: time_s acceleration_m_s2',
     ]
+    assert len(header) == HEADER_LINES
     fmt = '%.5f %.6e\n'.__mod__
     lines = 0
     with path.open('w', encoding='ascii') as f:
@@ -68,8 +72,9 @@ def write_recording(path: Path, size_bytes: int, seed: int) -> int:
             t = k / RATE_HZ
             a = (0.8 * np.sin(2 * np.pi * 2.8 * t) + 0.3 * np.sin(2 * np.pi * 11.0 * t)
                  + 0.05 * np.sin(2 * np.pi * 50.0 * t) + 0.02 * rng.standard_normal(len(k)))
-            rows = list(map(fmt, zip(t.tolist(), a.tolist())))
-            ends = written + np.cumsum(np.fromiter(map(len, rows), dtype=np.int64, count=len(rows)))
+            rows = list(map(fmt, zip(t.tolist(), a.tolist(), strict=True)))
+            sizes = np.fromiter(map(len, rows), dtype=np.int64, count=len(rows))
+            ends = written + np.cumsum(sizes)
             keep = int(np.searchsorted(ends, size_bytes)) + 1   # the line that reaches the size
             rows = rows[:keep]
             written += f.write(''.join(rows))
@@ -90,21 +95,62 @@ def _peak_rss_bytes() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024   # kB on Linux
 
 
-def child(kind: str, path: str, bag: str) -> None:
-    import scipy.signal  # noqa: F401  (same floor in every child)
+def _load_modules() -> None:
+    """What every child loads before it is timed (the floor)."""
+    import pyarrow.csv  # noqa: F401
+    import scipy.signal  # noqa: F401
     import tqdm  # noqa: F401
 
-    from afv_ride.daq import ImportOptions, import_recording
-    out: dict = {'kind': kind}
+    import afv_ride.daq  # noqa: F401
+    from afv_ride.bags.writer import jazzy_typestore
+    jazzy_typestore()
+
+
+def child(kind: str, path: str, bag: str) -> None:
     t0 = time.perf_counter()
+    _load_modules()
+    out: dict = {'kind': kind, 'startup_s': time.perf_counter() - t0}
+    from afv_ride.daq import ImportOptions, import_recording
+    t0, cpu0 = time.perf_counter(), time.process_time()
     if kind == 'import':
         report = import_recording(path, bag, ImportOptions(
             time_column=True, progress=False, recording_start_ns=1_704_067_200_000_000_000))
         out.update(samples=report.sample_count, published=report.published_count,
                    rate=report.sample_rate_hz)
+    elif kind == 'scan':
+        from afv_ride.daq import ascii_file
+        with tempfile.TemporaryFile(dir=os.path.dirname(bag)) as spill:
+            scan = ascii_file.scan_file(path, time_column=True, value_limit=None,
+                                        on_values=lambda x: spill.write(np.ascontiguousarray(x)))
+        out.update(samples=scan.sample_count)
+    elif kind == 'condition':
+        from afv_ride.daq import ImportOptions
+        from afv_ride.daq.conditioning import Conditioning, condition_blocks
+        n, step = int(bag), ImportOptions().block_samples
+        x = np.random.default_rng(5).standard_normal(n)      # made before the clock starts
+        c = Conditioning(RATE_HZ, 100.0, 4, 1000.0, 0.0)
+        from afv_ride.daq.importer import CONDITION_WORKERS
+        t0, cpu0 = time.perf_counter(), time.process_time()
+        out.update(published=sum(len(b) for b in condition_blocks(
+            (x[i:i + step] for i in range(0, n, step)), c, step=step,
+            workers=CONDITION_WORKERS)), samples=n)
     elif kind == 'loadtxt':
         data = np.loadtxt(path, comments='#')
         out.update(samples=int(data.shape[0]))
+    elif kind == 'pyarrow':
+        import pyarrow as pa
+        from pyarrow import csv
+        names = ['time_s', 'acceleration']
+        reader = csv.open_csv(
+            path, read_options=csv.ReadOptions(skip_rows=HEADER_LINES, column_names=names,
+                                               block_size=1 << 20),
+            parse_options=csv.ParseOptions(delimiter=' '),
+            convert_options=csv.ConvertOptions(column_types={n: pa.float64() for n in names}))
+        n = 0
+        for batch in reader:
+            batch.column(0).to_numpy()
+            n += len(batch.column(1).to_numpy())
+        out.update(samples=n)
     elif kind == 'inmemory':
         from afv_ride.daq.conditioning import Conditioning, condition
         data = np.loadtxt(path, comments='#')
@@ -112,40 +158,38 @@ def child(kind: str, path: str, bag: str) -> None:
         rate = (len(x) - 1) / (data[-1, 0] - data[0, 0])
         y = condition(x, Conditioning(rate, 100.0, 4, 1000.0, float(x.mean())))
         out.update(samples=int(data.shape[0]), published=len(y))
-    elif kind == 'lines':
-        n = 0
-        with open(path, encoding='utf-8') as f:
-            for _ in f:
-                n += 1
-        out.update(samples=n)
     elif kind != 'floor':
         raise SystemExit(f'unknown child kind {kind!r}')
     out['seconds'] = time.perf_counter() - t0
+    out['cpu_s'] = time.process_time() - cpu0         # all threads
     out['peak_rss'] = _peak_rss_bytes()
     print(json.dumps(out))
 
 
-def run_child(kind: str, path: Path | None = None, bag: Path | None = None) -> dict:
+def run_child(kind: str, path: Path | None = None, bag: Path | str | None = None) -> dict:
     cmd = [sys.executable, os.path.abspath(__file__), '--child', kind, str(path or ''),
            str(bag or '')]
     done = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if done.returncode != 0:
         raise SystemExit(f'child {kind} failed ({done.returncode}):\n{done.stderr}')
     result = json.loads(done.stdout.strip().splitlines()[-1])
-    if bag is not None and bag.exists():
+    if isinstance(bag, Path) and bag.is_dir():
         result['bag_bytes'] = sum(p.stat().st_size for p in bag.rglob('*') if p.is_file())
         shutil.rmtree(bag)
     return result
 
 
-def best(kind: str, repeats: int, path: Path | None = None, bag: Path | None = None) -> dict:
-    """min time and max peak RSS over ``repeats`` fresh children."""
-    runs = [run_child(kind, path, bag) for _ in range(max(1, repeats))]
-    out = dict(runs[0])
-    out['seconds'] = min(r['seconds'] for r in runs)
-    out['peak_rss'] = max(r['peak_rss'] for r in runs)
-    out['peak_rss_min'] = min(r['peak_rss'] for r in runs)
-    return out
+def startup_s(tmp: Path) -> float:
+    """What loading the modules costs a fresh ``afv-ride daq import`` (python -c, min of 3)."""
+    code = ('import time; t0 = time.perf_counter(); import sys; '
+            f'sys.path.insert(0, {os.path.dirname(os.path.abspath(__file__))!r}); '
+            'import bench_daq_import as b; b._load_modules(); print(time.perf_counter() - t0)')
+    times = []
+    for _ in range(3):
+        done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                              check=True, cwd=tmp)
+        times.append(float(done.stdout.strip().splitlines()[-1]))
+    return min(times)
 
 
 # ---------------------------------------------------------------- main
@@ -154,7 +198,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--mb', type=float, default=100.0, help='large file size, MB (default 100)')
     parser.add_argument('--small-mb', type=float, default=SMALL_MB, help='small file size, MB (10)')
-    parser.add_argument('--repeats', type=int, default=2, help='fresh children per measurement (2)')
+    parser.add_argument('--repeats', type=int, default=3, help='fresh children per measurement (3)')
     parser.add_argument('--keep', action='store_true', help='keep the temp dir (files)')
     parser.add_argument('--child', nargs=3, metavar=('KIND', 'PATH', 'BAG'), help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -172,61 +216,92 @@ def main() -> None:
             files[name] = (path, path.stat().st_size, lines)
         print(f'generated {files["small"][1] / MB:.1f} MB + {files["large"][1] / MB:.1f} MB in '
               f'{time.perf_counter() - t0:.1f} s ({tmp}); {args.repeats} fresh child(ren) per row, '
-              'min time, max peak RSS')
+              'min time, max peak RSS; rows interleaved')
 
-        floor = best('floor', args.repeats)
-        rows = {}
-        for name in ('small', 'large'):
-            path, size, lines = files[name]
-            r = best('import', args.repeats, path, tmp / f'bag_{name}')
-            if r['samples'] != lines:
-                raise SystemExit(f'{path}: imported {r["samples"]} samples, wrote {lines}')
-            rows[f'import {name}'] = (size, r)
         large, large_size, large_lines = files['large']
-        rows['loadtxt large'] = (large_size, best('loadtxt', args.repeats, large))
-        rows['in-memory large'] = (large_size, best('inmemory', args.repeats, large))
-        rows['lines large'] = (large_size, best('lines', args.repeats, large))
+        rows: dict[str, tuple[int, list[dict]]] = {}
+        plan = [('import small', 'import', files['small'][0], tmp / 'bag_small'),
+                ('import large', 'import', large, tmp / 'bag_large'),
+                ('loadtxt large', 'loadtxt', large, None),
+                ('pyarrow large', 'pyarrow', large, None),
+                ('pass 1 large', 'scan', large, tmp / 'spill'),
+                ('condition', 'condition', None, str(large_lines)),
+                ('in-memory', 'inmemory', large, None)]
+        floor_runs = []
+        for _ in range(max(1, args.repeats)):          # interleaved: load changes over time
+            floor_runs.append(run_child('floor'))
+            for label, kind, path, bag in plan:
+                size = files['small'][1] if label == 'import small' else large_size
+                rows.setdefault(label, (size, []))[1].append(run_child(kind, path, bag))
+        floor = max(r['peak_rss'] for r in floor_runs)
+        result = {}
+        for label, (size, runs) in rows.items():
+            r = dict(runs[0])
+            r['seconds'] = min(x['seconds'] for x in runs)
+            r['cpu_s'] = min(x['cpu_s'] for x in runs)
+            r['peak_rss'] = max(x['peak_rss'] for x in runs)
+            result[label] = (size, r)
+        for name in ('small', 'large'):
+            got = result[f'import {name}'][1]['samples']
+            if got != files[name][2]:
+                raise SystemExit(f'{files[name][0]}: imported {got} samples, wrote '
+                                 f'{files[name][2]}')
 
-        print(f'{"run":<14} {"file MB":>8} {"rows":>9} {"wall s":>7} {"MB/s":>7} '
+        print(f'{"run":<14} {"file MB":>8} {"rows":>9} {"wall s":>7} {"MB/s":>7} {"cpu s":>6} '
               f'{"peak RSS MB":>11} {"above floor":>11}')
-        print(f'{"floor":<14} {"-":>8} {"-":>9} {"-":>7} {"-":>7} {floor["peak_rss"] / MB:>11.1f} '
-              f'{0.0:>11.1f}   (python + numpy, scipy, afv_ride.daq, tqdm imported)')
-        for label, (size, r) in rows.items():
-            print(f'{label:<14} {size / MB:>8.1f} {r["samples"]:>9} {r["seconds"]:>7.2f} '
-                  f'{size / MB / r["seconds"]:>7.1f} {r["peak_rss"] / MB:>11.1f} '
-                  f'{(r["peak_rss"] - floor["peak_rss"]) / MB:>11.1f}')
+        print(f'{"floor":<14} {"-":>8} {"-":>9} {"-":>7} {"-":>7} {"-":>6} {floor / MB:>11.1f} '
+              f'{0.0:>11.1f}   (python + numpy, scipy, pyarrow, afv_ride.daq, type store)')
+        for label, (size, r) in result.items():
+            mbs = f'{size / MB / r["seconds"]:>7.1f}' if label != 'condition' else '      -'
+            print(f'{label:<14} {size / MB:>8.1f} {r["samples"]:>9} {r["seconds"]:>7.2f} {mbs} '
+                  f'{r["cpu_s"]:>6.2f} {r["peak_rss"] / MB:>11.1f} '
+                  f'{(r["peak_rss"] - floor) / MB:>11.1f}')
 
-        small_i, large_i = rows['import small'][1], rows['import large'][1]
-        loadtxt, lines = rows['loadtxt large'][1], rows['lines large'][1]
-        inmemory = rows['in-memory large'][1]
+        small_i, large_i = result['import small'][1], result['import large'][1]
+        loadtxt, arrow = result['loadtxt large'][1], result['pyarrow large'][1]
+        scan, cond = result['pass 1 large'][1], result['condition'][1]
+        inmemory = result['in-memory'][1]
         growth = files['large'][1] / files['small'][1]
-        f0 = floor['peak_rss']
+        mbs = large_size / MB / large_i['seconds']
+        speed = loadtxt['seconds'] / large_i['seconds']
+        print(f'throughput import / numpy.loadtxt: {mbs:.1f} / '
+              f'{large_size / MB / loadtxt["seconds"]:.1f} MB/s = {speed:.2f}; '
+              f'import / pyarrow alone: {mbs:.1f} / '
+              f'{large_size / MB / arrow["seconds"]:.1f} MB/s = '
+              f'{arrow["seconds"] / large_i["seconds"]:.2f}')
+        rest = large_i['seconds'] - scan['seconds'] - cond['seconds']
+        print(f'where the import time goes ({large_i["seconds"]:.2f} s): pass 1 (read, parse, '
+              f'check, keep the values) {scan["seconds"]:.2f} s, conditioning '
+              f'{cond["seconds"]:.2f} s, '
+              f'the rest (read back, write {large_i["published"]} messages, bag) {rest:.2f} s')
+        print(f'start-up of a fresh import (module loading, type store; not in MB/s): '
+              f'{startup_s(tmp):.2f} s')
         rss_ratio = large_i['peak_rss'] / small_i['peak_rss']
-        above = ((large_i['peak_rss'] - f0) / (small_i['peak_rss'] - f0)
-                 if small_i['peak_rss'] > f0 else float('nan'))
-        print(f'peak RSS import large / small: {rss_ratio:.2f} (above the floor: {above:.2f}) '
-              f'while the file grows {growth:.1f}x')
-        print(f'peak RSS import large / loadtxt large: {large_i["peak_rss"] / loadtxt["peak_rss"]:.2f}'
-              f' (above the floor: {(large_i["peak_rss"] - f0) / max(1, loadtxt["peak_rss"] - f0):.2f})'
-              f'; loadtxt holds the whole file: {(loadtxt["peak_rss"] - f0) / large_size:.2f} B of '
-              'RSS per file byte')
+        above = ((large_i['peak_rss'] - floor) / (small_i['peak_rss'] - floor)
+                 if small_i['peak_rss'] > floor else float('nan'))
+        print(f'peak RSS import large / small: {large_i["peak_rss"] / MB:.1f} / '
+              f'{small_i["peak_rss"] / MB:.1f} MB = {rss_ratio:.2f} (above the floor: '
+              f'{above:.2f}) while the file grows {growth:.1f}x')
+        above_loadtxt = (large_i['peak_rss'] - floor) / max(1, loadtxt['peak_rss'] - floor)
+        print(f'peak RSS import large / loadtxt large: '
+              f'{large_i["peak_rss"] / loadtxt["peak_rss"]:.2f} (above the floor: '
+              f'{above_loadtxt:.2f}); loadtxt holds the whole file: '
+              f'{(loadtxt["peak_rss"] - floor) / large_size:.2f} B of RSS per file byte')
         print(f'peak RSS import large / in-memory large: '
               f'{large_i["peak_rss"] / inmemory["peak_rss"]:.2f} (above the floor: '
-              f'{(large_i["peak_rss"] - f0) / max(1, inmemory["peak_rss"] - f0):.2f})')
-        mbs = large_size / MB / large_i['seconds']
-        print(f'throughput import large / line-by-line read: {mbs:.1f} / '
-              f'{large_size / MB / lines["seconds"]:.1f} MB/s = '
-              f'{lines["seconds"] / large_i["seconds"]:.3f} (the import reads the file twice: '
-              f'per pass {2 * lines["seconds"] / large_i["seconds"]:.3f}); '
-              f'vs loadtxt {loadtxt["seconds"] / large_i["seconds"]:.3f}')
+              f'{(large_i["peak_rss"] - floor) / max(1, inmemory["peak_rss"] - floor):.2f})')
         print(f'import large: {large_i["published"]} Imu messages at {1000:g} Hz, bag '
-              f'{large_i.get("bag_bytes", 0) / MB:.1f} MB; '
-              f'{large_i["seconds"] / (large_lines / RATE_HZ):.3f} s per recorded second')
-        step = ImportOptions().block_samples
-        if files['small'][2] < step:
-            print(f'note: the small file ({files["small"][2]} samples) is shorter than one '
-                  f'conditioning block (ImportOptions.block_samples = {step}), so its import never '
-                  'reaches the steady-state working set; the large one does')
+              f'{large_i.get("bag_bytes", 0) / MB:.1f} MB; temporary file '
+              f'{8 * large_lines / MB:.1f} MB (8 B per sample); '
+              f'{large_i["seconds"] / (large_lines / RATE_HZ):.4f} s per '
+              'recorded second')
+        print(f'CPU seconds (all threads) import / loadtxt: {large_i["cpu_s"]:.2f} / '
+              f'{loadtxt["cpu_s"]:.2f} = {large_i["cpu_s"] / loadtxt["cpu_s"]:.2f}; the import '
+              'parses and conditions in 2 threads each, so its wall time gains only from an '
+              'idle second core')
+        verdict = 'PASS' if speed >= 1.0 else 'MISS'
+        print(f'{verdict}: import throughput {speed:.2f}x numpy.loadtxt (target >= 1) '
+              '(information only)')
         verdict = 'PASS' if rss_ratio < TARGET_GROWTH else 'MISS'
         print(f'{verdict}: peak RSS grows {rss_ratio:.2f}x (target < {TARGET_GROWTH}x) when the '
               f'file grows {growth:.1f}x (information only)')

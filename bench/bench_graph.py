@@ -218,8 +218,8 @@ def main() -> None:
           f'{args.latency_duration:g} s at {rate:g} Hz per tick size (target: median <= '
           f'{TARGET_LATENCY_MEDIAN_S * 1e3:g} ms, p99 <= {TARGET_LATENCY_P99_S * 1e3:g} ms, '
           'end to end):')
-    print(f'{"realtime_batch":>14s} {"tick":>7s} {"samples":>7s}  {"end-to-end median/p99/max":>27s}'
-          f'  {"in-graph median/p99":>20s}')
+    print(f'{"realtime_batch":>14s} {"tick":>7s} {"samples":>7s}  '
+          f'{"end-to-end median/p99/max":>27s}  {"in-graph median/p99":>20s}')
     for batch, e2e, inside in latency_rows(RunSpec(duration_s=args.latency_duration),
                                            args.ticks):
         verdict = ('PASS' if np.median(e2e) <= TARGET_LATENCY_MEDIAN_S

@@ -1,6 +1,7 @@
 """Benchmark of afv_seat_opt: method 2 with the paper's GA settings and the comfort
 optimisation of Kp, Cp on the paper's track. Prints wall time, evaluations, and ratios to
-baselines measured in the same run (one objective evaluation). Targets: < 10 s, < 60 s."""
+baselines measured in the same run (one objective evaluation). Targets: < 10 s, < 60 s.
+"""
 from __future__ import annotations
 
 import time
@@ -8,7 +9,12 @@ import time
 import numpy as np
 
 from afv_seat_opt.comfort_opt import ComfortProblem, optimise_comfort
-from afv_seat_opt.invariant_points import PAPER_BOUNDS, VARIABLES, method2_log_objective, method2_optimise
+from afv_seat_opt.invariant_points import (
+    PAPER_BOUNDS,
+    VARIABLES,
+    method2_log_objective,
+    method2_optimise,
+)
 
 
 def _time(fn, repeat: int) -> float:

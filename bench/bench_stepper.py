@@ -38,8 +38,7 @@ import numpy as np  # noqa: E402
 from scipy import integrate, signal  # noqa: E402
 
 from afv_dynamics.model import build_model, load_preset  # noqa: E402
-from afv_dynamics.model.batch import (LiftedPropagator, propagate_fast,  # noqa: E402
-                                      simulate_outputs_fast)
+from afv_dynamics.model.batch import LiftedPropagator, propagate_fast, simulate_outputs_fast  # noqa: E402
 from afv_dynamics.model.stepper import discretise_foh, propagate  # noqa: E402
 from afv_terrain.profiles import make_profile  # noqa: E402
 
@@ -64,7 +63,7 @@ def track(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def wheel_inputs(t: np.ndarray, positions: tuple[float, ...]) -> np.ndarray:
-    """u (len(t), 14): a_i(t) = z(V t - (x_1 - x_i)), da_i/dt = V dz/dx."""
+    """U (len(t), 14): a_i(t) = z(V t - (x_1 - x_i)), da_i/dt = V dz/dx."""
     offsets = positions[0] - np.asarray(positions)          # x_1 - x_i >= 0
     z, dz = track(SPEED * np.asarray(t, dtype=float)[..., None] - offsets)
     return np.concatenate([z, SPEED * dz], axis=-1)
@@ -150,7 +149,7 @@ def run_preset(preset: str, repeats: int, check_reference: bool) -> None:
     ivp_rows = []
     for method in ('RK45', 'LSODA', 'Radau'):
         for rtol in (1e-6, 1e-9):
-            sec, (y, nfev) = best_time(lambda: ivp(method, rtol), repeats)
+            sec, (y, nfev) = best_time(lambda m=method, r=rtol: ivp(m, r), repeats)
             ivp_rows.append((f'solve_ivp {method} rtol {rtol:.0e}', sec, y, f'nfev {nfev}'))
     rows += ivp_rows
     t_lsim = rows[3][1]
@@ -215,7 +214,7 @@ def tune(repeats: int) -> None:
         cells = []
         for ch in chunks:
             prop = LiftedPropagator(disc, blk, ch)
-            sec, _ = best_time(lambda: prop.propagate(u, x0), max(repeats, 5))
+            sec, _ = best_time(lambda p=prop: p.propagate(u, x0), max(repeats, 5))
             cells.append(f'{sec * 1e3:7.2f}')
         print(f'{blk:6d} ' + ' '.join(cells))
 

@@ -19,7 +19,7 @@ road displacement and velocity as the model has them) at 2000 log-spaced frequen
   high-frequency tails, see freqresp.py). Targets (issue 10), PASS/MISS for information:
   eval <= 5 ms and error <= 1e-9 on both presets.
 
-Part 2, limit cases per second, serial (one process, the campaign part comes later):
+Part 2, limit cases per second, serial (one process):
   * frequency domain: RandomRoadCase on class E, absorbed power 6 W, default scan (5..80
     km/h by 5, bisection to 0.1 km/h), each case a new seat stiffness (a cold vehicle: its
     decomposition is part of the case) and the same cases again (warm: cached responses,
@@ -27,6 +27,13 @@ Part 2, limit cases per second, serial (one process, the campaign part comes lat
   * time domain: ObstacleCase (half-round 0.2 m, peak 2.5 g, same scan), new seats.
   Where the time of a frequency-domain evaluation goes: seat response (modal product and
   lags), the weightings K(f) and Wk(f) at the speed's frequencies, the integrals.
+
+Part 3, campaign cases per second (afv_ride.campaigns, the README's 1000-case example
+docs/campaigns/mobility-1000.yaml, limits included), its frequency-domain cases (random
+roads) and its time-domain cases (obstacles) apart: serial (this process) vs a 2-worker
+LocalCluster on 127.0.0.1 (one cluster for all runs), and the ratio. Where the time goes:
+cluster start and stop, the workers' first import of the case code, the scheduling
+overhead per task (empty tasks), and the random-road campaign at several batch sizes.
 """
 from __future__ import annotations
 
@@ -35,6 +42,8 @@ import os
 import sys
 import time
 import warnings
+from dataclasses import replace
+from pathlib import Path
 
 if '--blas-threads' in sys.argv:
     os.environ['OPENBLAS_NUM_THREADS'] = sys.argv[sys.argv.index('--blas-threads') + 1]
@@ -188,18 +197,106 @@ def cases_per_second(cases: int) -> None:
         print(f'  {name:44s} {sec * 1e3:7.3f} ms')
 
 
+def campaign_part(path: str, batch_sizes: tuple[int, ...]) -> None:
+    import tempfile
+
+    from distributed import Client, get_task_stream
+
+    from afv_ride.campaigns import SERIAL, load_campaign, run_campaign
+    from afv_ride.campaigns.execute import noop
+
+    base = load_campaign(path)
+    kinds = {
+        'frequency domain (random roads)': base.axes.replace(obstacle_height_m=()),
+        'time domain (half-round obstacles)': base.axes.replace(road_class=(),
+                                                                rms_elevation_m=()),
+    }
+    print(f'\n=== campaign cases per second: {path} ({base.size()} cases, limits '
+          f'{"on" if base.limits else "off"}, batch size {base.run.batch_size}), serial vs a '
+          '2-worker LocalCluster')
+    t0 = time.perf_counter()
+    with Client(n_workers=2, threads_per_worker=1, processes=True, host='127.0.0.1',
+                dashboard_address='127.0.0.1:0', silence_logs=50) as client:
+        started = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        client.run(lambda: __import__('afv_ride.campaigns.evaluate'))
+        warm_imports = time.perf_counter() - t0
+        empty = list(range(400))
+        t0 = time.perf_counter()
+        client.gather(client.map(noop, empty, pure=False))
+        per_task = (time.perf_counter() - t0) / len(empty)
+        head = (f'{"cases":36s} {"n":>5s} {"serial c/s":>10s} {"dask c/s":>9s} '
+                f'{"ratio":>6s} {"ms/case":>8s} {"ms/batch":>9s}')
+        print(head)
+        print('-' * len(head))
+        notes = []
+        with tempfile.TemporaryDirectory() as tmp:
+            for n, (name, axes) in enumerate(kinds.items()):
+                campaign = replace(base, axes=axes)
+                serial = run_campaign(campaign, f'{tmp}/s{n}', SERIAL, progress=False)
+                with get_task_stream(client) as stream:
+                    dask = run_campaign(campaign, f'{tmp}/d{n}', 'local', progress=False,
+                                        client=client)
+                assert serial.table.equals(dask.table), 'serial and Dask tables differ'
+                s_rate = serial.cases / serial.wall_s
+                d_rate = dask.cases / dask.wall_s
+                print(f'{name:36s} {serial.cases:5d} {s_rate:10.1f} {d_rate:9.1f} '
+                      f'{d_rate / s_rate:6.2f} {serial.wall_s / serial.cases * 1e3:8.2f} '
+                      f'{serial.wall_s / serial.batches * 1e3:9.1f}')
+                spent = {}
+                for task in stream.data:
+                    for part in task['startstops']:
+                        spent[part['action']] = (spent.get(part['action'], 0.0)
+                                                 + part['stop'] - part['start'])
+                notes.append(f'  {name}: dask wall {dask.wall_s:.2f} s x 2 workers = '
+                             f'{2 * dask.wall_s:.2f} worker-s, of which '
+                             + ', '.join(f'{k} {v:.2f} s' for k, v in sorted(spent.items()))
+                             + f'; serial {serial.wall_s:.2f} s (compute in one process)')
+            random = replace(base, axes=kinds['frequency domain (random roads)'])
+            rates = []
+            for size in batch_sizes:
+                campaign = replace(random, run=random.run.replace(batch_size=size))
+                run = run_campaign(campaign, f'{tmp}/b{size}', 'local', progress=False,
+                                   client=client)
+                rates.append(f'{size}: {run.cases / run.wall_s:.0f}')
+        print('random-road campaign on the cluster again (warm worker caches: its limits are '
+              'cached, the least work per case, where scheduling shows most), cases/s by '
+              'batch size: ' + ', '.join(rates))
+        print('worker time (task stream: compute, transfer, deserialize):')
+        print('\n'.join(notes))
+        t0 = time.perf_counter()
+    stopped = time.perf_counter() - t0
+    print(f'where the time goes: cluster start {started:.2f} s, stop {stopped:.2f} s, the '
+          f'workers\' first import of the case code {warm_imports:.2f} s, one empty task '
+          f'{per_task * 1e3:.2f} ms (map + gather of {len(empty)}, 2 workers); each dask run '
+          'also builds its vehicles\' responses again in each worker (cold caches). Load '
+          f'average (1, 5, 15 min) {os.getloadavg()[0]:.1f} {os.getloadavg()[1]:.1f} '
+          f'{os.getloadavg()[2]:.1f} on {os.cpu_count()} cores: other work shares them.')
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--preset', default='both', choices=('plausible', 'paper', 'both'))
     parser.add_argument('--repeats', type=int, default=20)
     parser.add_argument('--cases', type=int, default=20)
     parser.add_argument('--blas-threads', help='OPENBLAS_NUM_THREADS (default 1)')
+    parser.add_argument('--campaign', default=str(Path(__file__).resolve().parents[1] / 'docs'
+                                                  / 'campaigns' / 'mobility-1000.yaml'),
+                        help='campaign of part 3 (default: the README example)')
+    parser.add_argument('--parts', default='1,2,3', help='parts to run (comma-separated)')
+    parser.add_argument('--batch-sizes', default='1,5,20,80',
+                        help='part 3: batch sizes tried on the cluster (comma-separated)')
     args = parser.parse_args()
     presets = ('paper', 'plausible') if args.preset == 'both' else (args.preset,)
-    for preset in presets:
-        frequency_response_part(preset, args.repeats)
-    cases_per_second(args.cases)
+    parts = {int(v) for v in args.parts.split(',')}
+    if 1 in parts:
+        for preset in presets:
+            frequency_response_part(preset, args.repeats)
+    if 2 in parts:
+        cases_per_second(args.cases)
+    if 3 in parts:
+        campaign_part(args.campaign, tuple(int(v) for v in args.batch_sizes.split(',')))
 
 
 if __name__ == '__main__':
-    main()
+    main()      # under `if __name__ == '__main__'`: the Dask workers are spawned

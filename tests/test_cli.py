@@ -145,7 +145,8 @@ def test_ride_refuses_a_bag_that_is_not_a_daq_recording(capsys, tmp_path):
 
 def test_ride_stopped_by_ctrl_c_leaves_a_readable_bag(tmp_path):
     """SIGINT once seat accelerations are flowing (seen by a subscriber of our own): exit 130,
-    no traceback, and a closed bag whose counts a second reader (mcap) confirms."""
+    no traceback, and a closed bag whose counts a second reader (mcap) confirms.
+    """
     import os
     import signal
     import subprocess

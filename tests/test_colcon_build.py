@@ -47,7 +47,8 @@ def test_colcon_build_installs_runnable_executables(tmp_path):
     assert modes.returncode == 0, modes.stderr
     listing = json.loads(modes.stdout)
     assert {'frequency_hz', 'damping_ratio', 'dominant_dof'} <= set(listing[0])
-    probe = subprocess.run([sys.executable, '-c', 'import afv_dynamics; print(afv_dynamics.__file__)'],
+    probe = subprocess.run([sys.executable, '-c',
+                            'import afv_dynamics; print(afv_dynamics.__file__)'],
                            env=env, capture_output=True, text=True)
     assert str(install) in probe.stdout
     # ... and the loopback Fast DDS profile, which the installed executables point DDS at

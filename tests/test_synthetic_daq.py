@@ -1,5 +1,6 @@
 """The shipped SYNTHETIC recording (bags/synthetic_paper_track): `afv-ride compare` of its bag
-against a fresh simulation of the same run recovers the injected gain and delay."""
+against a fresh simulation of the same run recovers the injected gain and delay.
+"""
 from __future__ import annotations
 
 import importlib.util

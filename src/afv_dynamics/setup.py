@@ -20,7 +20,8 @@ setup(
     zip_safe=False,
     maintainer='AFV Ride developers',
     maintainer_email='afv-ride@example.com',
-    description='28-state vehicle-occupant ride model (10-dof in-plane AFV + crew seat + 4-dof seated human), ISO 2631-1 comfort metrics, and the dynamics node.',
+    description='28-state vehicle-occupant ride model (10-dof in-plane AFV + crew seat + '
+                '4-dof seated human), ISO 2631-1 comfort metrics, and the dynamics node.',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

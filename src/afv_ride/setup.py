@@ -19,7 +19,8 @@ setup(
     zip_safe=False,
     maintainer='AFV Ride developers',
     maintainer_email='afv-ride@example.com',
-    description='Bring-up of the AFV Ride graph: the afv-ride command-line tool, the composed graph, bag recorder, DAQ import/replay and comparison.',
+    description='Bring-up of the AFV Ride graph: the afv-ride command-line tool, the composed '
+                'graph, bag recorder, DAQ import/replay and comparison.',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

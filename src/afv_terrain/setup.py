@@ -19,7 +19,8 @@ setup(
     zip_safe=False,
     maintainer='AFV Ride developers',
     maintainer_email='afv-ride@example.com',
-    description='Road profiles (paper test track, sinusoid, bump, ISO 8608 random roads, CSV) sampled under the seven road wheels, and the terrain node.',
+    description='Road profiles (paper test track, sinusoid, bump, ISO 8608 random roads, CSV) '
+                'sampled under the seven road wheels, and the terrain node.',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

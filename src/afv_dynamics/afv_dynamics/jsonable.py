@@ -8,7 +8,7 @@ import numpy as np
 
 
 def jsonable(obj: Any) -> Any:
-    """numpy scalars/arrays -> plain values; non-finite floats -> None (strict JSON)."""
+    """Numpy scalars/arrays -> plain values; non-finite floats -> None (strict JSON)."""
     if isinstance(obj, dict):
         return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):

@@ -18,15 +18,31 @@ QoS choices:
 """
 from __future__ import annotations
 
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
-                       ReliabilityPolicy)
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from afv_dynamics.names import (  # re-exported: the names live without rclpy
-    WHEEL_INPUTS, TERRAIN_STATUS, SEAT_IMU, HEAD_IMU, BODY_ACCELERATIONS,
-    STATE, COMFORT, DYNAMICS_DIAGNOSTICS, DAQ_IMU, DAQ_STATUS,
-    SEAT_PARAMETERS, CLOCK, SEAT_OPTIMISE, WHEEL_NAMES, FRAME_CHASSIS,
-    FRAME_SEAT, FRAME_HEAD, SEAT_OPTIMISER_PROGRESS, SEAT_OPTIMISER_CANCEL,
-    SEAT_OPTIMISER_GET_RESULT)
+# Re-exported: the names live without rclpy.
+from afv_dynamics.names import (
+    BODY_ACCELERATIONS,
+    CLOCK,
+    COMFORT,
+    DAQ_IMU,
+    DAQ_STATUS,
+    DYNAMICS_DIAGNOSTICS,
+    FRAME_CHASSIS,
+    FRAME_HEAD,
+    FRAME_SEAT,
+    HEAD_IMU,
+    SEAT_IMU,
+    SEAT_OPTIMISE,
+    SEAT_OPTIMISER_CANCEL,
+    SEAT_OPTIMISER_GET_RESULT,
+    SEAT_OPTIMISER_PROGRESS,
+    SEAT_PARAMETERS,
+    STATE,
+    TERRAIN_STATUS,
+    WHEEL_INPUTS,
+    WHEEL_NAMES,
+)
 
 # --- QoS ------------------------------------------------------------------
 SIMULATION_CHAIN = QoSProfile(

@@ -7,8 +7,12 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from afv_dynamics.comfort import (SignalError, absorbed_power_coefficient,
-                                  absorbed_power_from_spectrum, absorbed_power_vertical)
+from afv_dynamics.comfort import (
+    SignalError,
+    absorbed_power_coefficient,
+    absorbed_power_from_spectrum,
+    absorbed_power_vertical,
+)
 
 REFERENCE = Path(os.environ.get('AFV_ISO_REFERENCE', Path(__file__).parent / 'data' / 'iso'))
 TABLE = REFERENCE / 'absorbed_power_vertical_chrono.csv'

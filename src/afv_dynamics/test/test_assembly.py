@@ -33,7 +33,8 @@ def test_static_deflection_under_a_head_load_matches_series_springs(params):
     chain = 1 / o.head_neck.stiffness + 1 / torso + 1 / o.thigh_seat.stiffness \
         + 1 / v.seat.stiffness
     # Chassis on seven suspension units, each in series with its track pad.
-    k = np.array([1 / (1 / s.stiffness + 1 / t.stiffness) for s, t in zip(v.suspension, v.track)])
+    k = np.array([1 / (1 / s.stiffness + 1 / t.stiffness) for s, t in zip(v.suspension, v.track,
+                                                                      strict=True)])
     x = np.array(v.wheel_positions)
     bounce, pitch = np.linalg.solve([[k.sum(), (k * x).sum()], [(k * x).sum(), (k * x * x).sum()]],
                                     [force, force * v.seat_x])

@@ -12,8 +12,12 @@ import pytest
 from scipy import signal
 
 from afv_dynamics.model import build_model, load_preset
-from afv_dynamics.model.batch import (BatchInputError, LiftedPropagator, propagate_fast,
-                                      simulate_outputs_fast)
+from afv_dynamics.model.batch import (
+    BatchInputError,
+    LiftedPropagator,
+    propagate_fast,
+    simulate_outputs_fast,
+)
 from afv_dynamics.model.stepper import discretise_foh, propagate
 
 PRESETS = ('paper', 'plausible')

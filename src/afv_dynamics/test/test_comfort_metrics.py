@@ -4,8 +4,18 @@ import math
 import numpy as np
 import pytest
 
-from afv_dynamics.comfort import (ComfortFigures, SignalError, comfort_figures, comfort_reaction,
-                                  comfort_reactions, crest_factor, mtvv, rms, running_rms, vdv)
+from afv_dynamics.comfort import (
+    ComfortFigures,
+    SignalError,
+    comfort_figures,
+    comfort_reaction,
+    comfort_reactions,
+    crest_factor,
+    mtvv,
+    rms,
+    running_rms,
+    vdv,
+)
 
 FS = 1000.0
 

@@ -12,7 +12,7 @@ FS = 1000.0
 def _random_chunks(x, rng):
     edges = np.cumsum(rng.integers(0, 700, size=x.size))  # includes empty chunks
     edges = np.concatenate(([0], edges[edges < x.size], [x.size]))
-    return [x[a:b] for a, b in zip(edges[:-1], edges[1:])]
+    return [x[a:b] for a, b in zip(edges[:-1], edges[1:], strict=True)]
 
 
 @pytest.mark.parametrize('weighting', ['Wk', 'Wd', None])

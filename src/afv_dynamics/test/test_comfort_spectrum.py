@@ -4,8 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from afv_dynamics.comfort import (SignalError, apply_weighting, rms,
-                                  weighted_rms_from_spectrum)
+from afv_dynamics.comfort import SignalError, apply_weighting, rms, weighted_rms_from_spectrum
 
 FS = 2000.0  # bilinear error < 0.5 % over 0.63..63 Hz (README §1.3)
 

@@ -9,9 +9,16 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from afv_dynamics.comfort import (SampleRateError, UnknownWeightingError, WEIGHTING_NAMES,
-                                  analog_zpk, apply_weighting, minimum_sample_rate,
-                                  weighting_response, weighting_sos)
+from afv_dynamics.comfort import (
+    WEIGHTING_NAMES,
+    SampleRateError,
+    UnknownWeightingError,
+    analog_zpk,
+    apply_weighting,
+    minimum_sample_rate,
+    weighting_response,
+    weighting_sos,
+)
 
 REFERENCE = Path(os.environ.get('AFV_ISO_REFERENCE', Path(__file__).parent / 'data' / 'iso'))
 

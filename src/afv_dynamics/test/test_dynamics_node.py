@@ -136,7 +136,8 @@ def _rosout_of(node, of) -> list[str]:
 
 def test_optimiser_result_is_picked_up_when_asked(graph):
     """Each result is delivered before the next is sent (the topic is latched, depth 1):
-    evidence of delivery is the node's own log line on /rosout."""
+    evidence of delivery is the node's own log line on /rosout.
+    """
     import json
 
     from std_msgs.msg import String

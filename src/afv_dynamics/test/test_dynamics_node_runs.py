@@ -139,12 +139,14 @@ def _lag_statuses(terrain):
 
 @pytest.mark.parametrize('graph', [[Parameter('max_lag_s', value=10.0)]], indirect=True)
 def test_lagged_real_time_stamps_are_reported_behind(graph):
-    """Samples stamped 30 s before the wall clock: the lag is at least 30 s, at most the
-    test's wall clock at receipt minus the stamp, and past the 10 s limit: WARN.
+    """Samples stamped from 30 s before the wall clock: the lag of the latest lies between the
+    test's wall clock when it made the stamps and at receipt, minus that stamp; past the
+    10 s limit: WARN.
     """
     ex, dyn, terrain = graph
     injected_s = 30.0
-    t0 = time.time_ns() - int(injected_s * 1e9)
+    created_ns = time.time_ns()
+    t0 = created_ns - int(injected_s * 1e9)
     terrain.say(t0, 'started', samples=200, mode='realtime')
     assert spin_until(ex, lambda: dyn.lag.applicable, 10.0)
     terrain.send(ex, t0, 200)
@@ -157,7 +159,10 @@ def test_lagged_real_time_stamps_are_reported_behind(graph):
     assert values['fell_behind'] == 'true'
     assert float(values['limit_s']) == 10.0
     latest_stamp_ns = t0 + (int(values['samples']) - 1) * PERIOD_NS
-    assert injected_s <= float(values['current_s']) <= (received_ns - latest_stamp_ns) * 1e-9
+    # Published after this test made the stamps, and before it read the status.
+    lower_s = (created_ns - latest_stamp_ns) * 1e-9
+    assert lower_s <= float(values['current_s']) <= (received_ns - latest_stamp_ns) * 1e-9
+    assert lower_s > 25.0
     assert float(values['max_s']) >= float(values['current_s'])
     assert int(values['over_limit']) == int(values['samples'])
     assert 'not keeping real time' in message

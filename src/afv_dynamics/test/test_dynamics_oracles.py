@@ -40,7 +40,7 @@ def test_time_response_matches_frequency_response(preset):
     for dt in (4e-4, 2e-4, 1e-4):
         t, res = _run(model, dt, 2 * np.pi / OMEGA * 3, x0=x_ph.imag)
         err = 0.0
-        for name, ph in zip(outputs, y_ph):
+        for name, ph in zip(outputs, y_ph, strict=True):
             expected = np.imag(ph * np.exp(1j * OMEGA * t))
             err = max(err, np.max(np.abs(res.output(name) - expected)) / abs(ph))
         errors.append(err)

@@ -206,7 +206,7 @@ def fields(cls: type[Settings] | Settings) -> tuple[Field, ...]:
         kind, sequence, optional = _kind(hints[f.name])
         out.append(Field(f.name, kind, sequence, optional, f.default, spec))
     result = tuple(out)
-    setattr(cls, '_afv_fields', result)
+    cls._afv_fields = result
     return result
 
 

@@ -5,8 +5,16 @@ from dataclasses import dataclass
 
 import pytest
 
-from afv_interfaces.specs import (Settings, SpecError, add_options, fields, from_mapping,
-                                  from_options, json_schema, setting)
+from afv_interfaces.specs import (
+    Settings,
+    SpecError,
+    add_options,
+    fields,
+    from_mapping,
+    from_options,
+    json_schema,
+    setting,
+)
 
 
 @dataclass(frozen=True)

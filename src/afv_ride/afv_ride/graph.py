@@ -271,6 +271,8 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
             from afv_ride.nodes.live_view_node import LiveViewNode
             bridge = LiveViewNode(server=live, context=ctx)
             nodes.append(bridge)
+            if recorder is not None:    # one delivery per message: the recorder's
+                bridge.take_from(recorder, recorded_topics)
         ex = _make_executor(executor, ctx)
         for node in nodes:
             ex.add_node(node)

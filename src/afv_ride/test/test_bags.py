@@ -11,9 +11,18 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from afv_ride.bags import (BagExistsError, BagNotFoundError, BagTopicError, BagTruncatedError,
-                           BagWriter, bag_info, read_imu_series, read_messages, read_series,
-                           recover_bag)
+from afv_ride.bags import (
+    BagExistsError,
+    BagNotFoundError,
+    BagTopicError,
+    BagTruncatedError,
+    BagWriter,
+    bag_info,
+    read_imu_series,
+    read_messages,
+    read_series,
+    recover_bag,
+)
 from afv_ride.bags.messages import imu_bytes, string_bytes
 
 IMU = 'sensor_msgs/msg/Imu'

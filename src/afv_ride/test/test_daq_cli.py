@@ -58,22 +58,37 @@ def test_import_help_says_how_the_acceleration_column_is_chosen(tmp_path, capsys
     with pytest.raises(SystemExit) as exit_info:
         main(['daq', 'import', '--help'])
     assert exit_info.value.code == 0
-    text = _option_help(capsys.readouterr().out, '--value-column')
+    help_text = capsys.readouterr().out
+    text = _option_help(help_text, '--value-column')
     assert '--time-column' in text and 'one-column' in text and 'default: the last' not in text
-    # ... and the behaviour it describes: two columns alone are refused, --time-column or
-    # --value-column (with --rate) picks the acceleration
+    assert 'detected as time' in text
+    assert 'header names it' in _option_help(help_text, '--time-column')
+    # ... and the behaviour it describes: a first column with a uniform step is time (said
+    # on stderr); --time-column or --value-column (with --rate) pick the acceleration; two
+    # columns of which the first is not time are refused
     src = tmp_path / 'two.csv'
     t = np.arange(2000) / 1000.0
     a = np.sin(2 * np.pi * 5 * t)
-    src.write_text('\n'.join(f'{ti:.6f},{ai:.9f}' for ti, ai in zip(t, a)))
+    src.write_text('\n'.join(f'{ti:.6f},{ai:.9f}' for ti, ai in zip(t, a, strict=True)))
     base = ['daq', 'import', str(src), '--start-time-ns', '0', '--no-progress', '--json']
-    assert main(base + ['--out', str(tmp_path / 'refused')]) == 2
-    assert '2 columns' in capsys.readouterr().err and not (tmp_path / 'refused').exists()
+    assert main(base + ['--out', str(tmp_path / 'detected')]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)['sample_rate_hz'] == pytest.approx(1000.0)
+    assert 'column 1 is time [s]: strictly increasing with a uniform step' in captured.err
     assert main(base + ['--out', str(tmp_path / 'timed'), '--time-column']) == 0
-    assert json.loads(capsys.readouterr().out)['sample_rate_hz'] == pytest.approx(1000.0)
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)['sample_rate_hz'] == pytest.approx(1000.0)
+    assert 'column 1 is time' not in captured.err              # given, not detected
     assert main(base + ['--out', str(tmp_path / 'picked'), '--value-column', '1',
                         '--rate', '1000']) == 0
     assert json.loads(capsys.readouterr().out)['sample_count'] == 2000
+    other = tmp_path / 'channels.csv'             # two channels: the first is no time column
+    other.write_text('\n'.join(f'{ai:.9f},{-ai:.9f}' for ai in a))
+    assert main(['daq', 'import', str(other), '--out', str(tmp_path / 'refused'),
+                 '--no-progress']) == 2
+    err = capsys.readouterr().err
+    assert '2 columns: say which one is the acceleration' in err and 'not a time column' in err
+    assert not (tmp_path / 'refused').exists()
 
 
 def test_recover_cli_on_intact_bag_reports_its_messages(tmp_path, capsys):

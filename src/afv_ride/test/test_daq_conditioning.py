@@ -20,7 +20,8 @@ FS = 20_000.0
 def _amplitude(x, f, fs):
     """Amplitude of the f component by projection on sin/cos (an independent oracle)."""
     t = np.arange(len(x)) / fs
-    return 2 * np.hypot(np.mean(x * np.sin(2 * np.pi * f * t)), np.mean(x * np.cos(2 * np.pi * f * t)))
+    return 2 * np.hypot(np.mean(x * np.sin(2 * np.pi * f * t)),
+                        np.mean(x * np.cos(2 * np.pi * f * t)))
 
 
 def test_lowpass_gain_pass_and_stop_band():
@@ -153,14 +154,16 @@ def test_offset_removed_and_options_checked():
         Conditioning(FS, publish_rate_hz=-1.0)
 
 
+@pytest.mark.parametrize('workers', [1, 2])
 @pytest.mark.parametrize('step', [4000, 6000, 10_000])
-def test_streaming_equals_in_memory(step):
+def test_streaming_equals_in_memory(step, workers):
     rng = np.random.default_rng(3)
     x = rng.standard_normal(53_117) + 0.2
     c = Conditioning(FS, cutoff_hz=100.0, order=4, publish_rate_hz=1000.0, offset=0.2)
     reference = condition(x, c)
     blocks = np.array_split(x, 17)                 # odd block sizes, unrelated to step
-    streamed = np.concatenate(list(condition_blocks(iter(blocks), c, step=step)))
+    streamed = np.concatenate(list(condition_blocks(iter(blocks), c, step=step,
+                                                    workers=workers)))
     assert len(streamed) == len(reference)
     np.testing.assert_allclose(streamed, reference, rtol=0, atol=1e-9 * np.max(np.abs(reference)))
 
@@ -170,7 +173,7 @@ def _write_recording(path, x, fs, t0=0.0, header=('DAQ seat accelerometer', 'tim
     with path.open('w') as f:
         for line in header:
             f.write(line + '\n')
-        for a, b in zip(t, x):
+        for a, b in zip(t, x, strict=True):
             f.write(f'{a:.7f},{float(b)!r}\n')
     return path
 

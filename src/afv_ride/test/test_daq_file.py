@@ -23,7 +23,8 @@ def _write(path, lines):
 def test_time_and_value_columns_any_separator(tmp_path, separator):
     t = np.arange(50) / 1000.0
     x = np.sin(2 * np.pi * 7 * t)
-    lines = ['# DAQ export', 'time [s]; accel [g]'] + [f'{float(a)!r}{separator}{float(b)!r}' for a, b in zip(t, x)]
+    lines = ['# DAQ export', 'time [s]; accel [g]'] + [
+        f'{float(a)!r}{separator}{float(b)!r}' for a, b in zip(t, x, strict=True)]
     f = _write(tmp_path / 'rec.csv', lines)
     scan, tt, xx = read_file(f, time_column=True)
     assert scan.layout.header_lines == 2
@@ -122,7 +123,8 @@ def test_lone_number_before_two_columns_is_a_header(tmp_path, number_line, separ
     np.testing.assert_array_equal(x, [d[1] for d in DATA_2])
     assert scan.sample_count == 4
     [warning] = scan.warnings
-    assert warning.line == 2 and 'rate.csv, line 2: 1 header line(s) parse as numbers' in str(warning)
+    assert warning.line == 2
+    assert 'rate.csv, line 2: 1 header line(s) parse as numbers' in str(warning)
 
 
 def test_numeric_header_decisions(tmp_path):
@@ -148,11 +150,14 @@ def test_nan_in_data_is_an_error_not_a_header(tmp_path):
     err = _scan_error(f, sample_rate_hz=1000.0)
     assert err.line == 3 and re.search(r'a.txt, line 3: column 1: non-finite value nan', str(err))
     f = _write(tmp_path / 'b.txt', ['NaN values: none', 'nan', '1.0', '2.0'])
-    assert re.search(r'line 2: column 1: non-finite value nan', str(_scan_error(f, sample_rate_hz=1e3)))
+    assert re.search(r'line 2: column 1: non-finite value nan',
+                     str(_scan_error(f, sample_rate_hz=1e3)))
     f = _write(tmp_path / 'c.csv', ['Info', '0.0,NaN', '0.001,1.0'])
-    assert re.search(r'line 2: column 2: non-finite value NaN', str(_scan_error(f, time_column=True)))
+    assert re.search(r'line 2: column 2: non-finite value NaN',
+                     str(_scan_error(f, time_column=True)))
     f = _write(tmp_path / 'd.csv', ['0.0,1.0', '0.001,Inf'])
-    assert re.search(r'line 2: column 2: non-finite value Inf', str(_scan_error(f, time_column=True)))
+    assert re.search(r'line 2: column 2: non-finite value Inf',
+                     str(_scan_error(f, time_column=True)))
 
 
 def test_time_not_strictly_increasing(tmp_path):

@@ -87,6 +87,13 @@ class Tick:
         return range(self.first, self.first + self.count)
 
 
+def tick_period_s(mode: str, sample_rate_hz: float, throttle: Throttle) -> float:
+    """Steady seconds between calls: the node's timer period."""
+    if check_mode(mode) == 'fast':
+        return throttle.fast_period_s
+    return throttle.realtime_batch / sample_rate_hz
+
+
 def offset_ns(index: int, sample_rate_hz: float) -> int:
     """Time of sample ``index`` after sample 0 (ns): its stamp and due-time offset."""
     return round(index * 1e9 / sample_rate_hz)
@@ -96,12 +103,12 @@ def stamp_origin_ns(mode: str, sample_rate_hz: float, last_stamp_ns: int | None,
                     clock_now_ns: int) -> int:
     """Stamp of sample 0 of a new run.
 
-    Fast mode: simulation time from 0. Real time: the node clock's reading. After an earlier
-    run (``last_stamp_ns``), never less than one sample after its last stamp, so stamps keep
-    going forward across a restart whatever the clock says (a sim-time clock that stands
-    still, a fast run followed by a realtime one).
+    Fast mode: simulation time from 0. Real time: the node clock's reading at the run's start
+    (not below 0). After an earlier run (``last_stamp_ns``), never less than one sample after
+    its last stamp, so stamps keep going forward across a restart whatever the clock says (a
+    sim-time clock that stands still, a fast run followed by a realtime one).
     """
-    origin = 0 if check_mode(mode) == 'fast' else clock_now_ns
+    origin = 0 if check_mode(mode) == 'fast' else max(0, clock_now_ns)
     if last_stamp_ns is not None:
         origin = max(origin, last_stamp_ns + offset_ns(1, sample_rate_hz))
     return origin
@@ -141,9 +148,7 @@ class Pacer:
     @property
     def tick_period_s(self) -> float:
         """Steady seconds between calls: the node's timer period."""
-        if self.mode == 'fast':
-            return self.throttle.fast_period_s
-        return self.throttle.realtime_batch / self.sample_rate_hz
+        return tick_period_s(self.mode, self.sample_rate_hz, self.throttle)
 
     @property
     def max_burst(self) -> int:

@@ -132,7 +132,8 @@ def sample_wheel_inputs(profile: RoadProfile, wheel_positions: Sequence[float], 
 def iter_wheel_inputs(sampler: WheelSampler, sample_rate: float, duration: float,
                       chunk_size: int = 100) -> Iterator[WheelInputs]:
     """The same samples as the batch, in chunks of at most ``chunk_size`` (endless if the
-    run is endless)."""
+    run is endless).
+    """
     if chunk_size < 1:
         raise SamplingError(f'chunk_size: expected an integer >= 1, got {chunk_size!r}')
     count = sampler.sample_count(duration, sample_rate)

@@ -18,7 +18,7 @@ terrain_node:
     model_preset: plausible     # afv_dynamics preset (wheel positions)
     start_delay_s: 0.5          # steady-clock wait so subscribers can match
     min_subscribers: 0
-    realtime_batch: 10          # samples per timer tick in realtime mode (10 ms at 1 kHz)
+    realtime_batch: 1           # realtime: samples per tick; 1 = each sample when due (latency)
     fast_batch: 50              # samples per tick in fast mode
     fast_period_s: 0.02         # fast-mode tick: 50 / 0.02 s = 2500 samples/s
     exit_when_done: false

@@ -5,12 +5,25 @@ import numpy as np
 import pytest
 from scipy import linalg, signal
 
-from afv_dynamics.comfort import (absorbed_power_response, absorbed_power_sos, weighting_response,
-                                  weighting_sos)
+from afv_dynamics.comfort import (
+    absorbed_power_response,
+    absorbed_power_sos,
+    weighting_response,
+    weighting_sos,
+)
 from afv_dynamics.model import simulate
 from afv_terrain.profiles import Iso8608Road, band_rms
-from afv_terrain.ride_limits import (CROSSED, Criterion, RandomRoad, RandomRoadCase, SpeedScan,
-                                     VehicleSpec, find_limit, random_road_figures, ride_limit)
+from afv_terrain.ride_limits import (
+    CROSSED,
+    Criterion,
+    RandomRoad,
+    RandomRoadCase,
+    SpeedScan,
+    VehicleSpec,
+    find_limit,
+    random_road_figures,
+    ride_limit,
+)
 from afv_terrain.wheels import sample_wheel_inputs, speed_from_kmh
 
 N0 = 0.1            # ISO 8608 reference spatial frequency, cycles/m

@@ -3,8 +3,16 @@ import numpy as np
 import pytest
 
 from afv_terrain.profiles import HalfRound, ProfileError
-from afv_terrain.ride_limits import (AT_LOWEST, CROSSED, NOT_REACHED, Criterion, RideLimitError,
-                                     SpeedScan, find_limit, parse_criterion)
+from afv_terrain.ride_limits import (
+    AT_LOWEST,
+    CROSSED,
+    NOT_REACHED,
+    Criterion,
+    RideLimitError,
+    SpeedScan,
+    find_limit,
+    parse_criterion,
+)
 
 
 class Counting:

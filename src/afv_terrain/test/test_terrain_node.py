@@ -1,7 +1,10 @@
-"""Terrain node in-process: messages, stamps and values against the core; /clock; parameters."""
+"""Terrain node in-process: messages, stamps and values against the core; /clock; parameters;
+the pacer's answers as the node carries them out (afv_terrain.pacing is tested on its own).
+"""
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +12,7 @@ import pytest
 import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.clock import ClockType
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -18,6 +22,7 @@ from afv_dynamics.model.params import load_preset
 from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
 from afv_terrain.nodes import terrain_node
 from afv_terrain.nodes.terrain_node import TerrainNode
+from afv_terrain.pacing import THROTTLE_LIMITS
 from afv_terrain.profiles import make_profile
 from afv_terrain.wheels import sample_wheel_inputs
 
@@ -34,11 +39,16 @@ class Listener:
     def __init__(self, ctx):
         self.node = rclpy.create_node('terrain_listener', context=ctx)
         self.wheels, self.clock, self.status = [], [], []
-        self.node.create_subscription(JointState, topics.WHEEL_INPUTS, self.wheels.append,
+        self.received_ns = []           # system time at which each wheel input arrived
+        self.node.create_subscription(JointState, topics.WHEEL_INPUTS, self._on_wheels,
                                       topics.SIMULATION_CHAIN)
         self.node.create_subscription(Clock, topics.CLOCK, self.clock.append, topics.CLOCK_QOS)
         self.node.create_subscription(DiagnosticArray, topics.TERRAIN_STATUS, self.status.append,
                                       topics.STATUS)
+
+    def _on_wheels(self, message):
+        self.received_ns.append(time.time_ns())
+        self.wheels.append(message)
 
     def status_values(self, message):
         return [{kv.key: kv.value for kv in s.status[0].values}
@@ -161,3 +171,107 @@ def test_streams_on_sim_time_without_any_clock():
             assert spin_until(ex, lambda: node.done and len(listener.wheels) == 50, timeout=20.0)
     assert not listener.clock
     assert listener.status_values('started')[0]['samples'] == '50'
+
+
+def _stamps(messages):
+    return np.array([nanoseconds(m.header.stamp) for m in messages], dtype=np.int64)
+
+
+def test_realtime_sends_no_sample_before_its_stamp():
+    """Real time, default tick (one sample): each sample arrives after its stamp (its due time
+    on the same system clock), the stamps are t0 + k / rate, and the run ends at its count.
+    """
+    rate = 1000.0
+    with ros_context() as ctx:
+        listener = Listener(ctx)
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(
+            mode='realtime', duration_s=0.2, sample_rate_hz=rate, start_delay_s=0.1))
+        assert node.get_parameter('realtime_batch').value == 1
+        with executor_with(ctx, node, listener.node) as ex:
+            assert spin_until(ex, lambda: node.done and len(listener.wheels) == 200
+                              and listener.status_values('done'), timeout=20.0)
+    stamps = _stamps(listener.wheels)
+    np.testing.assert_array_equal(stamps - stamps[0], np.round(np.arange(200) * 1e9 / rate))
+    assert np.all(np.array(listener.received_ns) >= stamps)
+    assert listener.status_values('done')[0]['samples'] == '200'
+
+
+def test_timers_run_on_the_steady_clock():
+    """Start, pacing (both modes) and retimed pacing timers: all on the steady clock, even
+    with use_sim_time (a ROS-clock timer would wait for a /clock that nothing publishes).
+    """
+    with ros_context() as ctx:
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(
+            use_sim_time=True, mode='realtime', duration_s=0.0, profile='sinusoid',
+            start_delay_s=0.1))
+        clocks = []
+        with executor_with(ctx, node) as ex:
+            clocks += [t.clock.clock_type for t in node.timers]          # the start timer
+            assert spin_until(ex, lambda: node.samples_published >= 5, timeout=20.0)
+            clocks += [t.clock.clock_type for t in node.timers]          # realtime pacing
+            node.set_parameters([Parameter('realtime_batch', value=3)])
+            assert spin_until(ex, lambda: {t.timer_period_ns for t in node.timers}
+                              == {3_000_000}, timeout=20.0)
+            clocks += [t.clock.clock_type for t in node.timers]          # retimed
+            node.set_parameters([Parameter('mode', value='fast')])
+            assert spin_until(ex, lambda: node.pacer.mode == 'fast'
+                              and node.samples_published >= 5, timeout=20.0)
+            clocks += [t.clock.clock_type for t in node.timers]          # fast pacing
+    assert len(clocks) == 4 and set(clocks) == {ClockType.STEADY_TIME}
+
+
+def test_a_throttle_change_keeps_the_run_going():
+    """realtime_batch changed mid-run: no restart, the same stamps grid, the new tick."""
+    rate = 500.0
+    with ros_context() as ctx:
+        listener = Listener(ctx)
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(
+            mode='realtime', profile='sinusoid', duration_s=0.0, sample_rate_hz=rate,
+            start_delay_s=0.1))
+        with executor_with(ctx, node, listener.node) as ex:
+            assert spin_until(ex, lambda: len(listener.wheels) >= 10, timeout=20.0)
+            result, = node.set_parameters([Parameter('realtime_batch', value=5)])
+            assert result.successful
+            count = len(listener.wheels)
+            assert spin_until(ex, lambda: len(listener.wheels) >= count + 20, timeout=20.0)
+            assert node.pacer.tick_period_s == pytest.approx(5 / rate)
+            assert [t.timer_period_ns for t in node.timers] == [10_000_000]
+            result, = node.set_parameters([Parameter('realtime_batch', value=0)])
+            assert not result.successful and 'realtime_batch' in result.reason
+    assert len(listener.status_values('started')) == 1
+    stamps = _stamps(listener.wheels)
+    np.testing.assert_array_equal(np.diff(stamps), 2_000_000)      # one grid, no gap
+
+
+def test_a_restart_on_a_clock_that_stands_still_keeps_stamps_forward():
+    """use_sim_time in real time with no /clock: the node clock reads 0 at every start, yet a
+    restarted run's stamps go on after the last one (so the dynamics node rejects none).
+    """
+    with ros_context() as ctx:
+        listener = Listener(ctx)
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(
+            use_sim_time=True, mode='realtime', profile='sinusoid', duration_s=0.0,
+            start_delay_s=0.1))
+        with executor_with(ctx, node, listener.node) as ex:
+            assert spin_until(ex, lambda: len(listener.wheels) >= 10, timeout=20.0)
+            node.set_parameters([Parameter('speed_kmh', value=20.0)])
+            assert spin_until(ex, lambda: len(listener.status_values('started')) == 2,
+                              timeout=20.0)
+            count = len(listener.wheels)
+            assert spin_until(ex, lambda: len(listener.wheels) >= count + 10, timeout=20.0)
+    stamps = _stamps(listener.wheels)
+    assert stamps[0] == 0 and np.all(np.diff(stamps) > 0)
+
+
+def test_throttle_descriptors_are_the_pacing_table():
+    with ros_context() as ctx:
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(start_delay_s=60.0))
+        try:
+            for name, limits in THROTTLE_LIMITS.items():
+                descriptor = node.describe_parameter(name)
+                ranges = (descriptor.integer_range if limits.integer
+                          else descriptor.floating_point_range)
+                assert [(r.from_value, r.to_value) for r in ranges] == [(limits.low,
+                                                                         limits.high)]
+        finally:
+            node.destroy_node()

@@ -77,7 +77,7 @@ def test_realtime_never_early_and_at_once_when_due(rate, batch):
     for k, when in times.items():
         assert when >= exact_due_ns(k, rate) - Fraction(1, 2), k     # never before t0 + k/rate
     published = 0
-    for now, tick in calls:
+    for _, tick in calls:
         assert tick.first == published                          # in order, nothing skipped
         published += tick.count
     # every sample due at a reading is out by then (no stall here: nothing is capped)

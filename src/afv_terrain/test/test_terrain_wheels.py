@@ -6,8 +6,14 @@ import pytest
 
 from afv_dynamics.model.params import load_preset
 from afv_terrain.profiles import CosineBumps, Sinusoid, make_profile
-from afv_terrain.wheels import (SamplingError, WheelSampler, iter_wheel_inputs,
-                                sample_wheel_inputs, speed_from_kmh, wheel_lags)
+from afv_terrain.wheels import (
+    SamplingError,
+    WheelSampler,
+    iter_wheel_inputs,
+    sample_wheel_inputs,
+    speed_from_kmh,
+    wheel_lags,
+)
 
 SPEED = 40.0 / 3.6          # 40 km/h in m/s, independent of speed_from_kmh
 AMPLITUDE, WAVELENGTH = 0.15, 4.0
@@ -73,7 +79,8 @@ def test_velocity_is_the_time_derivative_of_displacement(profile, positions):
     sampler = WheelSampler(profile, positions, SPEED)
     t = np.linspace(0.0, 1.5, 301)
     dt = 1e-7
-    difference = (sampler.sample(t + dt).displacement - sampler.sample(t - dt).displacement) / (2 * dt)
+    difference = ((sampler.sample(t + dt).displacement - sampler.sample(t - dt).displacement)
+                  / (2 * dt))
     velocity = sampler.sample(t).velocity
     # At a window edge the (1 - cos) shape has a kink in z'', so the difference is off by O(dt).
     np.testing.assert_allclose(velocity, difference, atol=1e-5 * max(1.0, np.abs(velocity).max()))
@@ -107,7 +114,8 @@ def test_chunks_equal_the_batch(positions):
     chunks = list(iter_wheel_inputs(WheelSampler(profile, positions, SPEED), 1000.0, 0.5, 64))
     assert [len(c) for c in chunks] == [64] * 7 + [52]
     np.testing.assert_array_equal(np.concatenate([c.time for c in chunks]), batch.time)
-    np.testing.assert_array_equal(np.concatenate([c.displacement for c in chunks]), batch.displacement)
+    np.testing.assert_array_equal(np.concatenate([c.displacement for c in chunks]),
+                                  batch.displacement)
     np.testing.assert_array_equal(np.concatenate([c.velocity for c in chunks]), batch.velocity)
 
 

@@ -6,21 +6,48 @@ crest factor, ratios), ``figures`` (:class:`ComfortFigures`), ``running``
 (:class:`RunningComfort`, block-wise streaming), ``spectrum`` (a_w from a PSD or line
 spectrum), ``reaction`` (Annex C labels), ``absorbed_power`` (vertical, as in Chrono).
 """
-from .absorbed_power import (absorbed_power_coefficient, absorbed_power_from_spectrum,
-                             absorbed_power_response, absorbed_power_sos,
-                             absorbed_power_vertical)
+from .absorbed_power import (
+    absorbed_power_coefficient,
+    absorbed_power_from_spectrum,
+    absorbed_power_response,
+    absorbed_power_sos,
+    absorbed_power_vertical,
+)
 from .errors import ComfortError, SampleRateError, SignalError, UnknownWeightingError
 from .figures import ComfortFigures, comfort_figures, figures_of_weighted
-from .metrics import (DEFAULT_TAU, MTVV_RATIO_LIMIT, VDV_RATIO_LIMIT,
-                      additional_methods_needed, crest_factor, mtvv, mtvv_ratio, peak, rms,
-                      running_rms, vdv, vdv_ratio, weighted_rms)
+from .metrics import (
+    DEFAULT_TAU,
+    MTVV_RATIO_LIMIT,
+    VDV_RATIO_LIMIT,
+    additional_methods_needed,
+    crest_factor,
+    mtvv,
+    mtvv_ratio,
+    peak,
+    rms,
+    running_rms,
+    vdv,
+    vdv_ratio,
+    weighted_rms,
+)
 from .parameters import WEIGHTING_NAMES, WeightingParameters, weighting_parameters
-from .reaction import (COMFORT_REACTION_BANDS, COMFORT_REACTION_CUT_POINTS, comfort_reaction,
-                       comfort_reactions)
+from .reaction import (
+    COMFORT_REACTION_BANDS,
+    COMFORT_REACTION_CUT_POINTS,
+    comfort_reaction,
+    comfort_reactions,
+)
 from .running import RunningComfort
 from .spectrum import weighted_rms_from_spectrum
-from .weighting import (analog_sections, analog_zpk, apply_weighting, initial_state,
-                        minimum_sample_rate, weighting_response, weighting_sos)
+from .weighting import (
+    analog_sections,
+    analog_zpk,
+    apply_weighting,
+    initial_state,
+    minimum_sample_rate,
+    weighting_response,
+    weighting_sos,
+)
 
 __all__ = [
     'COMFORT_REACTION_BANDS', 'COMFORT_REACTION_CUT_POINTS', 'DEFAULT_TAU', 'MTVV_RATIO_LIMIT',

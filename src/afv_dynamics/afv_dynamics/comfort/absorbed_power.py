@@ -22,7 +22,7 @@ import numpy as np
 from scipy import signal
 
 from . import metrics
-from .errors import SignalError
+from .spectrum import spectral_integral
 
 FOOT = 0.3048  # m
 ABSORBED_POWER_ZPK = (np.array([0.0, -44.0]),
@@ -78,21 +78,5 @@ def absorbed_power_from_spectrum(freq_hz, amplitude_or_psd, kind: str = 'psd'):
         P in W (an array for leading axes).
     """
     freq = np.asarray(freq_hz, dtype=float)
-    values = np.asarray(amplitude_or_psd, dtype=float)
-    if freq.ndim != 1 or values.ndim == 0 or values.shape[-1] != freq.size or freq.size == 0:
-        raise SignalError(f'spectrum of shape {values.shape} on frequencies of shape '
-                          f'{freq.shape}; expected the last axis to match a 1-D frequency grid')
-    if not (np.all(np.isfinite(freq)) and np.all(np.isfinite(values))) or np.any(freq < 0):
-        raise SignalError('freq_hz and amplitude_or_psd must be finite, with freq_hz >= 0')
-    coefficient = absorbed_power_coefficient(freq)
-    if kind == 'psd':
-        if freq.size < 2 or np.any(np.diff(freq) <= 0):
-            raise SignalError('freq_hz for a PSD must hold >= 2 strictly increasing values')
-        if np.any(values < 0):
-            raise SignalError('a PSD cannot be negative; got a value < 0 in amplitude_or_psd')
-        power = np.trapezoid(coefficient * values, freq, axis=-1)
-    elif kind == 'amplitude':
-        power = np.sum(coefficient * values * values, axis=-1) / 2.0
-    else:
-        raise SignalError(f"spectrum kind {kind!r} is unknown; expected one of psd, amplitude")
+    power = spectral_integral(freq, amplitude_or_psd, absorbed_power_coefficient(freq), kind)
     return float(power) if np.ndim(power) == 0 else power

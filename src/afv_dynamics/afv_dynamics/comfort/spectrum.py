@@ -1,7 +1,6 @@
 """Frequency-domain weighted r.m.s. (for optimisation on spectra, no time signal)."""
 from __future__ import annotations
 
-
 import numpy as np
 
 from .errors import SignalError
@@ -34,26 +33,35 @@ def weighted_rms_from_spectrum(freq_hz, amplitude_or_psd, weighting: str | None 
         a_w in m/s^2 (an array for leading axes).
     """
     freq = np.asarray(freq_hz, dtype=float)
+    gain_squared = (np.ones_like(freq) if weighting is None
+                    else np.abs(weighting_response(weighting, freq)) ** 2)
+    mean_square = spectral_integral(freq, amplitude_or_psd, gain_squared, kind)
+    result = np.sqrt(mean_square)
+    return float(result) if result.ndim == 0 else result
+
+
+def spectral_integral(freq_hz, amplitude_or_psd, gain, kind: str = 'psd'):
+    """Integral of ``gain(f)`` over an acceleration spectrum, checked.
+
+    ``'psd'``: integral gain S_a df (trapezoidal rule on the grid; ``freq_hz`` strictly
+    increasing); ``'amplitude'``: sum gain(f_i) A_i^2 / 2 for sinusoids of peak amplitude A_i.
+    Frequency runs along the last axis of ``amplitude_or_psd``; ``gain`` is on ``freq_hz``.
+    Shared by the weighted r.m.s. (gain |W|^2) and the absorbed power (gain K(f)).
+    """
+    freq = np.asarray(freq_hz, dtype=float)
     values = np.asarray(amplitude_or_psd, dtype=float)
     if freq.ndim != 1 or values.ndim == 0 or values.shape[-1] != freq.size or freq.size == 0:
         raise SignalError(f'spectrum of shape {values.shape} on frequencies of shape '
                           f'{freq.shape}; expected the last axis to match a 1-D frequency grid')
     if not (np.all(np.isfinite(freq)) and np.all(np.isfinite(values))) or np.any(freq < 0):
         raise SignalError('freq_hz and amplitude_or_psd must be finite, with freq_hz >= 0')
-    gain_squared = (np.ones_like(freq) if weighting is None
-                    else np.abs(weighting_response(weighting, freq)) ** 2)
     if kind == 'psd':
         if freq.size < 2 or np.any(np.diff(freq) <= 0):
             raise SignalError('freq_hz for a PSD must hold >= 2 strictly increasing values')
         if np.any(values < 0):
             raise SignalError('a PSD cannot be negative; got a value < 0 in amplitude_or_psd')
-        mean_square = np.trapezoid(gain_squared * values, freq, axis=-1)
-    elif kind == 'amplitude':
-        mean_square = np.sum(gain_squared * values * values, axis=-1) / 2.0
-    else:
-        raise SignalError(f'spectrum kind {kind!r} is unknown; expected one of '
-                          f'{", ".join(SPECTRUM_KINDS)}')
-    result = np.sqrt(mean_square)
-    return float(result) if result.ndim == 0 else result
-
-
+        return np.trapezoid(gain * values, freq, axis=-1)
+    if kind == 'amplitude':
+        return np.sum(gain * values * values, axis=-1) / 2.0
+    raise SignalError(f'spectrum kind {kind!r} is unknown; expected one of '
+                      f'{", ".join(SPECTRUM_KINDS)}')

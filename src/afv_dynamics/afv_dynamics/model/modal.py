@@ -44,7 +44,7 @@ def damped_modes(model: VehicleOccupantModel, imag_tol: float = 1e-9) -> list[Mo
     masses = np.diag(model.mechanics.mass)
     values, vectors = eig(model.A)
     modes = []
-    for lam, vec in zip(values, vectors.T):
+    for lam, vec in zip(values, vectors.T, strict=True):
         if lam.imag < -imag_tol * max(1.0, abs(lam)):
             continue  # the conjugate of a pair already listed
         real = abs(lam.imag) <= imag_tol * max(1.0, abs(lam))
@@ -65,7 +65,7 @@ def undamped_modes(model: VehicleOccupantModel) -> list[Mode]:
     w2, vectors = eigh(k, m)
     masses = np.diag(m)
     modes = []
-    for value, vec in zip(w2, vectors.T):
+    for value, vec in zip(w2, vectors.T, strict=True):
         dof, share = _dominant(masses, vec)
         omega = float(np.sqrt(max(value, 0.0)))
         modes.append(Mode(frequency_hz=omega / (2 * np.pi), damping_ratio=0.0, dominant_dof=dof,

@@ -22,7 +22,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from afv_dynamics.model.assembly import DOF_NAMES, DOF_SYMBOLS, N_DOF, SEAT, MechanicalSystem, assemble
+from afv_dynamics.model.assembly import (
+    DOF_NAMES,
+    DOF_SYMBOLS,
+    N_DOF,
+    SEAT,
+    MechanicalSystem,
+    assemble,
+)
 from afv_dynamics.model.params import N_WHEELS, ModelParams
 
 INPUT_MODES = ('full', 'paper')

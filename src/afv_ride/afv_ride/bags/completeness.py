@@ -35,6 +35,7 @@ class BagIncompleteError(BagError):
 @dataclass(frozen=True)
 class Completeness:
     """What a bag's metadata says about its completeness."""
+
     path: Path
     state: str | None               # None: the bag makes no claim
     samples_written: int | None
@@ -72,7 +73,8 @@ def _count(text: str | None) -> int | None:
 
 def bag_completeness(bag: str | Path) -> Completeness | None:
     """The mark of ``bag``; None if ``bag`` is not a bag directory with a ``metadata.yaml``
-    (a text file, or a killed bag that the readers refuse and ``daq recover`` repairs)."""
+    (a text file, or a killed bag that the readers refuse and ``daq recover`` repairs).
+    """
     path = Path(bag)
     meta = path / 'metadata.yaml'
     if not meta.is_file():

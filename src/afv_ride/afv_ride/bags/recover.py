@@ -192,7 +192,8 @@ def recover_bag(bag: str | Path) -> RecoveryReport:
             except EndOfFile:
                 pass  # end of the complete records; the rest is reported as bytes_lost
             except McapError as exc:
-                raise BagError(f'bag {path}: {mcap.name} is damaged before its end: {exc}') from None
+                raise BagError(f'bag {path}: {mcap.name} is damaged before its end: '
+                               f'{exc}') from None
         finally:
             writer.close()
     mcap.replace(original)

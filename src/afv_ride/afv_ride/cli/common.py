@@ -36,6 +36,6 @@ def print_table(rows: list[list[str]], header: list[str] | None = None) -> None:
     widths = [max(len(str(r[i])) for r in table) for i in range(len(table[0]))]
     for n, row in enumerate(table):
         print('  '.join(str(c).rjust(w) if n or not header else str(c).ljust(w)
-                        for c, w in zip(row, widths)).rstrip())
+                        for c, w in zip(row, widths, strict=False)).rstrip())
         if header and n == 0:
             print('  '.join('-' * w for w in widths))

@@ -36,12 +36,18 @@ def register(sub) -> None:
                      help='sample rate [Hz] of a file without a time column (paper: 100000)')
     imp.add_argument('--time-column', action='store_true',
                      help='the first column is time [s]; the acceleration is the last column '
-                          'unless --value-column says otherwise')
+                          'unless --value-column says otherwise. Without it (and without '
+                          '--value-column) the first column of a file of several columns is '
+                          'taken as time when the header names it (time, t, time_s, time [s], '
+                          'with or without #) or when it increases with a uniform step; the '
+                          'import says so on stderr and in the bag (time_column: detected)')
     imp.add_argument('--value-column', type=int, metavar='N',
                      help='0-based column of the acceleration. Without it: a one-column file '
-                          'is the acceleration (give --rate); with --time-column the last '
-                          'column is; a file of several columns needs --time-column and/or '
-                          '--value-column (refused otherwise)')
+                          'is the acceleration (give --rate); with --time-column, or a first '
+                          'column detected as time, the last column is; any other file of '
+                          'several columns needs --time-column and/or --value-column (refused '
+                          'otherwise). With --value-column and --rate the first column is not '
+                          'read as time')
     imp.add_argument('--units', default='m/s2', choices=['m/s2', 'g', 'V'],
                      help='units of the acceleration column (default m/s2)')
     imp.add_argument('--sensitivity-mv-per-g', type=float, metavar='X',
@@ -51,7 +57,8 @@ def register(sub) -> None:
                           'larger |value| is refused with its line. Without it, values beyond '
                           'any accelerometer (2e6 m/s^2, about 200000 g) are refused')
     imp.add_argument('--cutoff-hz', type=float, default=100.0,
-                     help='zero-phase Butterworth low-pass cut-off [Hz] (default 100, as the paper)')
+                     help='zero-phase Butterworth low-pass cut-off [Hz] (default 100, as the '
+                          'paper)')
     imp.add_argument('--order', type=int, default=4, help='Butterworth order (default 4)')
     imp.add_argument('--publish-rate-hz', type=float, default=1000.0,
                      help='rate of the Imu messages in the bag [Hz] (default 1000)')
@@ -110,6 +117,7 @@ def register(sub) -> None:
 def run_import(args: argparse.Namespace) -> int:
     """Import; SIGINT/SIGTERM stop it between two messages (afv_ride.daq.stopping).
 
+    A first column detected as time is said in one line on stderr (and in the bag).
     Interrupted: one line on stderr (samples written of expected, the bag, what to do),
     the bag closed and marked ``completeness: interrupted`` (with ``--json`` its report is
     printed too), exit status 130 for SIGINT and SIGTERM alike (one convention for every
@@ -118,7 +126,8 @@ def run_import(args: argparse.Namespace) -> int:
     from afv_ride.daq import (DaqWarning, ImportInterrupted, ImportOptions, StopSignals,
                               import_recording)
     options = ImportOptions(
-        sample_rate_hz=args.rate, time_column=args.time_column, value_column=args.value_column,
+        sample_rate_hz=args.rate, time_column=True if args.time_column else None,
+        value_column=args.value_column,
         units=args.units, sensitivity_mv_per_g=args.sensitivity_mv_per_g,
         cutoff_hz=args.cutoff_hz, order=args.order, publish_rate_hz=args.publish_rate_hz,
         remove_offset=not args.keep_offset, sensor=args.sensor, location=args.location,
@@ -132,6 +141,9 @@ def run_import(args: argparse.Namespace) -> int:
             report = import_recording(args.file, args.out, options, should_stop=signals)
         except ImportInterrupted as exc:
             interrupted, report = exc, exc.report
+    if report is not None and report.time_column_note:
+        print(f'afv-ride daq import: {report.time_column_note} (detected; --value-column N '
+              '--rate HZ reads the file otherwise)', file=sys.stderr)
     for text in report.warnings if report is not None else ():
         print(f'afv-ride daq import: warning: {text}', file=sys.stderr)
     if interrupted is not None:

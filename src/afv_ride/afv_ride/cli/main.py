@@ -24,6 +24,7 @@ INTERRUPTED = 130
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMAND_MODULES = (
     'modes', 'freqresp', 'simulate', 'ride', 'daq', 'compare', 'seat_opt', 'ride_limit',
+    'sweep',
 )
 
 

@@ -1,7 +1,6 @@
 """``afv-ride modes``: natural frequencies, damping ratios and dominant dof."""
 from __future__ import annotations
 
-
 from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
 
 #: Table 4 labels of the paper -> our dof names (natural frequency "of each mass").

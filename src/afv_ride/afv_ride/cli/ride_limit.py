@@ -75,8 +75,15 @@ def register(sub) -> None:
 def build_case(args):
     """The case the options describe, validated (errors name the options)."""
     from afv_terrain.profiles.iso8608 import ROAD_CLASSES
-    from afv_terrain.ride_limits import (ObstacleCase, PeakFilter, RandomRoad, RandomRoadCase,
-                                         SpeedScan, VehicleSpec, parse_criterion)
+    from afv_terrain.ride_limits import (
+        ObstacleCase,
+        PeakFilter,
+        RandomRoad,
+        RandomRoadCase,
+        SpeedScan,
+        VehicleSpec,
+        parse_criterion,
+    )
     from afv_terrain.ride_limits.random_road import DEFAULT_POINTS
 
     vehicle = VehicleSpec(preset=args.preset, input_mode=args.input_mode,

@@ -60,10 +60,9 @@ a wrong field count, a non-finite value, two spaces between fields, ...) is
 decoded and parsed again by the careful line-by-line reader
 (:func:`_parse_block`, ``numpy.loadtxt`` per block and per line), which either
 reads it (blank lines, irregular whitespace) or raises the error naming the
-line. Files the fast parser cannot cut into lines the same way (UTF-16, lone
-carriage returns ending the header lines, whitespace other than one space or one tab
-between the fields of the first data line) and installations without pyarrow
-use the careful reader throughout.
+line. Files the fast parser cannot read the same way (UTF-16, whitespace other than
+one space or one tab between the fields of the first data line) and installations
+without pyarrow use the careful reader throughout.
 
 :func:`scan_file` makes the first, validating pass (bounded memory; ``on_values``
 receives each block of acceleration values, e.g. to keep them for a second pass);
@@ -89,7 +88,7 @@ from afv_ride.daq.errors import DaqFileError, DaqWarning
 DEFAULT_BLOCK_LINES = 100_000
 QUOTE_LIMIT = 80            # characters of a line or value quoted in a message
 #: bytes of text per chunk of the fast parser (a chunk ends at a line end)
-FAST_BLOCK_BYTES = 4 << 20
+FAST_BLOCK_BYTES = 1 << 20
 #: chunks parsed at the same time (worker threads); each holds about 3x its bytes
 FAST_WORKERS = max(1, min(2, os.cpu_count() or 1))
 
@@ -238,15 +237,13 @@ def detect_layout(path: str | Path, max_header_lines: int = 10_000) -> FileLayou
                     _decimal_comma(t) or _all_numbers([t]) for t in fields):
                 comma_line = number
             previous = (number, line.strip())
-        newlines = f.newlines
     if candidate is not None:
         first, separator, columns = candidate
         layout = FileLayout(path, first - 1, separator, columns, first, tuple(numeric_headers),
                             encoding, integers)
         if candidate_header is not None:
             layout.header_line, layout.header_text = candidate_header
-        lone_cr = newlines == '\r' or (isinstance(newlines, tuple) and '\r' in newlines)
-        if encoding == 'utf-8-sig' and not lone_cr:
+        if encoding == 'utf-8-sig':
             layout.fast_delimiter = _fast_delimiter(separator, columns, candidate_text)
             if layout.fast_delimiter is not None:
                 layout.data_offset = _data_offset(path, layout.header_lines)
@@ -279,15 +276,28 @@ def _fast_delimiter(separator: str | None, columns: int, first_line: str) -> str
     return None
 
 
+_LINE_END = re.compile(rb'\r\n|\r|\n')     # text mode's line ends, in this order
+
+
 def _data_offset(path: Path, header_lines: int) -> int:
-    """Byte offset of the first line after ``header_lines`` lines (and a UTF-8 BOM)."""
+    """Byte offset of the line after ``header_lines`` lines (and a UTF-8 BOM).
+
+    Lines end as in text mode, where the header was counted: LF, CRLF or a lone CR.
+    """
     with path.open('rb') as f:
-        if f.read(3) != _UTF8_BOM:
-            f.seek(0)
-        for _ in range(header_lines):
-            if not f.readline():
-                break
-        return f.tell()
+        data = f.read(1 << 16)
+        start = len(_UTF8_BOM) if data.startswith(_UTF8_BOM) else 0
+        position, lines = start, 0
+        while lines < header_lines:
+            match = _LINE_END.search(data, position)
+            if match is not None and (match.end() < len(data) or match.group() == b'\n'):
+                position, lines = match.end(), lines + 1
+                continue
+            more = f.read(1 << 16)          # a line end not seen, or a CR that may be a CRLF
+            if not more:
+                return match.end() if match is not None else len(data)
+            data += more
+        return position
 
 
 def _parse_lines(lines: list[str], separator: str | None, columns: int) -> np.ndarray:
@@ -307,11 +317,13 @@ def _parse_lines(lines: list[str], separator: str | None, columns: int) -> np.nd
 
 def _parses(text: str) -> bool:
     """``text`` is one number for the block parser (``numpy.loadtxt``)."""
+    if not text.strip():
+        return False            # (loadtxt would also warn that it found no data)
     try:
         _parse_lines([text], None, 1)
     except ValueError:
         return False
-    return bool(text.strip())
+    return True
 
 
 def _bad_line(path: Path, number: int, line: str, layout: FileLayout) -> DaqFileError:
@@ -434,7 +446,8 @@ def _chunks(layout: FileLayout, block_bytes: int) -> Iterator[bytes | memoryview
             yield memoryview(data)[:end] if end < len(data) else data
 
 
-Block = tuple[list[np.ndarray], np.ndarray, int]     # (one array per column, line numbers, blanks)
+# one array per column, the line numbers (an array, or a range: no blank lines), blank lines
+Block = tuple[list[np.ndarray], np.ndarray | range, int]
 
 
 def _careful_block(layout: FileLayout, lines: list[str], first: int) -> Block:
@@ -480,7 +493,7 @@ def _iter_fast(layout: FileLayout, block_lines: int, on_bytes: Callable[[int], N
                 rows = len(columns[0])
                 for i in range(0, rows, block_lines):
                     n = min(block_lines, rows - i)
-                    yield [c[i:i + n] for c in columns], np.arange(first, first + n), 0
+                    yield [c[i:i + n] for c in columns], range(first, first + n), 0
                     first += n
         finally:
             for _, parsed in pending:
@@ -498,7 +511,7 @@ def iter_raw_blocks(layout: FileLayout, block_lines: int = DEFAULT_BLOCK_LINES,
     time where it can (module docstring), the careful reader otherwise.
     """
     for columns, numbers, blanks in _iter_blocks(layout, block_lines, on_bytes, block_bytes):
-        yield np.column_stack(columns), numbers, blanks
+        yield np.column_stack(columns), np.asarray(numbers), blanks
 
 
 def _iter_blocks(layout: FileLayout, block_lines: int = DEFAULT_BLOCK_LINES,
@@ -561,7 +574,7 @@ class _FlatRuns:
             self.runs.append((self.line, self.length, self.value))
         self.value = None
 
-    def add(self, x: np.ndarray, numbers: np.ndarray, high: float | None = None,
+    def add(self, x: np.ndarray, numbers: np.ndarray | range, high: float | None = None,
             low: float | None = None) -> None:
         """Feed the next block ``x`` (its ``numbers``; ``high``/``low``: its max/min if known).
 

@@ -13,16 +13,20 @@ is -6 dB at the new Nyquist frequency and attenuates by more than 55 dB from
 publication rate is only partly suppressed, which the low-pass covers when
 ``cutoff_hz`` is well below it, as with the default 100 Hz at 1 kHz).
 
-Streaming: both operations act locally, so :func:`overlapped` applies them to
-blocks of a long recording with enough overlap on each side and keeps only the
-middle of each block. For the FIR resampler the result is the in-memory one (up
-to rounding); for the IIR filter the difference is the filter's transient after
-``filter_padding`` samples, well below 1e-9 of the signal with the default pad.
+Streaming: both operations act locally, so :func:`condition_blocks` applies them
+to overlapping windows of a long recording (``filter_padding`` plus
+``resample_padding`` on each side) and keeps only the middle of each. For the FIR
+resampler the result is the in-memory one (up to rounding); for the IIR filter the
+difference is the filter's transient after ``filter_padding`` samples, well below
+1e-9 of the signal with the default pad. The windows are independent, so several
+can be conditioned at once (``workers``).
 """
 from __future__ import annotations
 
+import collections
 import math
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import cached_property
@@ -131,6 +135,38 @@ def output_length(n: int, conditioning: Conditioning) -> int:
     return -(-n * up // down)
 
 
+def _windows(blocks: Iterable[np.ndarray], *, pad: int, step: int,
+             ) -> Iterator[tuple[np.ndarray, int, int | None]]:
+    """Overlapping windows of a stream: ``(window, start of its own part, length or None)``.
+
+    Each window covers ``step`` new samples (its own part; None: all the rest, at the end)
+    plus ``pad`` samples on each side where there are any. Windows are independent
+    arrays (views of buffers that are never written again).
+    """
+    buffer = np.empty(0)
+    buffer_start = 0           # global index of buffer[0]
+    position = 0               # next global input index to emit output for
+    for block in blocks:
+        buffer = np.concatenate((buffer, np.asarray(block, dtype=float)))
+        while buffer_start + len(buffer) >= position + step + pad:
+            window_start = max(0, position - pad)
+            yield (buffer[window_start - buffer_start:position + step + pad - buffer_start],
+                   position - window_start, step)
+            position += step
+            drop = max(0, position - pad) - buffer_start
+            buffer = buffer[drop:]
+            buffer_start += drop
+    if buffer_start + len(buffer) > position:
+        window_start = max(0, position - pad)
+        yield buffer[window_start - buffer_start:], position - window_start, None
+
+
+def _own_part(out: np.ndarray, start: int, length: int | None, up: int, down: int
+              ) -> np.ndarray:
+    begin = start * up // down
+    return out[begin:] if length is None else out[begin:begin + length * up // down]
+
+
 def overlapped(blocks: Iterable[np.ndarray], func: Callable[[np.ndarray], np.ndarray], *,
                pad: int, step: int, up: int = 1, down: int = 1) -> Iterator[np.ndarray]:
     """Apply a local operation ``func`` (``len(out) = ceil(len(in) * up / down)``) block-wise.
@@ -141,35 +177,43 @@ def overlapped(blocks: Iterable[np.ndarray], func: Callable[[np.ndarray], np.nda
     """
     if step % down or pad % down or step <= 0 or pad < 0:
         raise DaqError(f'step {step} and pad {pad} must be multiples of down={down}, step > 0')
-    buffer = np.empty(0)
-    buffer_start = 0           # global index of buffer[0]
-    position = 0               # next global input index to emit output for
-    for block in blocks:
-        buffer = np.concatenate((buffer, np.asarray(block, dtype=float)))
-        while buffer_start + len(buffer) >= position + step + pad:
-            window_start = max(0, position - pad)
-            window = buffer[window_start - buffer_start:position + step + pad - buffer_start]
-            out = func(window)
-            offset = (position - window_start) * up // down
-            yield out[offset:offset + step * up // down]
-            position += step
-            drop = max(0, position - pad) - buffer_start
-            buffer = buffer[drop:]
-            buffer_start += drop
-    if buffer_start + len(buffer) > position:
-        window_start = max(0, position - pad)
-        out = func(buffer[window_start - buffer_start:])
-        yield out[(position - window_start) * up // down:]
+    for window, start, length in _windows(blocks, pad=pad, step=step):
+        yield _own_part(func(window), start, length, up, down)
 
 
 def condition_blocks(blocks: Iterable[np.ndarray], conditioning: Conditioning,
-                     step: int = 1 << 20) -> Iterator[np.ndarray]:
-    """The chain on a stream of blocks (bounded memory); same result as :func:`condition`."""
+                     step: int = 1 << 20, workers: int = 1) -> Iterator[np.ndarray]:
+    """The chain on a stream of blocks (bounded memory); same result as :func:`condition`.
+
+    Each window gets the low-pass and then the resampler, with both paddings (the
+    low-pass transient stays out of what the resampler's kept outputs depend on), so
+    windows are independent: ``workers`` > 1 conditions that many at a time in threads
+    (scipy's filters release the GIL), at most ``workers + 1`` windows ahead.
+    """
     up, down = conditioning.ratio
     step = max(down, step // down * down)
+    pad = -(-(conditioning.filter_padding + conditioning.resample_padding) // down) * down
     centred = (np.asarray(b, dtype=float) - conditioning.offset for b in blocks)
-    pad = conditioning.filter_padding
-    filtered = overlapped(centred, lambda w: lowpass(w, conditioning), pad=pad, step=step)
-    rpad = conditioning.resample_padding
-    yield from overlapped(filtered, lambda w: resample(w, conditioning), pad=rpad, step=step,
-                          up=up, down=down)
+
+    def chain(window: np.ndarray) -> np.ndarray:
+        return resample(lowpass(window, conditioning), conditioning)
+
+    windows = _windows(centred, pad=pad, step=step)
+    if workers <= 1:
+        for window, start, length in windows:
+            yield _own_part(chain(window), start, length, up, down)
+        return
+    pending: collections.deque = collections.deque()
+    with ThreadPoolExecutor(workers, thread_name_prefix='afv-daq-condition') as pool:
+        try:
+            for window, start, length in windows:
+                pending.append((pool.submit(chain, window), start, length))
+                if len(pending) > workers:
+                    done, start, length = pending.popleft()
+                    yield _own_part(done.result(), start, length, up, down)
+            while pending:
+                done, start, length = pending.popleft()
+                yield _own_part(done.result(), start, length, up, down)
+        finally:
+            for done, _, _ in pending:
+                done.cancel()

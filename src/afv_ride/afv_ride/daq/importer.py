@@ -6,11 +6,11 @@ what it refuses), validates and finds the sample rate, the mean (offset) and the
 clipping, and keeps the acceleration values as raw float64 in an anonymous temporary
 file (8 bytes per sample, beside the bag; gone when the import ends, however it ends);
 pass 2 reads them back, converts to m/s^2, removes the offset, low-passes
-(zero-phase), resamples to the publication rate (in a worker thread: scipy releases
-the GIL) and writes ``sensor_msgs/Imu`` on ``/daq/seat/imu`` (vertical acceleration in
-``linear_acceleration.z``, orientation and angular velocity marked unknown with
-covariance[0] = -1, frame ``crew_seat``, header stamp = log time = recording start +
-sample time; serialized a block at a time, :mod:`.imu_records`). The recording's
+(zero-phase), resamples to the publication rate and writes ``sensor_msgs/Imu`` on
+``/daq/seat/imu`` (vertical acceleration in ``linear_acceleration.z``, orientation and
+angular velocity marked unknown with covariance[0] = -1, frame ``crew_seat``, header
+stamp = log time = recording start + sample time; serialized and written
+:data:`WRITE_BATCH` messages at a time, :mod:`.imu_records`). The recording's
 provenance and processing go into the bag's custom data, with how the time column
 was chosen (``time_column``: ``given``, ``detected`` with ``time_column_note``
 saying why, or ``none``).
@@ -33,13 +33,12 @@ from __future__ import annotations
 
 import json
 import math
-import queue
+import os
 import shutil
 import sys
 import tempfile
-import threading
 import warnings
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -67,6 +66,10 @@ MAX_SAMPLE_RATE_HZ = 10e6
 MAX_ACCELERATION_M_S2 = 2e6
 #: ROS 2 time (builtin_interfaces/Time) keeps seconds in an int32: the last stamp a bag can hold
 MAX_STAMP_NS = (2**31 - 1) * 1_000_000_000
+#: messages serialized and written at once (a signal waits at most this many)
+WRITE_BATCH = 1024
+#: conditioning windows processed at once, in threads (scipy releases the GIL)
+CONDITION_WORKERS = max(1, min(2, os.cpu_count() or 1))
 
 
 @dataclass
@@ -331,53 +334,6 @@ def _spilled(spill, count: int, step: int) -> Iterator[np.ndarray]:
         count -= n
 
 
-_END = object()
-
-
-def in_background(items: Iterable, depth: int = 2, name: str = 'afv-daq-condition'
-                  ) -> Iterator:
-    """Iterate ``items`` in a worker thread, at most ``depth`` items ahead of the caller.
-
-    For numpy/scipy work, which releases the GIL, while the caller runs Python (the
-    writing). An exception of the worker is raised in the caller; when the caller stops
-    early (error, interrupt), the worker stops at its next item and is joined.
-    """
-    ready: queue.Queue = queue.Queue(maxsize=depth)
-    stop = threading.Event()
-
-    def put(item) -> bool:
-        while not stop.is_set():
-            try:
-                ready.put(item, timeout=0.05)
-                return True
-            except queue.Full:
-                continue
-        return False
-
-    def work() -> None:
-        try:
-            for item in items:
-                if not put((item, None)):
-                    return
-            put((_END, None))
-        except BaseException as exc:   # noqa: BLE001 - handed to the caller, raised there
-            put((None, exc))
-
-    worker = threading.Thread(target=work, name=name, daemon=True)
-    worker.start()
-    try:
-        while True:
-            item, exc = ready.get()
-            if exc is not None:
-                raise exc
-            if item is _END:
-                return
-            yield item
-    finally:
-        stop.set()
-        worker.join()
-
-
 def _write_messages(writer: BagWriter, scan: ascii_file.ScanResult, conditioning: Conditioning,
                     options: ImportOptions, scale: float, first_ns: int, publish_rate: float,
                     spill, size: int, on_bytes: Callable[[int], None],
@@ -390,26 +346,28 @@ def _write_messages(writer: BagWriter, scan: ascii_file.ScanResult, conditioning
     def values() -> Iterator[np.ndarray]:
         for block in _spilled(spill, count, step):
             on_bytes(size * len(block) / count)         # progress: file bytes' worth
-            yield block * scale
+            yield block * scale if scale != 1.0 else block
 
     records = ImuRecords(options.frame_id)
     published = 0
-    for block in in_background(condition_blocks(values(), conditioning, step=step)):
-        # the stop is asked for before each message, as if they were written one by one
-        stop = None
-        n = len(block)
-        for i in range(n):
-            stop = should_stop(published + i)
+    for block in condition_blocks(values(), conditioning, step=step,
+                                  workers=CONDITION_WORKERS):
+        for start in range(0, len(block), WRITE_BATCH):
+            part = block[start:start + WRITE_BATCH]
+            # the stop is asked for before each message, as if they were written one by one
+            stop, n = None, len(part)
+            for i in range(n):
+                stop = should_stop(published + i)
+                if stop:
+                    n = i
+                    break
+            # stamps as round(k * 1e9 / rate) (np.rint rounds half to even, as round does)
+            stamps = first_ns + np.rint(np.arange(published, published + n) * 1e9
+                                        / publish_rate).astype(np.int64)
+            if n:
+                writer.write_block(options.topic, stamps, records.block(stamps, part[:n]),
+                                   records.size)
+            published += n
             if stop:
-                n = i
-                break
-        # stamps as round(k * 1e9 / rate) (np.rint rounds half to even, as round does)
-        stamps = first_ns + np.rint(np.arange(published, published + n) * 1e9
-                                    / publish_rate).astype(np.int64)
-        if n:
-            writer.write_block(options.topic, stamps, records.block(stamps, block[:n]),
-                               records.size)
-        published += n
-        if stop:
-            return published, stop
+                return published, stop
     return published, None

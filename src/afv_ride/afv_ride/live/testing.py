@@ -30,6 +30,7 @@ class Received:
 
     server_info: dict | None = None
     channels: dict[str, dict] = field(default_factory=dict)          # topic -> advertised
+    unadvertised: set[int] = field(default_factory=set)             # channel ids withdrawn
     messages: dict[str, list[tuple[int, bytes]]] = field(default_factory=dict)  # (time, data)
     times: list[int] = field(default_factory=list)
     closed: bool = False
@@ -50,8 +51,9 @@ class FoxgloveTestClient:
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, receive_buffer_bytes)
         sock.settimeout(timeout)
         sock.connect((host.strip('[]'), int(port)))
+        # legacy=True: the connection is closed by close(), not by a with block
         self.ws: ClientConnection = connect(url, sock=sock, subprotocols=[SUBPROTOCOL],
-                                            open_timeout=timeout, max_size=None)
+                                            open_timeout=timeout, max_size=None, legacy=True)
         self.got = Received()
         self._lock = threading.Lock()
         self._subscriptions: dict[int, str] = {}
@@ -69,10 +71,8 @@ class FoxgloveTestClient:
                 elif op == 'advertise':
                     for channel in message['channels']:
                         self.got.channels[channel['topic']] = channel
-                elif op == 'unadvertise':
-                    gone = set(message['channelIds'])
-                    self.got.channels = {t: c for t, c in self.got.channels.items()
-                                         if c['id'] not in gone}
+                elif op == 'unadvertise':       # kept in channels: what was served
+                    self.got.unadvertised.update(message['channelIds'])
             return
         if frame[0] == OP_MESSAGE_DATA:
             subscription, log_time = struct.unpack_from('<IQ', frame, 1)

@@ -55,6 +55,8 @@ HOUSEKEEPING_PERIOD_S = 0.05
 #: A topic no viewer has wanted for this long (steady s) is unsubscribed: a viewer that left
 #: leaves no work behind (the grace spares a viewer that re-subscribes at once).
 UNSUBSCRIBE_AFTER_S = 2.0
+#: Stands for the subscription of a topic taken from the recorder (:meth:`take_from`).
+TAPPED = 'tapped from the recorder'
 
 
 def live_qos(offered) -> QoSProfile:
@@ -110,6 +112,9 @@ class LiveViewNode(Node):
         self._live_subs: dict[str, object] = {}
         self._unwanted_since: dict[str, float] = {}
         self._failed: set[str] = set()
+        self._recorder = None
+        self._tappable: frozenset[str] = frozenset()
+        self._tapped: dict[str, object] = {}      # topic -> channel, fed by the recorder
         #: Messages handed to the server per topic (while a viewer was subscribed).
         self.forwarded: dict[str, int] = {}
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -136,9 +141,12 @@ class LiveViewNode(Node):
         """Advertise every new topic (and follow /clock for the time axis)."""
         if not self.context.ok():
             return
+        recorded = set() if self._recorder is None else set(self._recorder.recorded_topics)
         for topic, types in self.get_topic_names_and_types():
             if topic in self._served or topic in self._failed:
                 continue
+            if topic in self._tappable and topic not in recorded:
+                continue        # the recorder will record it: serve it from there, soon
             if (self._wanted and topic not in self._wanted) or topic in IGNORED_TOPICS:
                 continue
             if len(types) != 1:
@@ -158,10 +166,34 @@ class LiveViewNode(Node):
             if topic == graph_topics.CLOCK:
                 self._subscribe(topic)     # the time axis, with or without a viewer
 
+    def take_from(self, recorder, recorded_topics) -> None:
+        """Forward what ``recorder`` (in the same executor) receives on ``recorded_topics``
+        (what it is told to record) instead of subscribing to them a second time: one
+        delivery per message, not two.
+        """
+        self._recorder = recorder
+        self._tappable = frozenset(recorded_topics)
+        recorder.tap = self._on_recorded
+
+    def _on_recorded(self, topic: str, data: bytes) -> None:
+        channel = self._tapped.get(topic)
+        if channel is None:
+            return
+        if topic == graph_topics.CLOCK:
+            self._on_clock(channel, data)
+        elif channel.has_sinks():
+            channel.log(data, log_time=self.live_clock.graph_ns)
+            self.forwarded[topic] += 1
+
     def _subscribe(self, topic: str) -> None:
-        offered = [p.qos_profile for p in self.get_publishers_info_by_topic(topic)]
         channel = self.server.advertise(topic, self._served[topic])
         self.forwarded.setdefault(topic, 0)
+        if self._recorder is not None and topic in self._recorder.recorded_topics:
+            self._tapped[topic] = channel
+            self._live_subs[topic] = TAPPED
+            self.get_logger().info(f'serving {topic} ({self._served[topic]}, as recorded)')
+            return
+        offered = [p.qos_profile for p in self.get_publishers_info_by_topic(topic)]
         if topic == graph_topics.CLOCK:
             callback = self._clock_callback(channel)
         else:
@@ -181,19 +213,19 @@ class LiveViewNode(Node):
         return forward
 
     def _clock_callback(self, channel):
-        def on_clock(data: bytes) -> None:
-            try:
-                due = self.live_clock.on_clock(clock_ns_from_cdr(data))
-            except ValueError as exc:
-                self.get_logger().warning(f'{graph_topics.CLOCK}: {exc}',
-                                          throttle_duration_sec=5.0)
-                return
-            if channel.has_sinks():
-                channel.log(data, log_time=self.live_clock.graph_ns)
-                self.forwarded[graph_topics.CLOCK] += 1
-            if due is not None:
-                self.server.broadcast_time(due)
-        return on_clock
+        return lambda data: self._on_clock(channel, data)
+
+    def _on_clock(self, channel, data: bytes) -> None:
+        try:
+            due = self.live_clock.on_clock(clock_ns_from_cdr(data))
+        except ValueError as exc:
+            self.get_logger().warning(f'{graph_topics.CLOCK}: {exc}', throttle_duration_sec=5.0)
+            return
+        if channel.has_sinks():
+            channel.log(data, log_time=self.live_clock.graph_ns)
+            self.forwarded[graph_topics.CLOCK] += 1
+        if due is not None:
+            self.server.broadcast_time(due)
 
     def _housekeeping(self) -> None:
         wanted = self.server.subscribed_topics()
@@ -204,7 +236,11 @@ class LiveViewNode(Node):
         for topic in set(self._live_subs) - wanted - {graph_topics.CLOCK}:
             since = self._unwanted_since.setdefault(topic, now)
             if now - since >= UNSUBSCRIBE_AFTER_S:
-                self.destroy_subscription(self._live_subs.pop(topic))
+                subscription = self._live_subs.pop(topic)
+                if subscription is TAPPED:
+                    del self._tapped[topic]
+                else:
+                    self.destroy_subscription(subscription)
                 del self._unwanted_since[topic]
                 self.get_logger().info(f'no viewer for {topic}: unsubscribed')
         for topic in wanted:
@@ -225,7 +261,8 @@ class LiveViewNode(Node):
         """
         wanted = self.server.subscribed_topics() & set(self._served)
         return bool(wanted) and all(
-            topic in self._live_subs and self._live_subs[topic].get_publisher_count()
+            topic in self._live_subs and (self._live_subs[topic] is TAPPED
+                                          or self._live_subs[topic].get_publisher_count())
             for topic in wanted)
 
     def close(self) -> None:

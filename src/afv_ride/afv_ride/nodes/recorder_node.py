@@ -143,6 +143,9 @@ class RecorderNode(Node):
         self._recording: dict[str, object] = {}
         self._failed: set[str] = set()
         self._counts: dict[str, int] = {}
+        #: Called with (topic, bytes) after each message is written: the composed graph's live
+        #: view takes what the recorder receives instead of subscribing a second time.
+        self.tap = None
         # Progress on /diagnostics (as ROS drivers report): what is in the bag so far.
         self._status_pub = self.create_publisher(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS,
                                                  topics.STATUS)
@@ -239,6 +242,8 @@ class RecorderNode(Node):
             self.get_logger().error(f'{topic}: message not written: {exc}')
             return
         self._counts[topic] += 1
+        if self.tap is not None:
+            self.tap(topic, data)
 
     def _publish_status(self) -> None:
         """The messages written per topic, on /diagnostics (each period: late joiners too)."""

@@ -60,6 +60,7 @@ from afv_terrain.pacing import (
     Tick,
     check_mode,
     stamp_origin_ns,
+    tick_period_s,
 )
 from afv_terrain.profiles import PROFILE_NAMES
 from afv_terrain.profiles.iso8608 import ROAD_CLASSES
@@ -229,27 +230,31 @@ class TerrainNode(Node):
 
     def _start_stream(self) -> None:
         run = self._run
-        origin = stamp_origin_ns(self._mode, run.sample_rate, self._last_stamp_ns,
-                                 self.get_clock().now().nanoseconds)
         if self._mode == 'fast' and self._clock_publisher is None:
             self._clock_publisher = self.create_publisher(ClockMsg, topics.CLOCK, topics.CLOCK_QOS)
         self._names = wheel_names(run.sampler.wheel_count)
         values = {**run.start_values(), 'mode': self._mode}
-        self._status_publisher.publish(status_message(origin, 'started', values))
         self.get_logger().info(f'streaming {run.profile.name} at {run.settings.speed_kmh:g} km/h, '
                                f'{values["samples"]} samples, {self._mode} mode')
-        # The timer is created right after the pacer's start, so its ticks fall just after the
-        # pacer's wake times (the due times of the batch boundaries).
-        self._pacer = Pacer(self._mode, run.sample_rate, run.sample_count, self._throttle(),
-                            start_ns=self._steady.now().nanoseconds, stamp_origin_ns=origin)
-        self._make_timer()
-        self._on_tick()     # sample 0 is due now
+        # The run starts when the timer's grid does (making a timer takes ~0.2 ms here), so
+        # that its ticks fall just after the pacer's wake times; the stamp origin is the node
+        # clock at that instant. The log line above (slow: ms) comes before; the status after,
+        # before the first sample.
+        throttle = self._throttle()
+        self._make_timer(tick_period_s(self._mode, run.sample_rate, throttle))
+        steady_ns, clock_ns = self._steady.now().nanoseconds, self.get_clock().now().nanoseconds
+        start_ns = steady_ns + self._timer.time_until_next_call() - self._timer.timer_period_ns
+        origin = stamp_origin_ns(self._mode, run.sample_rate, self._last_stamp_ns,
+                                 clock_ns - (steady_ns - start_ns))
+        self._pacer = Pacer(self._mode, run.sample_rate, run.sample_count, throttle,
+                            start_ns=start_ns, stamp_origin_ns=origin)
+        self._status_publisher.publish(status_message(origin, 'started', values))
+        self._on_tick()     # sample 0 (and whatever fell due meanwhile) now
 
-    def _make_timer(self) -> None:
+    def _make_timer(self, period_s: float) -> None:
         self._drop_timer()
         self._retime = False
-        self._timer = self.create_timer(self._pacer.tick_period_s, self._on_tick,
-                                        clock=self._steady)
+        self._timer = self.create_timer(period_s, self._on_tick, clock=self._steady)
 
     def _drop_timer(self) -> None:
         if self._timer is not None:
@@ -267,7 +272,7 @@ class TerrainNode(Node):
         if tick.wake_ns is None:
             self._finish()
         elif self._retime:
-            self._make_timer()
+            self._make_timer(self._pacer.tick_period_s)
 
     def _publish(self, tick: Tick) -> None:
         inputs = self._run.sampler.sample_indices(tick.first, tick.count, self._run.sample_rate)

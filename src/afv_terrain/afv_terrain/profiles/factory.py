@@ -16,7 +16,8 @@ def _bump(amplitude: float = 0.15, wavelength: float = 4.0, start: float = 0.0) 
 
 def _csv(path: str = '') -> RoadProfile:
     if not str(path):
-        raise ProfileError('csv: path: expected the path of a CSV profile file, got an empty string')
+        raise ProfileError('csv: path: expected the path of a CSV profile file, got an empty '
+                           'string')
     return load_csv_profile(path)
 
 

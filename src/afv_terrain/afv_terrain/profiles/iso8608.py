@@ -121,7 +121,8 @@ class Iso8608Road(RoadProfile):
         self.amplitudes = np.sqrt(2.0 * power)                               # m
         self.phases = np.random.default_rng(self.seed).uniform(0.0, 2.0 * math.pi, index.size)
 
-        # irfft on N points: bin k holds N/2 a_k e^{i phi_k}, giving sum_k a_k cos(2 pi n_k x + phi_k).
+        # irfft on N points: bin k holds N/2 a_k e^{i phi_k}, giving
+        # sum_k a_k cos(2 pi n_k x + phi_k).
         points = 1 << max(int(math.ceil(math.log2(self.length / spacing))),
                           int(math.ceil(math.log2(2 * last + 2))))
         spectrum = np.zeros(points // 2 + 1, dtype=complex)
@@ -148,8 +149,9 @@ class Iso8608Road(RoadProfile):
         return np.cos(angle) @ self.amplitudes
 
     def describe(self) -> dict[str, str]:
+        rms_m = band_rms(self.road_class.displacement_psd_n0, self.band, self.waviness)
         return {'profile': self.name, 'road_class': self.road_class.letter,
                 'Gd_n0_m3': f'{self.road_class.displacement_psd_n0:g}',
                 'seed': str(self.seed), 'length_m': f'{self.length:g}',
                 'band_cycles_per_m': f'{self.band[0]:g}..{self.band[1]:g}',
-                'rms_m': f'{band_rms(self.road_class.displacement_psd_n0, self.band, self.waviness):.6g}'}
+                'rms_m': f'{rms_m:.6g}'}

@@ -14,12 +14,23 @@ vehicle's responses (:mod:`.vehicle`).
 Lives in afv_terrain (not afv_ride) so that afv_seat_opt can optimise a seat for its limit
 (dependency direction afv_dynamics <- afv_terrain <- afv_seat_opt <- afv_ride).
 """
-from .criteria import (CRITERIA, INCH, STANDARD_GRAVITY, Criterion, RideLimitError,
-                       parse_criterion)
-from .obstacle import (ObstacleCase, ObstacleRecord, ObstacleRun, PeakFilter, obstacle_limit,
-                       obstacle_record)
-from .random_road import (RandomRoad, RandomRoadCase, RandomRoadFigures, random_road_figures,
-                          random_road_limit, seat_spectrum)
+from .criteria import CRITERIA, INCH, STANDARD_GRAVITY, Criterion, RideLimitError, parse_criterion
+from .obstacle import (
+    ObstacleCase,
+    ObstacleRecord,
+    ObstacleRun,
+    PeakFilter,
+    obstacle_limit,
+    obstacle_record,
+)
+from .random_road import (
+    RandomRoad,
+    RandomRoadCase,
+    RandomRoadFigures,
+    random_road_figures,
+    random_road_limit,
+    seat_spectrum,
+)
 from .scan import AT_LOWEST, CROSSED, NOT_REACHED, LimitResult, SpeedScan, find_limit
 from .vehicle import DisplacementSystem, VehicleSpec
 

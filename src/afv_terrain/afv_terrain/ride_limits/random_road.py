@@ -28,8 +28,14 @@ import numpy as np
 
 from afv_dynamics.comfort import absorbed_power_from_spectrum, weighted_rms_from_spectrum
 
-from ..profiles.iso8608 import (DEFAULT_BAND, REFERENCE_FREQUENCY, WAVINESS, band_rms,
-                                displacement_psd, road_class_by_letter)
+from ..profiles.iso8608 import (
+    DEFAULT_BAND,
+    REFERENCE_FREQUENCY,
+    WAVINESS,
+    band_rms,
+    displacement_psd,
+    road_class_by_letter,
+)
 from ..run import Limits
 from ..wheels import speed_from_kmh
 from .criteria import INCH, Criterion, RideLimitError, check_range

@@ -1,0 +1,161 @@
+"""afv-ride sweep: the CLI, a run killed and resumed, serial == a 2-worker Dask cluster."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from afv_ride.campaigns import FIGURE_COLUMNS
+from afv_ride.cli.main import main
+
+CAMPAIGN = {
+    'name': 'cli',
+    'axes': {'speed_kmh': [15, 35], 'road_class': ['C', 'E'], 'obstacle_height_m': [0.2],
+             'seat_stiffness': [30000, 90000]},
+    'limits': {'step_kmh': 10},
+    'run': {'batch_size': 4, 'points': 400},
+}
+
+
+def write(tmp_path, document, name='campaign.yaml'):
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(document), encoding='utf-8')
+    return path
+
+
+def sweep_json(capsys, *argv):
+    assert main(['sweep', *map(str, argv), '--json']) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_cli_writes_the_table_and_the_map(capsys, tmp_path):
+    path = write(tmp_path, CAMPAIGN)
+    out = tmp_path / 'out'
+    result = sweep_json(capsys, path, '--serial', '--out', out)
+    assert (result['cases'], result['run_now'], result['already_done']) == (12, 12, 0)
+    assert result['batches'] == 3 and result['executor'] == 'serial'
+    table = pq.read_table(out / 'results.parquet')
+    assert table.num_rows == 12 and table.column('case_index').to_pylist() == list(range(12))
+    assert {'speed_kmh', 'road_class', 'obstacle_height_m', 'seat_stiffness_n_m',
+            'weighted_rms_m_s2', 'vdv_m_s1_75', 'absorbed_power_w', 'peak_g',
+            'ride_limiting_speed_kmh'} <= set(table.column_names)
+    assert (out / 'mobility_map.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert result['png'] == str(out / 'mobility_map.png')
+    # Text output; a second run finds everything done.
+    assert main(['sweep', str(path), '--serial', '--out', str(out)]) == 0
+    text = capsys.readouterr().out
+    assert 'campaign cli: 12 cases, 12 already in' in text and '0 run now' in text
+
+
+@pytest.mark.parametrize('argv, message', [
+    (['--scheduler', 'localhost:8786'], '--scheduler: expected tcp://HOST:PORT'),
+    (['--workers', '0'], '--workers: expected an integer >= 1'),
+    (['--serial', '--workers', '2'], '--workers: applies to the local cluster'),
+    (['--batch-size', '0'], '--batch-size: expected an integer >= 1'),
+])
+def test_cli_option_errors(capsys, tmp_path, argv, message):
+    path = write(tmp_path, CAMPAIGN)
+    assert main(['sweep', str(path), '--out', str(tmp_path / 'o'), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith('afv-ride sweep: error: ') and message in err and '\n' not in err
+
+
+def test_cli_campaign_error_is_one_line(capsys, tmp_path):
+    path = write(tmp_path, {'axes': {'road_class': ['D'], 'seat_stifness': [1e4]}})
+    assert main(['sweep', str(path), '--serial', '--out', str(tmp_path / 'o')]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (f"afv-ride sweep: error: {path}: axes: unknown setting(s) 'seat_stifness' "
+                   "(did you mean 'seat_stiffness'?); expected one of speed_kmh, road_class, "
+                   'rms_elevation_m, obstacle_height_m, preset, input_mode, seat_stiffness, '
+                   'seat_damping, seat_x')
+
+
+def test_killed_campaign_resumes_to_the_one_pass_table(capsys, tmp_path):
+    # Obstacle limits (time-domain scans, ~0.1 s a vehicle-terrain pair), one case a batch:
+    # many parts, written one after another.
+    document = {'name': 'kill', 'axes': {'speed_kmh': [20, 40],
+                                         'obstacle_height_m': [0.15, 0.25, 0.35],
+                                         'seat_stiffness': [30000, 90000]},
+                'limits': {'step_kmh': 2.5}, 'run': {'batch_size': 1}}
+    path = write(tmp_path, document)
+    out = tmp_path / 'killed'
+    parts = out / 'parts'
+    env = dict(os.environ, PYTHONUNBUFFERED='1')
+    proc = subprocess.Popen([sys.executable, '-m', 'afv_ride.cli.main', 'sweep', str(path),
+                             '--serial', '--out', str(out)], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 60.0
+        while not (parts.is_dir() and list(parts.glob('part-*.parquet'))):
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, 'no part written in 60 s'
+            time.sleep(0.005)
+        proc.send_signal(signal.SIGKILL)
+        proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    written = len(list(parts.glob('part-*.parquet')))
+    assert 1 <= written < 12, f'{written} parts at the kill: the run was not interrupted'
+    assert not (out / 'results.parquet').exists()
+    resumed = sweep_json(capsys, path, '--serial', '--out', out)
+    assert resumed['already_done'] == written and resumed['run_now'] == 12 - written
+    one_pass = sweep_json(capsys, path, '--serial', '--out', tmp_path / 'one')
+    assert one_pass['run_now'] == 12
+    assert pq.read_table(out / 'results.parquet').equals(
+        pq.read_table(tmp_path / 'one' / 'results.parquet'))
+
+
+def test_serial_and_a_two_worker_dask_cluster_agree_bit_for_bit(capsys, tmp_path):
+    path = write(tmp_path, dict(CAMPAIGN, run={'batch_size': 2, 'points': 400}))
+    serial = sweep_json(capsys, path, '--serial', '--out', tmp_path / 'serial')
+    dask = sweep_json(capsys, path, '--workers', '2', '--out', tmp_path / 'dask')
+    assert dask['executor'] == 'local' and dask['workers'] == 2 and dask['run_now'] == 12
+    assert serial['run_now'] == 12
+    a = pq.read_table(tmp_path / 'serial' / 'results.parquet')
+    b = pq.read_table(tmp_path / 'dask' / 'results.parquet')
+    for name in FIGURE_COLUMNS:
+        left, right = a.column(name).to_pylist(), b.column(name).to_pylist()
+        assert left == right, name          # floats compared exactly (None where no figure)
+    assert a.equals(b)
+    assert sum(v is not None for v in a.column('ride_limiting_speed_kmh').to_pylist()) >= 2
+
+
+def test_scheduler_option_runs_on_an_existing_cluster_bound_to_the_loopback(capsys, tmp_path):
+    psutil = pytest.importorskip('psutil')
+    from distributed import LocalCluster
+
+    path = write(tmp_path, dict(CAMPAIGN, axes=dict(CAMPAIGN['axes'], obstacle_height_m=[])))
+    serial = sweep_json(capsys, path, '--serial', '--out', tmp_path / 'serial')
+    with LocalCluster(n_workers=1, threads_per_worker=1, host='127.0.0.1',
+                      dashboard_address='127.0.0.1:0', silence_logs=50) as cluster:
+        me = psutil.Process()
+        listening = [c.laddr for p in [me, *me.children(recursive=True)]
+                     for c in p.net_connections(kind='inet') if c.status == 'LISTEN']
+        assert listening and {a.ip for a in listening} == {'127.0.0.1'}, listening
+        remote = sweep_json(capsys, path, '--scheduler', cluster.scheduler_address, '--out',
+                            tmp_path / 'remote')
+    assert remote['executor'] == f'scheduler {cluster.scheduler_address}'
+    assert remote['workers'] == 1 and remote['run_now'] == serial['run_now'] == 8
+    assert pq.read_table(tmp_path / 'remote' / 'results.parquet').equals(
+        pq.read_table(tmp_path / 'serial' / 'results.parquet'))
+
+
+def test_unreachable_scheduler_is_one_line(capsys, tmp_path):
+    import socket
+    with socket.socket() as probe:             # a loopback port nobody listens on
+        probe.bind(('127.0.0.1', 0))
+        port = probe.getsockname()[1]
+    path = write(tmp_path, CAMPAIGN)
+    assert main(['sweep', str(path), '--scheduler', f'tcp://127.0.0.1:{port}', '--out',
+                 str(tmp_path / 'o'), '--connect-timeout', '1']) == 2
+    err = capsys.readouterr().err.strip()
+    assert '\n' not in err
+    assert err.startswith(f'afv-ride sweep: error: --scheduler: cannot reach the dask '
+                          f'scheduler at tcp://127.0.0.1:{port}')
