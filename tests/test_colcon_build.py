@@ -33,6 +33,10 @@ def test_colcon_build_installs_runnable_executables(tmp_path):
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     for package in ('afv_interfaces', *EXECUTABLES):
         assert (install / package / 'share' / package / 'package.xml').is_file()
+    # ros2 launch afv_ride ride.launch.xml finds it here (src/afv_ride/test/test_launch_file.py
+    # checks what it names), with the recorder's parameter file beside the others.
+    assert (install / 'afv_ride' / 'share' / 'afv_ride' / 'launch' / 'ride.launch.xml').is_file()
+    assert (install / 'afv_ride' / 'share' / 'afv_ride' / 'config' / 'recorder.yaml').is_file()
     for package, names in EXECUTABLES.items():
         for name in names:
             exe = install / package / 'lib' / package / name

@@ -24,10 +24,11 @@ from mcap.reader import make_reader
 from afv_ride.bags import BagWriter, read_custom_data, recover_bag
 from afv_ride.bags.messages import imu_bytes
 from afv_ride.cli.main import main
+from afv_ride.daq import importer
 
 RATE_HZ = 1000.0
 LINES = 400_000              # 400 s at 1 kHz: minutes of writing; the test stops it early
-CHUNK_BYTES = 64 * 1024      # the writer's chunk size: the .mcap grows by about this much
+CHUNK_BYTES = importer.CHUNK_BYTES   # the import's chunk size: the .mcap grows by this much
 DEADLINE_S = 180.0           # for evidence on a loaded machine (never a fixed sleep)
 
 

@@ -70,6 +70,9 @@ MAX_STAMP_NS = (2**31 - 1) * 1_000_000_000
 WRITE_BATCH = 1024
 #: conditioning windows processed at once, in threads (scipy releases the GIL)
 CONDITION_WORKERS = max(1, min(2, os.cpu_count() or 1))
+#: MCAP chunk of the import's bag: fewer chunk closes than the recorder's 64 KiB (a killed
+#: import is 'unfinished' whatever it loses; this is at most ~1500 messages of it)
+CHUNK_BYTES = 512 * 1024
 
 
 @dataclass
@@ -292,7 +295,7 @@ def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
     stop = should_stop(0)
     if stop:
         raise ImportInterrupted(path, stop)
-    writer = BagWriter(bag, custom_data=custom)
+    writer = BagWriter(bag, custom_data=custom, chunk_size_bytes=CHUNK_BYTES)
     try:
         published, stop = _write_messages(writer, scan, conditioning, options, scale,
                                           first_ns, publish_rate, spill, size, bar.update,
