@@ -14,14 +14,16 @@ Measured in the same run (min time and max peak RSS over ``--repeats`` fresh chi
 * import of the small and the large file (``--time-column``, progress bar off, 1 kHz bag);
 * ``numpy.loadtxt`` of the large file (the issue's baseline: the whole file in memory);
 * pyarrow alone: ``pyarrow.csv.open_csv`` streaming the large file (column types given,
-  1 MiB blocks, header lines skipped), every batch turned into numpy arrays: the C parser
-  with no checks, one thread parsing;
+  1 MiB blocks, header lines skipped, its default threads), every batch turned into numpy
+  arrays: the C parser with no checks;
 * where the time of the import goes: pass 1 alone (``ascii_file.scan_file``: read, parse,
   check, keep the values; no bag), conditioning alone (the same number of values through
   ``condition_blocks``, in memory), the rest (writing the bag, bookkeeping) by difference;
 * "in-memory": loadtxt + the same conditioning in one piece, what an unstreamed import holds.
 
-Prints throughput import / loadtxt and import / pyarrow, PASS/MISS (information only) for
+Prints throughput import / loadtxt and import / pyarrow, the CPU seconds of each row (all
+threads: the import parses and conditions in two threads, so an idle second core shows in
+its wall time, a busy machine does not), PASS/MISS (information only) for
 "import >= loadtxt in MB/s" (issue 11) and for "peak RSS grows < 1.5x when the file grows
 10x" (bounded memory), and the peak RSS ratios. MB = 10^6 bytes. Files are read from the
 page cache (they were just written); the 2 cores are shared, so timings are noisy: repeat.

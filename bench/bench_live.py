@@ -12,7 +12,7 @@ as-fast-as-possible mode, in five configurations measured in the same run:
 5. a client subscribed to every topic that vanishes (socket closed without a close
    handshake) once the first data came.
 
-For each: real-time factor (best of ``--repeats``), messages handed to the server, and
+For each: real-time factor (best of ``--repeats``, round robin), messages handed to the server, and
 for the reading client the share it received. Then the same in real-time mode for 1 and 4:
 how far the model's output lagged the wall clock (p95, max), the figure a seat rig sees.
 Clients connect and subscribe before the terrain starts (``live_wait``), so every message of
@@ -31,6 +31,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from afv_dynamics.executables import localhost_only  # stdlib only: before rclpy loads
@@ -50,7 +51,7 @@ FIRST_TOPICS = ['/dynamics/seat/imu', '/dynamics/head/imu', '/dynamics/state',
                 '/dynamics/body_accelerations']
 
 
-def viewer(url: str, behaviour: str) -> None:
+def run_viewer(url: str, behaviour: str) -> None:
     """The client, in its own process as a viewer is (no GIL shared with the graph):
     ``reads`` everything, ``stalls`` (never reads), or ``vanishes``. Prints what it got.
     """
@@ -81,7 +82,10 @@ def one_run(spec: RunSpec, mode: str, viewer: str | None, live_on: bool):
     tmp = Path(tempfile.mkdtemp(prefix='afv_bench_live_'))
     try:
         if not live_on:
-            return run_graph(spec, bag_path=str(tmp / 'bag'), mode=mode), None
+            cpu = time.process_time()
+            result = run_graph(spec, bag_path=str(tmp / 'bag'), mode=mode)
+            result.cpu_s = time.process_time() - cpu
+            return result, None
         with LiveServer('127.0.0.1', 0) as live:
             client = None
             if viewer is not None:
@@ -89,14 +93,18 @@ def one_run(spec: RunSpec, mode: str, viewer: str | None, live_on: bool):
                                            viewer], stdin=subprocess.PIPE,
                                           stdout=subprocess.PIPE, text=True)
             try:
+                cpu = time.process_time()
                 result = run_graph(spec, bag_path=str(tmp / 'bag'), mode=mode, live=live,
                                    live_wait=viewer is not None)
+                result.cpu_s = time.process_time() - cpu    # every thread: the SDK's too
             finally:
                 if client is not None:
                     client.stdin.close()
         got = None
         if client is not None:
-            got = json.loads(client.communicate(timeout=120)[0] or '{"error": "no output"}')
+            output = client.stdout.read()
+            client.wait(timeout=120)
+            got = json.loads(output or '{"error": "no output"}')
         return result, got
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -116,38 +124,54 @@ def main() -> None:
                         help=argparse.SUPPRESS)      # the viewer process
     args = parser.parse_args()
     if args.client:
-        viewer(*args.client)
+        run_viewer(*args.client)
         return
     spec = RunSpec(duration_s=args.duration)
     print(f'AFV Ride live view benchmark: paper track, 40 km/h, {args.duration:g} s at 1 kHz, '
           f'recorder on, {os.cpu_count()} cores, best of {args.repeats}')
     print()
-    print(f'{"fast mode":28s} {"RTF":>6s} {"vs none":>8s} {"sent":>8s} {"received":>9s}  '
-          'complete')
-    baseline = None
-    for label, live_on, viewer in CONFIGURATIONS:
-        best, sent, received, complete, error = 0.0, 0, None, True, None
-        for _ in range(args.repeats):
+    print(f'{"fast mode":28s} {"RTF":>6s} {"vs none":>8s} {"CPU s/sim s":>11s} {"vs none":>8s} '
+          f'{"sent":>8s} {"received":>9s}  complete')
+    # Round robin over the configurations, best of the repeats: the load of a shared
+    # machine drifts, and each configuration sees the same drift.
+    best = {label: (0.0, 0, None, None) for label, _, _ in CONFIGURATIONS}
+    complete = {label: True for label, _, _ in CONFIGURATIONS}
+    cpu = {label: float('inf') for label, _, _ in CONFIGURATIONS}
+    for _ in range(args.repeats):
+        for label, live_on, viewer in CONFIGURATIONS:
             result, client = one_run(spec, 'fast', viewer, live_on)
-            complete &= result.complete
-            if result.real_time_factor > best:
-                best, sent = result.real_time_factor, sum(result.live.values())
-                if client is not None:
-                    received = client['received'] if viewer == 'reads' else None
-                    error = client['error']
-        baseline = baseline or best
+            complete[label] &= result.complete
+            cpu[label] = min(cpu[label], result.cpu_s / args.duration)
+            if result.real_time_factor > best[label][0]:
+                best[label] = (result.real_time_factor, sum(result.live.values()),
+                               client['received'] if viewer == 'reads' else None,
+                               client and client['error'])
+    baseline = best[CONFIGURATIONS[0][0]][0]
+    cpu_baseline = cpu[CONFIGURATIONS[0][0]]
+    for label, _, _ in CONFIGURATIONS:
+        rtf, sent, received, error = best[label]
         share = '' if received is None else f'{received / max(sent, 1) * 100:8.1f}%'
-        print(f'{label:28s} {best:6.2f} {best / baseline:7.2f}x {sent:8d} {share:>9s}  '
-              f'{complete}' + (f'  ({error})' if error else ''))
+        print(f'{label:28s} {rtf:6.2f} {rtf / baseline:7.2f}x {cpu[label]:11.3f} '
+              f'{cpu[label] / cpu_baseline:7.2f}x {sent:8d} {share:>9s}  {complete[label]}'
+              + (f'  ({error})' if error else ''))
+    print('(CPU s/sim s: CPU time of the graph process, every thread, per simulated second; '
+          'the least of the repeats: less sensitive to the load of a shared machine)')
     print()
     short = RunSpec(duration_s=min(args.duration, 4.0))
     print(f'real-time mode ({short.duration_s:g} s): lag of the seat output behind the wall clock')
-    for label, live_on, viewer in (CONFIGURATIONS[0], CONFIGURATIONS[3]):
-        result, _ = one_run(short, 'realtime', viewer, live_on)
-        lag = result.lag
-        print(f'  {label:28s} p95 {lag["p95_s"] * 1e3:6.2f} ms, max {lag["max_s"] * 1e3:6.2f} '
-              f'ms, {lag["over_limit"]} of {lag["samples"]} samples over '
-              f'{lag["limit_s"] * 1e3:.0f} ms; {sum(result.live.values())} messages sent')
+    lags: dict[str, list] = {CONFIGURATIONS[0][0]: [], CONFIGURATIONS[3][0]: []}
+    for _ in range(args.repeats):
+        for label, live_on, viewer in (CONFIGURATIONS[0], CONFIGURATIONS[3]):
+            result, _ = one_run(short, 'realtime', viewer, live_on)
+            lags[label].append((result.lag, sum(result.live.values())))
+    for label, runs in lags.items():
+        p95 = sorted(lag['p95_s'] * 1e3 for lag, _ in runs)
+        worst = max(lag['max_s'] for lag, _ in runs) * 1e3
+        over = sum(lag['over_limit'] for lag, _ in runs)
+        samples = sum(lag['samples'] for lag, _ in runs)
+        print(f'  {label:28s} p95 {p95[0]:6.2f} .. {p95[-1]:6.2f} ms over {len(runs)} runs, '
+              f'max {worst:6.2f} ms, {over} of {samples} samples over '
+              f'{runs[0][0]["limit_s"] * 1e3:.0f} ms; {runs[-1][1]} messages sent per run')
     print()
     print(f'Target for the graph: RTF >= {TARGET_RTF:g} (bench_graph.py). A viewer costs the '
           "graph the live subscriptions' callbacks on the executor thread, never a wait on "

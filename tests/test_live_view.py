@@ -106,6 +106,15 @@ def test_ride_live_serves_the_seat_acceleration_the_bag_records(tmp_path):
     assert 0 < len(received) <= result['live_view']['messages_sent'][topics.SEAT_IMU]
     stamps = [_stamp_ns(store.deserialize_cdr(d, IMU)) for _, d in received]
     assert stamps == sorted(stamps)
+    # the layout's comfort panels select statuses the run publishes
+    layout = json.loads((Path(__file__).resolve().parents[1] / 'docs' / 'foxglove'
+                         / 'afv_ride_layout.json').read_text())
+    comfort = store.deserialize_cdr(recorded[topics.COMFORT][-1][1],
+                                    'diagnostic_msgs/msg/DiagnosticArray')
+    published = {(st.hardware_id, st.name) for st in comfort.status}
+    selected = {(c['selectedHardwareId'], c['selectedName'])
+                for c in layout['configById'].values() if c.get('topicToRender') == topics.COMFORT}
+    assert selected and selected <= published, (selected, published)
     # the time axis: the server sent the graph's /clock (fast mode: simulation time)
     clock = {int.from_bytes(d[4:8], 'little', signed=True) * 10**9
              + int.from_bytes(d[8:12], 'little') for _, d in recorded[topics.CLOCK]}

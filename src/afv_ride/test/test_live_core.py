@@ -4,18 +4,23 @@ Oracles: rosbags serializes the messages and mcap_ros2 decodes them with the adv
 schema (a second, independent implementation of ros2msg + CDR); the protocol frames are
 parsed by a plain ``websockets`` client (:mod:`afv_ride.live.testing`), not by the SDK.
 """
+import json
+import re
 import socket
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 from mcap.records import Schema as McapSchema
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys.base import Nodetype
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
+from afv_dynamics import names
 from afv_ride.live import (
     SUBPROTOCOL,
     LiveClock,
@@ -178,3 +183,54 @@ def test_a_client_that_never_reads_never_blocks_the_logger():
         assert client.read_until(lambda got: got.messages.get('/dynamics/seat/imu'), 30.0)
         assert len(client.messages('/dynamics/seat/imu')) < count
         client.close()
+
+
+# --- the Foxglove layout in the repository ---------------------------------------------------
+LAYOUT = Path(__file__).resolve().parents[3] / 'docs' / 'foxglove' / 'afv_ride_layout.json'
+#: Types of the graph's topics (docs/ARCHITECTURE.md, "Topics").
+TOPIC_TYPES = {names.SEAT_IMU: 'sensor_msgs/msg/Imu', names.HEAD_IMU: 'sensor_msgs/msg/Imu',
+               names.WHEEL_INPUTS: 'sensor_msgs/msg/JointState',
+               names.BODY_ACCELERATIONS: 'sensor_msgs/msg/JointState',
+               names.COMFORT: 'diagnostic_msgs/msg/DiagnosticArray',
+               names.DYNAMICS_DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray'}
+
+
+def _leaf_type(msgtype: str, path: str) -> str:
+    """The type a message path (``linear_acceleration.z``, ``position[3]``) reaches in
+    ``msgtype``; KeyError for a field it does not have.
+    """
+    for part in path.split('.'):
+        name, index = re.fullmatch(r'(\w+)(\[\d+\])?', part).groups()
+        kind, detail = dict(STORE.fielddefs[msgtype][1])[name]
+        if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+            assert index is not None, f'{path}: {name} is an array, give an index'
+            kind, detail = detail[0]
+        msgtype = detail if kind == Nodetype.NAME else detail[0]
+    return msgtype
+
+
+def _panels(node) -> list[str]:
+    if isinstance(node, str):
+        return [node]
+    return _panels(node['first']) + _panels(node['second'])
+
+
+def test_layout_shows_fields_the_graph_publishes():
+    layout = json.loads(LAYOUT.read_text())
+    panels = _panels(layout['layout'])
+    assert sorted(panels) == sorted(layout['configById'])     # every panel placed once
+    kinds = {p.split('!')[0] for p in panels}
+    assert kinds == {'Plot', 'DiagnosticStatusPanel', 'DiagnosticSummary'}
+    plotted = set()
+    for panel in panels:
+        config = layout['configById'][panel]
+        for series in config.get('paths', []):
+            topic, _, path = series['value'].partition('.')
+            assert _leaf_type(TOPIC_TYPES[topic], path) == 'float64', series
+            assert series['timestampMethod'] == 'headerStamp'   # the samples' own time
+            plotted.add(topic)
+        if 'topicToRender' in config:
+            assert TOPIC_TYPES[config['topicToRender']].endswith('DiagnosticArray')
+    assert {names.SEAT_IMU, names.HEAD_IMU, names.WHEEL_INPUTS} <= plotted
+    wheels = [s['value'] for s in layout['configById']['Plot!wheels']['paths']]
+    assert wheels == [f'{names.WHEEL_INPUTS}.position[{i}]' for i in range(7)]

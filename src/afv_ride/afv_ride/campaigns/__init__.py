@@ -9,8 +9,16 @@ No rclpy anywhere here: the cases run in plain worker processes.
 """
 from .evaluate import FIGURE_COLUMNS, SCHEMA, case_row, run_batch
 from .execute import LOCAL, SERIAL, SweepOutcome, run_campaign
-from .spec import (Axes, Campaign, CampaignError, Limits, RunSettings, SweepCase,
-                   campaign_from_mapping, load_campaign)
+from .spec import (
+    Axes,
+    Campaign,
+    CampaignError,
+    Limits,
+    RunSettings,
+    SweepCase,
+    campaign_from_mapping,
+    load_campaign,
+)
 from .store import MAP, TABLE, ResultStore
 
 __all__ = ['FIGURE_COLUMNS', 'LOCAL', 'MAP', 'SCHEMA', 'SERIAL', 'TABLE', 'Axes', 'Campaign',

@@ -22,8 +22,14 @@ import numpy as np
 import pyarrow as pa
 
 from afv_dynamics.comfort import absorbed_power_vertical, apply_weighting, rms, vdv
-from afv_terrain.ride_limits import (INCH, STANDARD_GRAVITY, LimitResult, obstacle_record,
-                                     random_road_figures, ride_limit)
+from afv_terrain.ride_limits import (
+    INCH,
+    STANDARD_GRAVITY,
+    LimitResult,
+    obstacle_record,
+    random_road_figures,
+    ride_limit,
+)
 from afv_terrain.wheels import speed_from_kmh
 
 from .spec import SweepCase

@@ -17,7 +17,8 @@ import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-from .blas import single_blas_thread
+from threadpoolctl import threadpool_limits
+
 from .evaluate import run_batch
 from .spec import Campaign, CampaignError, SweepCase
 from .store import ResultStore
@@ -77,7 +78,10 @@ def run_campaign(campaign: Campaign, out: str, executor: str = LOCAL, workers: i
     try:
         if batches:
             if executor == SERIAL:
-                with single_blas_thread():
+                # One BLAS thread: the cases multiply 28 x 28 matrices, where BLAS threads
+                # only spin against each other (a 1000-case campaign ran 7x slower with two
+                # OpenBLAS threads on 2 cores); Dask workers get OPENBLAS_NUM_THREADS=1.
+                with threadpool_limits(limits=1, user_api='blas'):
                     _store(((batch, run_batch(batch)) for batch in batches), store, bar)
             else:
                 outcome.workers = _run_dask(batches, store, bar, executor, workers,

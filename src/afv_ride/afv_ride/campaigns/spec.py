@@ -23,9 +23,18 @@ from typing import Any
 
 from afv_interfaces.specs import Settings, SpecError, from_mapping, setting, unknown_keys_message
 from afv_terrain.profiles.iso8608 import ROAD_CLASSES
-from afv_terrain.ride_limits import (Criterion, ObstacleCase, ObstacleRun, PeakFilter,
-                                     RandomRoad, RandomRoadCase, RideLimitError, SpeedScan,
-                                     VehicleSpec, parse_criterion)
+from afv_terrain.ride_limits import (
+    Criterion,
+    ObstacleCase,
+    ObstacleRun,
+    PeakFilter,
+    RandomRoad,
+    RandomRoadCase,
+    RideLimitError,
+    SpeedScan,
+    VehicleSpec,
+    parse_criterion,
+)
 from afv_terrain.ride_limits.random_road import DEFAULT_POINTS
 
 #: Part of every case key: bump it when what a case computes changes (old parts then no
@@ -347,7 +356,7 @@ def campaign_json_schema() -> dict:
         return schema
 
     axes = section(Axes, 'axes')
-    for name, item in axes['properties'].items():       # a scalar is a one-value axis
+    for item in axes['properties'].values():       # a scalar is a one-value axis
         values = {key: item.pop(key) for key in list(item) if key not in ('default',
                                                                          'description')}
         item['anyOf'] = [values, values['items']]

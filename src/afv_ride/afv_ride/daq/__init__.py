@@ -3,7 +3,8 @@
 * :mod:`.ascii_file` reads and validates ASCII/CSV files in blocks.
 * :mod:`.units` converts g and volts (with a sensitivity in mV/g) to m/s^2.
 * :mod:`.conditioning` removes the offset, low-passes (zero phase) and resamples.
-* :mod:`.importer` writes the result as a rosbag2 MCAP bag.
+* :mod:`.importer` writes the result as a rosbag2 MCAP bag (:mod:`.imu_records`: the
+  messages of a block serialized at once).
 * :mod:`.stopping` turns SIGINT/SIGTERM into a stop between two messages.
 """
 from afv_ride.daq.conditioning import Conditioning, condition, condition_blocks
