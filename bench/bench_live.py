@@ -169,7 +169,8 @@ def main() -> None:
         worst = max(lag['max_s'] for lag, _ in runs) * 1e3
         over = sum(lag['over_limit'] for lag, _ in runs)
         samples = sum(lag['samples'] for lag, _ in runs)
-        print(f'  {label:28s} p95 {p95[0]:6.2f} .. {p95[-1]:6.2f} ms over {len(runs)} runs, '
+        print(f'  {label:28s} p95 median {p95[len(p95) // 2]:6.2f} ms, {p95[0]:6.2f} .. '
+              f'{p95[-1]:6.2f} ms over {len(runs)} runs, '
               f'max {worst:6.2f} ms, {over} of {samples} samples over '
               f'{runs[0][0]["limit_s"] * 1e3:.0f} ms; {runs[-1][1]} messages sent per run')
     print()

@@ -35,6 +35,11 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     done
     echo "$want" > "$stamp"
 fi
+# The executables land in $venv/lib/<package>/ (the colcon layout, setup.cfg): link them as
+# scripts/setup.sh does for .venv, so that the CLI tests find $venv/bin/afv-ride.
+for exe in "$venv"/lib/afv_*/*; do
+    [ -f "$exe" ] && ln -sf "../lib/$(basename "$(dirname "$exe")")/$(basename "$exe")" "$venv/bin/$(basename "$exe")"
+done
 echo "test-py312: $("$venv/bin/python" --version), tests that need no ROS 2"
 export MPLBACKEND=Agg
 status=0

@@ -106,6 +106,7 @@ def test_ride_live_serves_the_seat_acceleration_the_bag_records(tmp_path):
     assert 0 < len(received) <= result['live_view']['messages_sent'][topics.SEAT_IMU]
     stamps = [_stamp_ns(store.deserialize_cdr(d, IMU)) for _, d in received]
     assert stamps == sorted(stamps)
+    assert stamps[0] == min(by_stamp)        # --live-wait: served from the first sample on
     # the layout's comfort panels select statuses the run publishes
     layout = json.loads((Path(__file__).resolve().parents[1] / 'docs' / 'foxglove'
                          / 'afv_ride_layout.json').read_text())

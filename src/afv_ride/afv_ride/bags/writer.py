@@ -173,8 +173,10 @@ class BagWriter:
         if len(data) != n * size:
             raise BagError(f'bag {self.path}: topic {topic}: {len(data)} bytes are not {n} '
                            f'messages of {size} bytes')
+        # rosbags compresses chunks (STORAGE) or the file (FILE) on close, messages (MESSAGE)
+        # one by one in its write(): only that mode needs the per-message path
         if conn is None or not n or stamps.min() < 0 or not self.small_chunks or \
-                getattr(writer.compression_mode, 'name', '') != 'NONE':
+                getattr(writer.compression_mode, 'name', '') == 'MESSAGE':
             for i, stamp in enumerate(stamps.tolist()):      # the checks and errors of write()
                 self.write(topic, stamp, data[i * size:(i + 1) * size])
             return

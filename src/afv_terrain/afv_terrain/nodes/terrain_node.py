@@ -300,10 +300,30 @@ class TerrainNode(Node):
         self.get_logger().info(f'run complete: {published} samples')
 
 
+def events_executor():
+    """The terrain executable's executor, rclpy's EventsExecutor.
+
+    A 1 kHz steady timer (the default real-time tick) costs ~40 us of CPU per tick on it
+    against ~500 us on the SingleThreadedExecutor (measured on the project's 2-core machine).
+    Deferred import: rclpy.experimental is only needed by the executable.
+    """
+    from rclpy.experimental import EventsExecutor
+    # It calls faulthandler.enable(), which needs a real stderr file (not so under capture).
+    saved = sys.stderr
+    try:
+        sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):
+        sys.stderr = sys.__stderr__
+    try:
+        return EventsExecutor()
+    finally:
+        sys.stderr = saved
+
+
 def main(args: list[str] | None = None) -> int:
     from afv_dynamics.nodes.runner import run_node
-    return run_node(TerrainNode, args, until=lambda node: node.done and node.exit_when_done,
-                    linger_s=LINGER_S)
+    return run_node(TerrainNode, args, executor=events_executor,
+                    until=lambda node: node.done and node.exit_when_done, linger_s=LINGER_S)
 
 
 if __name__ == '__main__':
