@@ -52,12 +52,20 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 import numpy as np  # noqa: E402
 from scipy import signal  # noqa: E402
 
-from afv_dynamics.comfort import (absorbed_power_coefficient,  # noqa: E402
-                                  weighted_rms_from_spectrum, weighting_response)
+from afv_dynamics.comfort import (  # noqa: E402
+    absorbed_power_coefficient,
+    weighted_rms_from_spectrum,
+    weighting_response,
+)
 from afv_dynamics.model import DOF_NAMES, build_model, load_preset  # noqa: E402
 from afv_dynamics.model.freqresp import FrequencyResponse  # noqa: E402
-from afv_terrain.ride_limits import (ObstacleCase, RandomRoad, RandomRoadCase,  # noqa: E402
-                                     VehicleSpec, ride_limit)
+from afv_terrain.ride_limits import (  # noqa: E402
+    ObstacleCase,
+    RandomRoad,
+    RandomRoadCase,
+    VehicleSpec,
+    ride_limit,
+)
 from afv_terrain.ride_limits.random_road import spatial_grid  # noqa: E402
 from afv_terrain.wheels import speed_from_kmh  # noqa: E402
 

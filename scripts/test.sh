@@ -4,6 +4,9 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/setup.sh
+# Lint first (ruff.toml: pycodestyle, pyflakes, import order, pep257, in the spirit of
+# ament_flake8/ament_pep257): zero findings or the run stops here.
+.venv/bin/ruff check --no-cache .
 # DDS stays on the loopback: the project's Fast DDS profile unless the caller set one
 # (afv_dynamics.executables.localhost_only, which every test and executable applies too);
 # this run gets its own domain (tests derive theirs from it).

@@ -35,9 +35,9 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
 
 from afv_dynamics import topics
+from afv_dynamics.executables import StopRequest
 from afv_dynamics.nodes.dynamics_node import DynamicsNode
 from afv_dynamics.nodes.messages import stamp_to_ns
-from afv_dynamics.executables import StopRequest
 from afv_dynamics.nodes.runner import localhost_only
 from afv_ride.runs import TERRAIN_FIELDS, RunSpec
 from afv_terrain.nodes.terrain_node import TerrainNode

@@ -6,11 +6,24 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from afv_ride.campaigns import (SERIAL, CampaignError, ResultStore, campaign_from_mapping,
-                                load_campaign, run_campaign)
-from afv_terrain.ride_limits import (ObstacleCase, RandomRoad, RandomRoadCase, SpeedScan,
-                                     VehicleSpec, obstacle_record, random_road_figures,
-                                     ride_limit)
+from afv_ride.campaigns import (
+    SERIAL,
+    CampaignError,
+    ResultStore,
+    campaign_from_mapping,
+    load_campaign,
+    run_campaign,
+)
+from afv_terrain.ride_limits import (
+    ObstacleCase,
+    RandomRoad,
+    RandomRoadCase,
+    SpeedScan,
+    VehicleSpec,
+    obstacle_record,
+    random_road_figures,
+    ride_limit,
+)
 from afv_terrain.ride_limits.vehicle import load_preset
 
 SMALL = {

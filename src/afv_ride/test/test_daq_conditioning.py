@@ -10,8 +10,15 @@ from mcap_ros2.decoder import DecoderFactory
 from scipy import signal
 
 from afv_ride.bags import bag_info, read_imu_series
-from afv_ride.daq import (DAQ_IMU_TOPIC, Conditioning, DaqError, ImportOptions, condition,
-                          condition_blocks, import_recording)
+from afv_ride.daq import (
+    DAQ_IMU_TOPIC,
+    Conditioning,
+    DaqError,
+    ImportOptions,
+    condition,
+    condition_blocks,
+    import_recording,
+)
 from afv_ride.daq.conditioning import lowpass, resample
 
 FS = 20_000.0

@@ -21,8 +21,13 @@ import pytest
 from afv_ride.bags import read_custom_data, read_imu_series
 from afv_ride.bags.messages import IMU_TYPE, imu_bytes, string_bytes
 from afv_ride.bags.writer import BagWriter
-from afv_ride.daq import DaqFileError, ImportInterrupted, ImportOptions, import_recording
-from afv_ride.daq import ascii_file
+from afv_ride.daq import (
+    DaqFileError,
+    ImportInterrupted,
+    ImportOptions,
+    ascii_file,
+    import_recording,
+)
 from afv_ride.daq.imu_records import ImuRecords
 
 BAD_LINES = ['abc', '1.0,,2', 'nan', 'inf', '1e400', '0,5', '"1.0"', '\ufeff1.5', '1.5 2.5 3.5 4.5',

@@ -9,8 +9,15 @@ import numpy as np
 import pytest
 
 from afv_ride.bags import read_imu_series
-from afv_ride.daq import (STANDARD_GRAVITY, DaqError, DaqFileError, DaqWarning, ImportOptions,
-                          import_recording, scale_to_si)
+from afv_ride.daq import (
+    STANDARD_GRAVITY,
+    DaqError,
+    DaqFileError,
+    DaqWarning,
+    ImportOptions,
+    import_recording,
+    scale_to_si,
+)
 from afv_ride.daq.ascii_file import detect_layout, read_file, scan_file
 
 

@@ -11,7 +11,8 @@ Modes:
   returns every sample due at that reading and not yet published, in order, and never one
   that is not due yet. The calls come on a grid of ticks of ``realtime_batch`` samples
   (``wake_ns``: the due time of the next multiple of the batch, also for a run's last,
-  partial batch; one in the past means at once), so a sample waits at most one tick (plus the timer's lateness) before it is sent;
+  partial batch; one in the past means at once), so a sample waits at most one tick (plus
+the timer's lateness) before it is sent;
   ``realtime_batch = 1`` sends each sample at its own due time. The node's periodic
   steady-clock timer, started with the run, is that grid.
 * ``'fast'``: simulation time; nothing is due by the clock. Each call returns up to

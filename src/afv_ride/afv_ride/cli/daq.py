@@ -123,8 +123,13 @@ def run_import(args: argparse.Namespace) -> int:
     printed too), exit status 130 for SIGINT and SIGTERM alike (one convention for every
     afv-ride command that a signal stopped).
     """
-    from afv_ride.daq import (DaqWarning, ImportInterrupted, ImportOptions, StopSignals,
-                              import_recording)
+    from afv_ride.daq import (
+        DaqWarning,
+        ImportInterrupted,
+        ImportOptions,
+        StopSignals,
+        import_recording,
+    )
     options = ImportOptions(
         sample_rate_hz=args.rate, time_column=True if args.time_column else None,
         value_column=args.value_column,
@@ -170,7 +175,8 @@ def _check_replay_bag(args: argparse.Namespace):
     """What can be refused before ROS starts: a missing, unreadable or empty bag, a
     ``--start-offset`` past its last message, a ``--topics`` name not in it, a message type
     not installed (without ``--skip-unknown-types``). Raises (one line, exit 2); returns
-    ``(info, topics to play, skipped (topic, type))``."""
+    ``(info, topics to play, skipped (topic, type))``.
+    """
     from afv_ride.bags import bag_info, require_complete
     from afv_ride.nodes.daq_replay_node import select_topics, start_offset_error
     info = bag_info(args.bag)      # BagNotFoundError / BagTruncatedError name the bag
@@ -223,7 +229,7 @@ class _StopSignals:
         self.stopping = True
         raise KeyboardInterrupt
 
-    def __enter__(self) -> '_StopSignals':
+    def __enter__(self) -> _StopSignals:
         import signal
         import threading
         if threading.current_thread() is threading.main_thread():
@@ -251,7 +257,7 @@ def run_replay(args: argparse.Namespace) -> int:
     with _StopSignals() as signals:
         info, selected, skipped = _check_replay_bag(args)
         result = _replay(args, info, selected, signals)
-        result['skipped_topics'] = {topic: msgtype for topic, msgtype in skipped}
+        result['skipped_topics'] = dict(skipped)
     if args.json:
         emit_json(result)
     if result['error']:
@@ -290,7 +296,8 @@ def _replay(args: argparse.Namespace, info, selected: list[str], signals: _StopS
             Parameter('bag_path', value=str(args.bag)), Parameter('rate', value=float(args.rate)),
             Parameter('fast', value=bool(args.fast)),
             Parameter('start_offset_s', value=float(args.start_offset)),
-            Parameter('loop', value=bool(args.loop)), Parameter('restamp', value=bool(args.restamp)),
+            Parameter('loop', value=bool(args.loop)),
+            Parameter('restamp', value=bool(args.restamp)),
             Parameter('wait_for_subscribers', value=int(args.wait_for_subscribers)),
             Parameter('accept_partial', value=bool(args.accept_partial)),
             Parameter('topics', value=list(selected)),

@@ -121,6 +121,7 @@ def quote(text: str, limit: int = QUOTE_LIMIT) -> str:
 @dataclass
 class FileLayout:
     """What the first lines of a file say about it."""
+
     path: Path
     header_lines: int
     separator: str | None          # None: whitespace
@@ -138,6 +139,7 @@ class FileLayout:
 @dataclass
 class ScanResult:
     """Result of the validating pass over a recording file."""
+
     layout: FileLayout
     sample_count: int
     blank_lines: int
@@ -634,6 +636,7 @@ def _comma_hint(layout: FileLayout) -> str:
 @dataclass(frozen=True)
 class ValueLimit:
     """Largest credible ``|value|`` of the acceleration column, in the file's units."""
+
     max_abs: float
     what: str          # e.g. "any accelerometer's range (2e+06 m/s^2)", for the message
 

@@ -42,6 +42,7 @@ MAX_RATIO_DENOMINATOR = 10_000
 @dataclass(frozen=True)
 class Conditioning:
     """Parameters of the conditioning chain."""
+
     sample_rate_hz: float
     cutoff_hz: float = 100.0
     order: int = 4

@@ -45,8 +45,14 @@ from pathlib import Path
 import numpy as np
 
 from afv_dynamics import names
-from afv_ride.bags.completeness import (COMPLETE, COMPLETENESS_KEY, INTERRUPTED, UNFINISHED,
-                                        mark_complete, mark_interrupted)
+from afv_ride.bags.completeness import (
+    COMPLETE,
+    COMPLETENESS_KEY,
+    INTERRUPTED,
+    UNFINISHED,
+    mark_complete,
+    mark_interrupted,
+)
 from afv_ride.bags.messages import IMU_TYPE
 from afv_ride.bags.writer import BagWriter
 from afv_ride.daq import ascii_file
