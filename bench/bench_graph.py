@@ -28,6 +28,7 @@ import cProfile
 import os
 import pstats
 import shutil
+import struct
 import tempfile
 import time
 from pathlib import Path
@@ -44,11 +45,11 @@ from rclpy.experimental import EventsExecutor  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 
 from afv_dynamics import topics  # noqa: E402
-from afv_dynamics.nodes.messages import stamp_to_ns  # noqa: E402
 from afv_ride.graph import run_graph  # noqa: E402
 from afv_ride.runs import RunSpec, run_offline  # noqa: E402
 
 TARGET_RTF = 5.0
+CDR_LE = b'\x00\x01'          # CDR encapsulation: plain CDR, little endian
 TARGET_LATENCY_MEDIAN_S = 0.5e-3
 TARGET_LATENCY_P99_S = 1.0e-3
 
@@ -99,6 +100,14 @@ def fast_runs(spec: RunSpec, repeats: int) -> list[tuple[str, float, int]]:
     return rows
 
 
+def cdr_stamp_ns(data: bytes) -> int:
+    """header.stamp of a serialised message whose first field is a std_msgs/Header."""
+    if data[:2] != CDR_LE:
+        raise ValueError(f'expected a little-endian CDR message, got encapsulation {data[:4]!r}')
+    sec, nanosec = struct.unpack_from('<iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
 def latency(spec: RunSpec, realtime_batch: int) -> tuple[np.ndarray, np.ndarray]:
     """(end-to-end, in-graph) latencies (s) of every sample of a real-time run."""
     seen_input: dict[int, int] = {}
@@ -108,12 +117,14 @@ def latency(spec: RunSpec, realtime_batch: int) -> tuple[np.ndarray, np.ndarray]
     def probe(ctx):
         node = rclpy.create_node('bench_latency_probe', context=ctx)
 
-        def on_input(msg: JointState) -> None:
-            seen_input[stamp_to_ns(msg.header.stamp)] = time.perf_counter_ns()
+        # Raw (serialised) messages: the probe reads only the header stamp, so that it costs
+        # the graph it measures as little as it can (a JointState deserialised ~50 us).
+        def on_input(data: bytes) -> None:
+            seen_input[cdr_stamp_ns(data)] = time.perf_counter_ns()
 
-        def on_seat(msg: Imu) -> None:
+        def on_seat(data: bytes) -> None:
             now_wall, now = time.time_ns(), time.perf_counter_ns()
-            stamp_ns = stamp_to_ns(msg.header.stamp)
+            stamp_ns = cdr_stamp_ns(data)
             # Real-time stamps are the samples' due times on the system clock.
             end_to_end.append(now_wall - stamp_ns)
             received = seen_input.pop(stamp_ns, None)
@@ -121,8 +132,9 @@ def latency(spec: RunSpec, realtime_batch: int) -> tuple[np.ndarray, np.ndarray]
                 in_graph.append(now - received)
 
         node.create_subscription(JointState, topics.WHEEL_INPUTS, on_input,
-                                 topics.SIMULATION_CHAIN)
-        node.create_subscription(Imu, topics.SEAT_IMU, on_seat, topics.SIMULATION_CHAIN)
+                                 topics.SIMULATION_CHAIN, raw=True)
+        node.create_subscription(Imu, topics.SEAT_IMU, on_seat, topics.SIMULATION_CHAIN,
+                                 raw=True)
         return [node]
 
     run_graph(spec, bag_path=None, mode='realtime', extra_nodes=probe,

@@ -31,6 +31,16 @@ End of a run: the call that returns the last sample of a bounded run (``sample_c
 returns ``wake_ns = None``; :attr:`Pacer.done` is then true. Endless runs
 (``sample_count = None``) never end.
 
+The readings: steady time, following the stamps' clock (:class:`ClockFollower`). Real-time
+stamps come from the node clock, the system clock; where that clock is stepped or slewed (NTP,
+a virtual machine's time sync: +0.5 ms every 0.1 s on the project's machine, 0.5 %), pure
+steady pacing would publish every sample off its stamp by the accumulated difference, which
+the dynamics node reads as lag behind the wall clock. The node therefore gives the pacer the
+steady reading moved by the change of (system clock - steady clock) since the start: samples
+go out when the system clock reaches their stamps. A change of more than 0.1 s at once (the
+clock set by hand) is not followed: the run goes on in steady time from there. With
+use_sim_time the readings are plain steady time (a simulation clock may stand still).
+
 Restart: a stream parameter change starts a new run with a new Pacer from sample 0, whose
 stamps continue one sample after the last one published (:func:`stamp_origin_ns`), so
 stamps and /clock never go back. :meth:`Pacer.retune` changes the throttle of the current
@@ -46,6 +56,7 @@ from afv_terrain.run import Limits, SettingError
 MODES = ('realtime', 'fast')
 CATCH_UP_TICKS = 10        # a catch-up call publishes at most this many ticks' worth ...
 CATCH_UP_MIN_S = 0.1       # ... and at least this much run time of samples
+STEP_LIMIT_NS = 100_000_000   # a clock change larger than this at once is not followed
 
 #: Ranges of the throttle settings (the terrain node's descriptors are built from them).
 THROTTLE_LIMITS: dict[str, Limits] = {
@@ -113,6 +124,29 @@ def stamp_origin_ns(mode: str, sample_rate_hz: float, last_stamp_ns: int | None,
     if last_stamp_ns is not None:
         origin = max(origin, last_stamp_ns + offset_ns(1, sample_rate_hz))
     return origin
+
+
+class ClockFollower:
+    """Steady readings that follow another clock's small steps and slews (module docstring).
+
+    ``reading(steady_ns, clock_ns)`` is ``steady_ns`` plus the change of ``clock_ns -
+    steady_ns`` since the start, leaving out every change of more than ``step_limit_ns``
+    between two readings (counted in ``ignored_steps``).
+    """
+
+    def __init__(self, steady_ns: int, clock_ns: int, step_limit_ns: int = STEP_LIMIT_NS) -> None:
+        self._base = clock_ns - steady_ns      # the offset the run started with
+        self._last = self._base
+        self.step_limit_ns = step_limit_ns
+        self.ignored_steps = 0
+
+    def reading(self, steady_ns: int, clock_ns: int) -> int:
+        offset = clock_ns - steady_ns
+        if abs(offset - self._last) > self.step_limit_ns:
+            self._base += offset - self._last
+            self.ignored_steps += 1
+        self._last = offset
+        return steady_ns + offset - self._base
 
 
 class Pacer:

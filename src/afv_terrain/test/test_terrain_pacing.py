@@ -11,7 +11,9 @@ import pytest
 from afv_terrain.pacing import (
     CATCH_UP_MIN_S,
     CATCH_UP_TICKS,
+    STEP_LIMIT_NS,
     THROTTLE_LIMITS,
+    ClockFollower,
     Pacer,
     Throttle,
     stamp_origin_ns,
@@ -243,3 +245,53 @@ def test_throttle_and_mode_are_checked():
         Pacer('warp', 1000.0, 10, Throttle(), START_NS)
     with pytest.raises(SettingError, match='sample_rate_hz'):
         Pacer('realtime', 0.0, 10, Throttle(), START_NS)
+
+
+def stepped_clock(steady_ns: int) -> int:
+    """A system clock that a time sync steps +0.5 ms every 100 ms (seen on this machine)."""
+    elapsed = steady_ns - START_NS
+    return 1_700_000_000_000_000_000 + elapsed + (elapsed // 100_000_000) * 500_000
+
+
+def test_samples_follow_a_stepped_system_clock():
+    """Stamps on the system clock, pacing on steady + the follower: every sample goes out
+    once the system clock has reached its stamp, and within one tick of it, all run long.
+    """
+    rate, count = 1000.0, 3000
+    origin = stepped_clock(START_NS)
+    pacer = realtime(rate, count, batch=1, origin=origin)
+    follower = ClockFollower(START_NS, origin)
+    lateness = []
+    steady, tick = START_NS, None
+    while tick is None or tick.wake_ns is not None:
+        tick = pacer.tick(follower.reading(steady, stepped_clock(steady)))
+        for k in tick.indices:
+            lateness.append(stepped_clock(steady) - pacer.stamp_ns(k))
+        steady += 1_000_000            # the steady timer ticks every ms
+    assert len(lateness) == count and follower.ignored_steps == 0
+    assert min(lateness) >= 0                      # never before its stamp on the clock
+    assert max(lateness) <= 1_000_000              # within one tick, also after 3 s
+    # without following, the lateness grows with the steps: 15 of them in 3 s
+    plain = realtime(rate, count, batch=1, origin=origin)
+    done_at = [None] * count
+    steady = START_NS
+    while not plain.done:
+        for k in plain.tick(steady).indices:
+            done_at[k] = stepped_clock(steady) - plain.stamp_ns(k)
+        steady += 1_000_000
+    assert max(done_at) >= 29 * 500_000
+
+
+def test_a_large_clock_change_is_not_followed():
+    follower = ClockFollower(START_NS, 10**18)
+    assert follower.reading(START_NS + 10**6, 10**18 + 10**6) == START_NS + 10**6
+    hour = 3600 * 10**9
+    # the clock set an hour ahead, then back: the readings go on in steady time
+    assert follower.reading(START_NS + 2 * 10**6, 10**18 + hour + 2 * 10**6) == \
+        START_NS + 2 * 10**6
+    assert follower.reading(START_NS + 3 * 10**6, 10**18 + 3 * 10**6 + 400_000) == \
+        START_NS + 3 * 10**6
+    assert follower.ignored_steps == 2
+    # a step just below the limit is followed
+    assert follower.reading(START_NS + 4 * 10**6, 10**18 + 4 * 10**6 + 400_000 + STEP_LIMIT_NS) \
+        == START_NS + 4 * 10**6 + STEP_LIMIT_NS

@@ -17,7 +17,9 @@ periodic steady-clock timer of the pacer's tick period, and turns its answers in
 Modes. 'realtime': each sample is published at the first tick at or after its due time (the
 start + k / rate), ``realtime_batch`` samples per tick: the default 1 sends every sample as
 soon as it is due (lowest latency, one callback per sample); a larger batch costs less CPU and
-makes a sample wait up to batch / rate. Stamps start at the node clock's now(). After a stall
+makes a sample wait up to batch / rate. Stamps start at the node clock's now(), and samples go
+out when that clock reaches their stamps (small steps and slews of the system clock are
+followed, see afv_terrain.pacing; with use_sim_time, steady time). After a stall
 the overdue samples go out at the next ticks, in order with their own stamps, at most
 ``Pacer.max_burst`` per tick. 'fast': fast_batch samples every fast_period_s (steady clock),
 never more than ``flow_control`` allows; stamps start at 0 and /clock follows the last
@@ -55,6 +57,7 @@ from afv_terrain.nodes.messages import stamp, status_message, wheel_input_messag
 from afv_terrain.pacing import (
     MODES,
     THROTTLE_LIMITS,
+    ClockFollower,
     Pacer,
     Throttle,
     Tick,
@@ -69,6 +72,9 @@ from afv_terrain.run import LIMITS, TerrainRun, TerrainSettings, plan_run
 STREAM_PARAMETERS = TerrainSettings.field_names() + ('mode',)
 THROTTLE_PARAMETERS = tuple(THROTTLE_LIMITS)
 LINGER_S = 0.5              # main(): keep spinning after the run so reliable messages get out
+#: Samples computed per sampler call: a numpy call costs ~30 us whatever its length, which a
+#: tick of one sample should not pay on its way to publish.
+SAMPLE_CHUNK = 100
 
 
 def _floats(low: float, high: float) -> dict:
@@ -153,8 +159,11 @@ class TerrainNode(Node):
         self._timer = None
         self._retime = False            # a throttle change: new timer period at the next tick
         self._pacer: Pacer | None = None    # the current run's schedule (None before the start)
+        self._follower: ClockFollower | None = None     # realtime on the system clock
         self._last_stamp_ns: int | None = None
         self._names = wheel_names(self._run.sampler.wheel_count)
+        self._message: JointState | None = None     # filled and published for every sample
+        self._chunk: tuple[int, list, list] = (0, [], [])   # first index, displacement, velocity
         #: In-process flow control (composed graph): a callable giving how many more samples
         #: the consumers can take now; fast mode never publishes more than that per tick.
         self.flow_control = None
@@ -233,6 +242,9 @@ class TerrainNode(Node):
         if self._mode == 'fast' and self._clock_publisher is None:
             self._clock_publisher = self.create_publisher(ClockMsg, topics.CLOCK, topics.CLOCK_QOS)
         self._names = wheel_names(run.sampler.wheel_count)
+        zeros = [0.0] * len(self._names)
+        self._message = wheel_input_message(0, self._names, zeros, zeros)
+        self._chunk = (0, [], [])
         values = {**run.start_values(), 'mode': self._mode}
         self.get_logger().info(f'streaming {run.profile.name} at {run.settings.speed_kmh:g} km/h, '
                                f'{values["samples"]} samples, {self._mode} mode')
@@ -248,6 +260,9 @@ class TerrainNode(Node):
                                  clock_ns - (steady_ns - start_ns))
         self._pacer = Pacer(self._mode, run.sample_rate, run.sample_count, throttle,
                             start_ns=start_ns, stamp_origin_ns=origin)
+        # Real time on the system clock: samples go out when that clock reaches their stamps.
+        follow = self._mode == 'realtime' and not self.get_clock().ros_time_is_active
+        self._follower = ClockFollower(steady_ns, clock_ns) if follow else None
         self._status_publisher.publish(status_message(origin, 'started', values))
         self._on_tick()     # sample 0 (and whatever fell due meanwhile) now
 
@@ -266,7 +281,10 @@ class TerrainNode(Node):
         credit = None
         if self._pacer.mode == 'fast' and self.flow_control is not None:
             credit = int(self.flow_control())
-        tick = self._pacer.tick(self._steady.now().nanoseconds, credit)
+        now_ns = self._steady.now().nanoseconds
+        if self._follower is not None:
+            now_ns = self._follower.reading(now_ns, self.get_clock().now().nanoseconds)
+        tick = self._pacer.tick(now_ns, credit)
         if tick.count:
             self._publish(tick)
         if tick.wake_ns is None:
@@ -274,12 +292,23 @@ class TerrainNode(Node):
         elif self._retime:
             self._make_timer(self._pacer.tick_period_s)
 
+    def _inputs(self, tick: Tick) -> tuple[list, list]:
+        """Displacement and velocity rows of the tick's samples, from the chunk computed ahead."""
+        first, rows_d, rows_v = self._chunk
+        if not first <= tick.first <= tick.first + tick.count <= first + len(rows_d):
+            first = tick.first
+            count = int(min(max(tick.count, SAMPLE_CHUNK), tick.count + self._pacer.remaining))
+            inputs = self._run.sampler.sample_indices(first, count, self._run.sample_rate)
+            rows_d, rows_v = inputs.displacement.tolist(), inputs.velocity.tolist()
+            self._chunk = (first, rows_d, rows_v)
+        start = tick.first - first
+        return rows_d[start:start + tick.count], rows_v[start:start + tick.count]
+
     def _publish(self, tick: Tick) -> None:
-        inputs = self._run.sampler.sample_indices(tick.first, tick.count, self._run.sample_rate)
-        displacement, velocity = inputs.displacement.tolist(), inputs.velocity.tolist()
-        # One message reused for the batch: publish() serialises at once, and a fresh
-        # JointState per sample costs more than filling one.
-        message = wheel_input_message(0, self._names, displacement[0], velocity[0])
+        displacement, velocity = self._inputs(tick)
+        # One message reused: publish() serialises at once, and a fresh JointState per sample
+        # costs more than filling one.
+        message = self._message
         for offset, index in enumerate(tick.indices):
             stamp_ns = self._pacer.stamp_ns(index)
             message.header.stamp = stamp(stamp_ns)
