@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 
 # BLAS threads: the GEMMs here are small and the 2 cores are shared, so one thread is
 # both faster and less noisy. Respect an explicit setting from the environment.
@@ -36,6 +35,7 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
 from scipy import integrate, signal  # noqa: E402
+from timing import best_time  # noqa: E402  (bench/timing.py: bench/ is on sys.path)
 
 from afv_dynamics.model import build_model, load_preset  # noqa: E402
 from afv_dynamics.model.batch import LiftedPropagator, propagate_fast, simulate_outputs_fast  # noqa: E402
@@ -67,19 +67,6 @@ def wheel_inputs(t: np.ndarray, positions: tuple[float, ...]) -> np.ndarray:
     offsets = positions[0] - np.asarray(positions)          # x_1 - x_i >= 0
     z, dz = track(SPEED * np.asarray(t, dtype=float)[..., None] - offsets)
     return np.concatenate([z, SPEED * dz], axis=-1)
-
-
-def best_time(fn, repeats: int, budget: float = 1.0):
-    """Min wall time over ``repeats`` runs (fewer, at least one, once ``budget`` s is spent)."""
-    best, out, spent = np.inf, None, 0.0
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        elapsed = time.perf_counter() - t0
-        best, spent = min(best, elapsed), spent + elapsed
-        if spent > budget:
-            break
-    return best, out
 
 
 def run_preset(preset: str, repeats: int, check_reference: bool) -> None:

@@ -38,6 +38,7 @@ overhead per task (empty tasks), and the random-road campaign at several batch s
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import sys
 import time
@@ -51,6 +52,7 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
 from scipy import signal  # noqa: E402
+from timing import best_time as _best_time  # noqa: E402  (bench/timing.py)
 
 from afv_dynamics.comfort import (  # noqa: E402
     absorbed_power_coefficient,
@@ -72,19 +74,8 @@ from afv_terrain.wheels import speed_from_kmh  # noqa: E402
 FREQ = np.geomspace(0.1, 100.0, 2000)
 OUTPUTS = [f'{dof}.displacement' for dof in DOF_NAMES]
 TARGET_MS, TARGET_ERROR = 5.0, 1e-9
-
-
-def best_time(fn, repeats: int, budget: float = 2.0):
-    """Min wall time over ``repeats`` runs (fewer, at least one, once ``budget`` s is spent)."""
-    best, out, spent = np.inf, None, 0.0
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        elapsed = time.perf_counter() - t0
-        best, spent = min(best, elapsed), spent + elapsed
-        if spent > budget:
-            break
-    return best, out
+#: Min wall time of several runs, within 2 s per measurement unless a call says otherwise.
+best_time = functools.partial(_best_time, budget=2.0)
 
 
 def response_error(h, reference) -> float:

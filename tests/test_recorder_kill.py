@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import struct
 import subprocess
 import sys
 import time
@@ -30,6 +29,7 @@ from afv_dynamics import topics
 from afv_dynamics.nodes.testing import LoggedProcess, ros_context
 from afv_ride.bags import BagTruncatedError, read_messages
 from afv_ride.bags.messages import imu_bytes
+from afv_ride.bags.testing import MCAP_MAGIC, messages_in_whole_chunks
 from afv_ride.bags.writer import DEFAULT_CHUNK_SIZE_BYTES
 
 pytestmark = pytest.mark.ros
@@ -37,7 +37,6 @@ pytestmark = pytest.mark.ros
 VENV_BIN = Path(sys.executable).parent
 TOPIC = '/kill_test/seat/imu'
 IMU = 'sensor_msgs/msg/Imu'
-MAGIC = b'\x89MCAP0\r\n'
 MESSAGE_RECORD_OVERHEAD = 9 + 2 + 4 + 8 + 8   # opcode, length; channel, sequence, 2 times
 
 
@@ -50,29 +49,10 @@ def _chunk_worth(raw: bytes) -> int:
     return -(-DEFAULT_CHUNK_SIZE_BYTES // (MESSAGE_RECORD_OVERHEAD + len(raw)))
 
 
-def _records(data: bytes):
-    pos = 8
-    while pos + 9 <= len(data):
-        opcode, length = data[pos], int.from_bytes(data[pos + 1:pos + 9], 'little')
-        if pos + 9 + length > len(data):
-            return
-        yield opcode, data[pos + 9:pos + 9 + length]
-        pos += 9 + length
-
-
 def _messages_on_disk(mcap: Path) -> int:
-    """Message records (opcode 5) in the whole, uncompressed chunks (opcode 6) of ``mcap``."""
+    """Message records in the whole, uncompressed chunks of ``mcap`` (0 before its magic)."""
     data = mcap.read_bytes() if mcap.exists() else b''
-    if data[:8] != MAGIC:
-        return 0
-    count = 0
-    for opcode, body in _records(data):
-        if opcode == 0x06:
-            name_length = int.from_bytes(body[28:32], 'little')   # after 3 u64 and a crc
-            assert name_length == 0, 'expected uncompressed chunks'
-            size = struct.unpack_from('<Q', body, 32)[0]
-            count += sum(1 for op, _ in _records(MAGIC + body[40:40 + size]) if op == 0x05)
-    return count
+    return messages_in_whole_chunks(data) if data[:8] == MCAP_MAGIC else 0
 
 
 def _wait_for(condition, timeout: float, what: str) -> None:

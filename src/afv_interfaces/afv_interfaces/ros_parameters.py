@@ -96,6 +96,21 @@ def to_parameters(cls: type[Settings], values: Mapping[str, Any],
     return out
 
 
+def declare_empty_array(node: Node, name: str, descriptor: ParameterDescriptor) -> None:
+    """Declare array parameter ``name`` (type from ``descriptor``) with the default ``[]``.
+
+    An empty list has no type of its own (rclpy would take it for a byte array): declare the
+    array type, then give it its empty value unless one was passed at start, so that
+    GetParameters (``ros2 param get/dump``) always has a value to show.
+    """
+    array = _PARAMETER_TYPES[descriptor.type]
+    node.declare_parameter(name, array, descriptor)
+    try:
+        node.get_parameter(name)
+    except ParameterUninitializedException:
+        node.set_parameters([Parameter(name, array, [])])
+
+
 def declare(node: Node, cls: type[S], skip: Iterable[str] = (), prefix: str = '') -> S:
     """Declare every setting of ``cls`` on ``node``; the settings the node starts with.
 
@@ -110,15 +125,7 @@ def declare(node: Node, cls: type[S], skip: Iterable[str] = (), prefix: str = ''
         d = descriptor(f, prefix)
         default = to_parameter_value(f, f.default)
         if f.sequence and not default:
-            # An empty list has no type of its own (rclpy would take it for a byte array):
-            # declare the array type, then give it its empty value unless one was passed at
-            # start, so that GetParameters (ros2 param get/dump) always has a value to show.
-            array = _PARAMETER_TYPES[d.type]
-            node.declare_parameter(name, array, d)
-            try:
-                node.get_parameter(name)
-            except ParameterUninitializedException:
-                node.set_parameters([Parameter(name, array, [])])
+            declare_empty_array(node, name, d)
         else:
             node.declare_parameter(name, default, d)
     return current(node, cls, skip=skipped, prefix=prefix)

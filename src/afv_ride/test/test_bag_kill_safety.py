@@ -10,7 +10,6 @@ repaired bags with rosbags and with the mcap library.
 from __future__ import annotations
 
 import shutil
-import struct
 
 import pytest
 from mcap.reader import make_reader
@@ -18,24 +17,12 @@ from rosbags.rosbag2 import Reader
 
 from afv_ride.bags import BagError, BagWriter, recover_bag
 from afv_ride.bags.messages import imu_bytes, string_bytes
+from afv_ride.bags.testing import MCAP_MAGIC, mcap_records, messages_in_whole_chunks
 from afv_ride.cli.main import main
 
 IMU = 'sensor_msgs/msg/Imu'
 STRING = 'std_msgs/msg/String'
-MAGIC = b'\x89MCAP0\r\n'
 HEADER, SCHEMA, CHANNEL, MESSAGE, CHUNK = 0x01, 0x03, 0x04, 0x05, 0x06
-
-
-def _records(data: bytes):
-    """(opcode, body) of every whole top-level record after the magic."""
-    assert data[:8] == MAGIC, data[:8]
-    pos = 8
-    while pos + 9 <= len(data):
-        opcode, length = data[pos], int.from_bytes(data[pos + 1:pos + 9], 'little')
-        if pos + 9 + length > len(data):
-            return
-        yield opcode, data[pos + 9:pos + 9 + length]
-        pos += 9 + length
 
 
 def _string(body: bytes, at: int) -> tuple[str, int]:
@@ -46,26 +33,12 @@ def _string(body: bytes, at: int) -> tuple[str, int]:
 def _definitions(data: bytes) -> tuple[list[str], list[str]]:
     """Schema names and channel topics written outside chunks."""
     schemas, channels = [], []
-    for opcode, body in _records(data):
+    for opcode, body in mcap_records(data):
         if opcode == SCHEMA:
             schemas.append(_string(body, 2)[0])          # id u16, name
         elif opcode == CHANNEL:
             channels.append(_string(body, 4)[0])         # id u16, schema id u16, topic
     return schemas, channels
-
-
-def _messages_in_chunks(data: bytes) -> int:
-    """Message records inside the whole (uncompressed) chunks of the file."""
-    count = 0
-    for opcode, body in _records(data):
-        if opcode != CHUNK:
-            continue
-        compression, at = _string(body, 28)              # start, end, size u64; crc u32
-        assert compression == ''
-        size = struct.unpack_from('<Q', body, at)[0]
-        inner = MAGIC + body[at + 8:at + 8 + size]
-        count += sum(1 for op, _ in _records(inner) if op == MESSAGE)
-    return count
 
 
 def _killed_copy(bag, tmp_path, name='killed'):
@@ -95,7 +68,7 @@ def _read_both(bag) -> tuple[dict[str, tuple[str, list[bytes]]], list[tuple[str,
 def test_header_is_on_disk_when_the_bag_exists(tmp_path):
     with BagWriter(tmp_path / 'b', custom_data={'run': 'early'}) as writer:
         data = (writer.path / 'b.mcap').read_bytes()
-        assert [op for op, _ in _records(data)] == [HEADER]
+        assert [op for op, _ in mcap_records(data)] == [HEADER]
         killed = _killed_copy(writer.path, tmp_path)
     report = recover_bag(killed)
     assert (report.message_count, report.counts) == (0, {})
@@ -122,11 +95,11 @@ def test_messages_written_before_a_new_topic_reach_the_disk_first(tmp_path):
         writer.add_topic('/seat/imu', IMU)
         for i, raw in enumerate(imu):
             writer.write('/seat/imu', 1000 + i, raw)
-        assert _messages_in_chunks((writer.path / 'b.mcap').read_bytes()) == 0   # open chunk
+        assert messages_in_whole_chunks((writer.path / 'b.mcap').read_bytes()) == 0   # open chunk
         writer.add_topic('/note', STRING)
         writer.write('/note', 2000, string_bytes('still in the open chunk'))
         data = (writer.path / 'b.mcap').read_bytes()
-        assert _messages_in_chunks(data) == 10
+        assert messages_in_whole_chunks(data) == 10
         assert _definitions(data)[1] == ['/seat/imu', '/note']
         killed = _killed_copy(writer.path, tmp_path)
     assert recover_bag(killed).counts == {'/seat/imu': 10, '/note': 0}
@@ -146,10 +119,10 @@ def test_flush_puts_the_open_chunk_on_disk(tmp_path):
         for i in range(7):
             writer.write('/seat/imu', 1000 + i, imu_bytes(1000 + i, float(i), 'crew_seat'))
         writer.flush()
-        assert _messages_in_chunks((writer.path / 'b.mcap').read_bytes()) == 7
+        assert messages_in_whole_chunks((writer.path / 'b.mcap').read_bytes()) == 7
 
 
-@pytest.mark.parametrize('content', [b'', MAGIC[:5], MAGIC], ids=['0-bytes', 'half-magic',
+@pytest.mark.parametrize('content', [b'', MCAP_MAGIC[:5], MCAP_MAGIC], ids=['0-bytes', 'half-magic',
                                                                   'magic-only'])
 def test_file_killed_before_its_header_recovers_empty(tmp_path, content):
     bag = tmp_path / 'b'

@@ -10,12 +10,10 @@ import time
 from pathlib import Path
 
 import pytest
-import rclpy
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
 from afv_dynamics import topics
-from afv_dynamics.executables import PROFILE_VARIABLE, dds_is_loopback
 from afv_dynamics.nodes.testing import LoggedProcess, executor_with, ros_context
 from afv_ride.bags import BagWriter, read_messages
 from afv_ride.bags.messages import imu_bytes
@@ -34,30 +32,6 @@ def bag(tmp_path):
             stamp = T0 + i * 1_000_000                          # 1 kHz
             writer.write(topics.DAQ_IMU, stamp, imu_bytes(stamp, 0.1 * i, 'crew_seat'))
     return path
-
-
-@pytest.fixture
-def guarded_init(monkeypatch):
-    """rclpy.init that refuses to start DDS unless it stays on the loopback.
-
-    The caller's environment asks for the whole subnet, without the loopback profile: the
-    replay command must set DDS up itself before rclpy starts (checked here, so that a
-    regression fails the test instead of leaving the loopback). ``seen``: one entry per
-    rclpy.init, whether DDS was on the loopback then.
-    """
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET')
-    monkeypatch.delenv(PROFILE_VARIABLE, raising=False)
-    assert not dds_is_loopback()
-    seen = []
-    real_init = rclpy.init
-
-    def init(*args, **kwargs):
-        seen.append(dds_is_loopback())
-        if not seen[-1]:
-            raise RuntimeError('rclpy.init with DDS beyond the loopback')
-        return real_init(*args, **kwargs)
-    monkeypatch.setattr(rclpy, 'init', init)
-    return seen
 
 
 def test_replay_fast_json_forces_localhost(bag, guarded_init, capsys):

@@ -11,7 +11,6 @@ import json
 import struct
 
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Log, ParameterEvent
 from rclpy.node import Node
@@ -22,7 +21,6 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
 from afv_dynamics import topics
-from afv_dynamics.executables import PROFILE_VARIABLE, dds_is_loopback
 from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
 from afv_ride.bags.messages import IMU_TYPE, imu_bytes
 from afv_ride.bags.testing import (
@@ -242,23 +240,6 @@ def test_messages_lost_by_the_reader_are_an_error(tmp_path, monkeypatch):
 
 
 # --- the CLI -------------------------------------------------------------------------------
-@pytest.fixture
-def guarded_init(monkeypatch):
-    """rclpy.init that records whether DDS was on the loopback (and refuses otherwise)."""
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET')
-    monkeypatch.delenv(PROFILE_VARIABLE, raising=False)
-    seen = []
-    real_init = rclpy.init
-
-    def init(*args, **kwargs):
-        seen.append(dds_is_loopback())
-        if not seen[-1]:
-            raise RuntimeError('rclpy.init with DDS beyond the loopback')
-        return real_init(*args, **kwargs)
-    monkeypatch.setattr(rclpy, 'init', init)
-    return seen
-
-
 def _one_error_line(err):
     lines = [line for line in err.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith('afv-ride daq: error: '), err

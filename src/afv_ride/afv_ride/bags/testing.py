@@ -26,7 +26,8 @@ Message times are chosen by the caller: many messages may share one receive time
 """
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+import struct
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -409,3 +410,37 @@ def record_all_bag(path: str | Path, data_topic: Rosbag2Topic,
             messages.append((ROSOUT_TOPIC, t_ns, log_bytes(t_ns, f'published sample {i}')))
     return write_rosbag2_bag(path, topics, messages, version=version,
                              messages_per_file=messages_per_file, **kwargs)
+
+
+# --- reading MCAP files record by record (what a kill left on disk) --------------------------
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+MCAP_MESSAGE, MCAP_CHUNK = 0x05, 0x06
+
+
+def mcap_records(data: bytes) -> Iterator[tuple[int, bytes]]:
+    """(opcode, body) of every whole top-level record after the magic (MCAP spec layout:
+    opcode u8, length u64, body); a record cut by the end of ``data`` ends the walk.
+    """
+    assert data[:8] == MCAP_MAGIC, data[:8]
+    pos = 8
+    while pos + 9 <= len(data):
+        opcode, length = data[pos], int.from_bytes(data[pos + 1:pos + 9], 'little')
+        if pos + 9 + length > len(data):
+            return
+        yield opcode, data[pos + 9:pos + 9 + length]
+        pos += 9 + length
+
+
+def messages_in_whole_chunks(data: bytes) -> int:
+    """Message records inside the whole, uncompressed chunks of an MCAP file's bytes."""
+    count = 0
+    for opcode, body in mcap_records(data):
+        if opcode != MCAP_CHUNK:
+            continue
+        # start, end, uncompressed size u64, crc u32, then the compression name (u32 + text)
+        name_length = int.from_bytes(body[28:32], 'little')
+        assert name_length == 0, 'expected uncompressed chunks'
+        size = struct.unpack_from('<Q', body, 32)[0]
+        inner = MCAP_MAGIC + body[40:40 + size]
+        count += sum(1 for op, _ in mcap_records(inner) if op == MCAP_MESSAGE)
+    return count

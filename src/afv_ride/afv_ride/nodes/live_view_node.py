@@ -29,12 +29,12 @@ from rcl_interfaces.msg import (
     ParameterType,
 )
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 
 from afv_dynamics import topics as graph_topics
+from afv_interfaces.ros_parameters import declare_empty_array
 from afv_ride.live import (
     DEFAULT_HOST,
     DEFAULT_PORT,
@@ -84,14 +84,10 @@ class LiveViewNode(Node):
         self.declare_parameter('port', DEFAULT_PORT, ParameterDescriptor(
             description='TCP port of the WebSocket server (0: any free port)', read_only=True,
             integer_range=[IntegerRange(from_value=0, to_value=65535, step=1)]))
-        self.declare_parameter('topics', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+        declare_empty_array(self, 'topics', ParameterDescriptor(
             type=ParameterType.PARAMETER_STRING_ARRAY,
             description='Topics to serve; empty = every topic discovered. New names are '
                         'picked up at the next discovery.'))
-        try:
-            self.get_parameter('topics')
-        except ParameterUninitializedException:   # as the recorder: [] needs a typed set
-            self.set_parameters([Parameter('topics', Parameter.Type.STRING_ARRAY, [])])
         self.declare_parameter('discovery_period_s', 0.5, ParameterDescriptor(
             description='Period of topic discovery [s]', read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))

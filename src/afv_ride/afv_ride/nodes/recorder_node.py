@@ -41,7 +41,6 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -56,6 +55,7 @@ from rosbags.interfaces import (
 
 from afv_dynamics import topics
 from afv_dynamics.nodes.messages import diagnostic_array, diagnostic_status
+from afv_interfaces.ros_parameters import declare_empty_array
 from afv_ride.bags import BagError, BagWriter
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
@@ -114,17 +114,10 @@ class RecorderNode(Node):
         self.declare_parameter('bag_path', default_bag_path(), ParameterDescriptor(
             description='Output bag directory (must not exist; never overwritten)',
             read_only=True))
-        self.declare_parameter('topics', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+        declare_empty_array(self, 'topics', ParameterDescriptor(
             type=ParameterType.PARAMETER_STRING_ARRAY,
             description='Topics to record; empty = every topic discovered. New names are '
                         'picked up at the next discovery.'))
-        try:
-            self.get_parameter('topics')
-        except ParameterUninitializedException:
-            # An empty list cannot be declared (rclpy infers BYTE_ARRAY from []), and a
-            # parameter without a value makes GetParameters answer nothing at all (so
-            # `ros2 param dump/get` show nothing): give it its empty default explicitly.
-            self.set_parameters([Parameter('topics', Parameter.Type.STRING_ARRAY, [])])
         self.declare_parameter('discovery_period_s', 0.5, ParameterDescriptor(
             description='Period of graph discovery and of flushing the open bag chunk [s]',
             read_only=True,
