@@ -61,14 +61,14 @@ from afv_dynamics.comfort import (  # noqa: E402
 )
 from afv_dynamics.model import DOF_NAMES, build_model, load_preset  # noqa: E402
 from afv_dynamics.model.freqresp import FrequencyResponse  # noqa: E402
-from afv_terrain.ride_limits import (  # noqa: E402
+from afv_ride.ride_limits import (  # noqa: E402
     ObstacleCase,
     RandomRoad,
     RandomRoadCase,
     VehicleSpec,
     ride_limit,
 )
-from afv_terrain.ride_limits.random_road import spatial_grid  # noqa: E402
+from afv_ride.ride_limits.random_road import spatial_grid  # noqa: E402
 from afv_terrain.wheels import speed_from_kmh  # noqa: E402
 
 FREQ = np.geomspace(0.1, 100.0, 2000)

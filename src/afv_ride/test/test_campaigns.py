@@ -14,7 +14,7 @@ from afv_ride.campaigns import (
     load_campaign,
     run_campaign,
 )
-from afv_terrain.ride_limits import (
+from afv_ride.ride_limits import (
     ObstacleCase,
     RandomRoad,
     RandomRoadCase,
@@ -24,7 +24,7 @@ from afv_terrain.ride_limits import (
     random_road_figures,
     ride_limit,
 )
-from afv_terrain.ride_limits.vehicle import load_preset
+from afv_ride.ride_limits.vehicle import load_preset
 
 SMALL = {
     'name': 'small',

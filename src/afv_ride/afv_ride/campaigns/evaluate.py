@@ -3,9 +3,9 @@
 Figures of a case, at its speed:
 
 * random road (frequency domain, exact for a stationary Gaussian road and the linear model,
-  :func:`afv_terrain.ride_limits.random_road_figures`): ISO 2631-1 Wk a_w, unweighted
+  :func:`afv_ride.ride_limits.random_road_figures`): ISO 2631-1 Wk a_w, unweighted
   r.m.s., average vertical absorbed power. No record exists, so no VDV and no peak (null);
-* half-round obstacle (a time-domain run from rest, :func:`afv_terrain.ride_limits.
+* half-round obstacle (a time-domain run from rest, :func:`afv_ride.ride_limits.
   obstacle_record`): a_w, VDV (Wk-weighted) and absorbed power of the seat acceleration over
   the whole run (front wheel at the obstacle at t = 0 until ``settle_s`` after the last
   wheel left it), and the peak |a| low-passed as the limit criterion takes it (m/s^2 and g).
@@ -22,7 +22,7 @@ import numpy as np
 import pyarrow as pa
 
 from afv_dynamics.comfort import absorbed_power_vertical, apply_weighting, rms, vdv
-from afv_terrain.ride_limits import (
+from afv_ride.ride_limits import (
     INCH,
     STANDARD_GRAVITY,
     LimitResult,

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pyarrow as pa
 
-from afv_terrain.ride_limits import INCH
+from afv_ride.ride_limits import INCH
 
 DESIGN = ('preset', 'input_mode', 'seat_stiffness_n_m', 'seat_damping_n_s_m', 'seat_x_m')
 

@@ -22,8 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from afv_interfaces.specs import Settings, SpecError, from_mapping, setting, unknown_keys_message
-from afv_terrain.profiles.iso8608 import ROAD_CLASSES
-from afv_terrain.ride_limits import (
+from afv_ride.ride_limits import (
     Criterion,
     ObstacleCase,
     ObstacleRun,
@@ -35,7 +34,8 @@ from afv_terrain.ride_limits import (
     VehicleSpec,
     parse_criterion,
 )
-from afv_terrain.ride_limits.random_road import DEFAULT_POINTS
+from afv_ride.ride_limits.random_road import DEFAULT_POINTS
+from afv_terrain.profiles.iso8608 import ROAD_CLASSES
 
 #: Part of every case key: bump it when what a case computes changes (old parts then no
 #: longer count as done).

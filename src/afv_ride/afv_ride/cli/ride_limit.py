@@ -6,7 +6,7 @@ reaches the limit, computed in the frequency domain (exact for a stationary Gaus
 and the linear model). Discrete obstacle (``--obstacle-height``): the speed at which the
 low-passed peak seat acceleration over a half-round reaches 2.5 g, by time-domain runs.
 Both scan a speed grid and bisect the first crossing to 0.1 km/h
-(:mod:`afv_terrain.ride_limits`).
+(:mod:`afv_ride.ride_limits`).
 """
 from __future__ import annotations
 
@@ -74,8 +74,7 @@ def register(sub) -> None:
 
 def build_case(args):
     """The case the options describe, validated (errors name the options)."""
-    from afv_terrain.profiles.iso8608 import ROAD_CLASSES
-    from afv_terrain.ride_limits import (
+    from afv_ride.ride_limits import (
         ObstacleCase,
         PeakFilter,
         RandomRoad,
@@ -84,7 +83,8 @@ def build_case(args):
         VehicleSpec,
         parse_criterion,
     )
-    from afv_terrain.ride_limits.random_road import DEFAULT_POINTS
+    from afv_ride.ride_limits.random_road import DEFAULT_POINTS
+    from afv_terrain.profiles.iso8608 import ROAD_CLASSES
 
     vehicle = VehicleSpec(preset=args.preset, input_mode=args.input_mode,
                           seat_stiffness=args.seat_stiffness, seat_damping=args.seat_damping,
@@ -120,7 +120,7 @@ def build_case(args):
 
 
 def run(args) -> int:
-    from afv_terrain.ride_limits import ride_limit
+    from afv_ride.ride_limits import ride_limit
 
     case = build_case(args)
     check_output_file(args.png, '--png')

@@ -11,8 +11,8 @@ frozen dataclass (:class:`RandomRoadCase`, :class:`ObstacleCase`) and :func:`rid
 pure function of it: a sweep can send cases to worker processes; each process caches the
 vehicle's responses (:mod:`.vehicle`).
 
-Lives in afv_terrain (not afv_ride) so that afv_seat_opt can optimise a seat for its limit
-(dependency direction afv_dynamics <- afv_terrain <- afv_seat_opt <- afv_ride).
+Lives in afv_ride, the one package that depends on both the road profiles (afv_terrain)
+and the vehicle model (afv_dynamics); afv_terrain knows nothing of the model.
 """
 from .criteria import CRITERIA, INCH, STANDARD_GRAVITY, Criterion, RideLimitError, parse_criterion
 from .obstacle import (

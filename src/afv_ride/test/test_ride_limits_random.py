@@ -12,8 +12,7 @@ from afv_dynamics.comfort import (
     weighting_sos,
 )
 from afv_dynamics.model import simulate
-from afv_terrain.profiles import Iso8608Road, band_rms
-from afv_terrain.ride_limits import (
+from afv_ride.ride_limits import (
     CROSSED,
     Criterion,
     RandomRoad,
@@ -24,6 +23,7 @@ from afv_terrain.ride_limits import (
     random_road_figures,
     ride_limit,
 )
+from afv_terrain.profiles import Iso8608Road, band_rms
 from afv_terrain.wheels import sample_wheel_inputs, speed_from_kmh
 
 N0 = 0.1            # ISO 8608 reference spatial frequency, cycles/m

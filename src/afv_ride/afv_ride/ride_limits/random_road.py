@@ -27,8 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from afv_dynamics.comfort import absorbed_power_from_spectrum, weighted_rms_from_spectrum
-
-from ..profiles.iso8608 import (
+from afv_terrain.profiles.iso8608 import (
     DEFAULT_BAND,
     REFERENCE_FREQUENCY,
     WAVINESS,
@@ -36,8 +35,9 @@ from ..profiles.iso8608 import (
     displacement_psd,
     road_class_by_letter,
 )
-from ..run import Limits
-from ..wheels import speed_from_kmh
+from afv_terrain.run import Limits
+from afv_terrain.wheels import speed_from_kmh
+
 from .criteria import INCH, Criterion, RideLimitError, check_range
 from .scan import LimitResult, SpeedScan, find_limit
 from .vehicle import VehicleSpec

@@ -6,8 +6,7 @@ from scipy import special
 from afv_dynamics.model import simulate
 from afv_dynamics.model.batch import simulate_outputs_fast
 from afv_dynamics.model.stepper import discretise_foh
-from afv_terrain.profiles import CosineBumps
-from afv_terrain.ride_limits import (
+from afv_ride.ride_limits import (
     CROSSED,
     STANDARD_GRAVITY,
     Criterion,
@@ -21,6 +20,7 @@ from afv_terrain.ride_limits import (
     obstacle_record,
     ride_limit,
 )
+from afv_terrain.profiles import CosineBumps
 from afv_terrain.wheels import sample_wheel_inputs, speed_from_kmh
 
 NO_FILTER = PeakFilter(cutoff_hz=0.0)

@@ -2,8 +2,7 @@
 import numpy as np
 import pytest
 
-from afv_terrain.profiles import HalfRound, ProfileError
-from afv_terrain.ride_limits import (
+from afv_ride.ride_limits import (
     AT_LOWEST,
     CROSSED,
     NOT_REACHED,
@@ -13,6 +12,7 @@ from afv_terrain.ride_limits import (
     find_limit,
     parse_criterion,
 )
+from afv_terrain.profiles import HalfRound, ProfileError
 
 
 class Counting:

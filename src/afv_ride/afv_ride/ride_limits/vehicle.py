@@ -25,8 +25,8 @@ import numpy as np
 from afv_dynamics.model import ModelParams, VehicleOccupantModel, build_model, load_preset
 from afv_dynamics.model.freqresp import FrequencyResponse
 from afv_dynamics.model.params import N_WHEELS
+from afv_terrain.wheels import wheel_lags
 
-from ..wheels import wheel_lags
 from .criteria import RideLimitError
 
 SEAT_ACCELERATION = 'seat.acceleration'

@@ -9,7 +9,7 @@ with the limit (2.5 g).
 
 The half-round's slope is unbounded at its edges, so the road *velocity* input of the
 track pads cannot be sampled; the runs use the model with that input eliminated by a change
-of state (:meth:`~afv_terrain.ride_limits.vehicle.DisplacementSystem.eliminate_velocity`),
+of state (:meth:`~afv_ride.ride_limits.vehicle.DisplacementSystem.eliminate_velocity`),
 exact for any continuous road, and the first-order hold on the displacement alone. The
 sample rate follows the obstacle: at least ``samples_per_obstacle`` samples while a wheel
 is on it (2 h / V) and at least ``min_rate_hz``.
@@ -32,10 +32,10 @@ from scipy import signal
 
 from afv_dynamics.model.batch import simulate_outputs_fast
 from afv_dynamics.model.stepper import discretise_foh
+from afv_terrain.profiles.obstacles import HalfRound
+from afv_terrain.run import Limits
+from afv_terrain.wheels import speed_from_kmh
 
-from ..profiles.obstacles import HalfRound
-from ..run import Limits
-from ..wheels import speed_from_kmh
 from .criteria import INCH, STANDARD_GRAVITY, Criterion, RideLimitError, check_range
 from .scan import LimitResult, SpeedScan, find_limit
 from .vehicle import DisplacementSystem, VehicleSpec
