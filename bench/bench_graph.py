@@ -18,7 +18,7 @@
 
 Run:  .venv/bin/python bench/bench_graph.py [--duration 6] [--repeats 2] [--ticks 1 2 5 10]
       [--latency-duration 4] [--no-profile]
-DDS stays on the loopback (afv_dynamics.executables.localhost_only); the domain is
+DDS stays on the loopback (afv_interfaces.executables.localhost_only); the domain is
 ROS_DOMAIN_ID or 77.
 """
 from __future__ import annotations
@@ -33,7 +33,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from afv_dynamics.executables import localhost_only  # stdlib only: before rclpy loads
+from afv_interfaces.executables import localhost_only  # stdlib only: before rclpy loads
 
 localhost_only()              # the loopback Fast DDS profile
 os.environ.setdefault('ROS_DOMAIN_ID', '77')
@@ -44,7 +44,8 @@ from rclpy.context import Context  # noqa: E402
 from rclpy.experimental import EventsExecutor  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 
-from afv_dynamics import topics  # noqa: E402
+from afv_interfaces import names  # noqa: E402
+from afv_interfaces.qos import SIMULATION_CHAIN  # noqa: E402
 from afv_ride.graph import run_graph  # noqa: E402
 from afv_ride.runs import RunSpec, run_offline  # noqa: E402
 
@@ -61,8 +62,8 @@ def raw_throughput(n: int = 20000) -> float:
     try:
         node = rclpy.create_node('bench_throughput', context=ctx)
         got = []
-        node.create_subscription(Imu, '/bench/imu', got.append, topics.SIMULATION_CHAIN)
-        pub = node.create_publisher(Imu, '/bench/imu', topics.SIMULATION_CHAIN)
+        node.create_subscription(Imu, '/bench/imu', got.append, SIMULATION_CHAIN)
+        pub = node.create_publisher(Imu, '/bench/imu', SIMULATION_CHAIN)
         ex = EventsExecutor(context=ctx)
         ex.add_node(node)
         msg = Imu()
@@ -131,9 +132,9 @@ def latency(spec: RunSpec, realtime_batch: int) -> tuple[np.ndarray, np.ndarray]
             if received is not None:
                 in_graph.append(now - received)
 
-        node.create_subscription(JointState, topics.WHEEL_INPUTS, on_input,
-                                 topics.SIMULATION_CHAIN, raw=True)
-        node.create_subscription(Imu, topics.SEAT_IMU, on_seat, topics.SIMULATION_CHAIN,
+        node.create_subscription(JointState, names.WHEEL_INPUTS, on_input,
+                                 SIMULATION_CHAIN, raw=True)
+        node.create_subscription(Imu, names.SEAT_IMU, on_seat, SIMULATION_CHAIN,
                                  raw=True)
         return [node]
 
@@ -201,7 +202,7 @@ def main() -> None:
                         help='simulated seconds per real-time latency run')
     parser.add_argument('--no-profile', action='store_true', help='skip the profiled run')
     args = parser.parse_args()
-    spec = RunSpec(duration_s=args.duration)
+    spec = RunSpec.of(duration_s=args.duration)
     samples = int(round(args.duration * spec.sample_rate_hz))
 
     t0 = time.perf_counter()
@@ -232,7 +233,7 @@ def main() -> None:
           'end to end):')
     print(f'{"realtime_batch":>14s} {"tick":>7s} {"samples":>7s}  '
           f'{"end-to-end median/p99/max":>27s}  {"in-graph median/p99":>20s}')
-    for batch, e2e, inside in latency_rows(RunSpec(duration_s=args.latency_duration),
+    for batch, e2e, inside in latency_rows(RunSpec.of(duration_s=args.latency_duration),
                                            args.ticks):
         verdict = ('PASS' if np.median(e2e) <= TARGET_LATENCY_MEDIAN_S
                    and np.percentile(e2e, 99) <= TARGET_LATENCY_P99_S else 'MISS')

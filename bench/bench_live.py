@@ -34,7 +34,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from afv_dynamics.executables import localhost_only  # stdlib only: before rclpy loads
+from afv_interfaces.executables import localhost_only  # stdlib only: before rclpy loads
 
 localhost_only()
 os.environ.setdefault('ROS_DOMAIN_ID', '78')
@@ -126,7 +126,7 @@ def main() -> None:
     if args.client:
         run_viewer(*args.client)
         return
-    spec = RunSpec(duration_s=args.duration)
+    spec = RunSpec.of(duration_s=args.duration)
     print(f'AFV Ride live view benchmark: paper track, 40 km/h, {args.duration:g} s at 1 kHz, '
           f'recorder on, {os.cpu_count()} cores, best of {args.repeats}')
     print()
@@ -157,7 +157,7 @@ def main() -> None:
     print('(CPU s/sim s: CPU time of the graph process, every thread, per simulated second; '
           'the least of the repeats: less sensitive to the load of a shared machine)')
     print()
-    short = RunSpec(duration_s=min(args.duration, 4.0))
+    short = RunSpec.of(duration_s=min(args.duration, 4.0))
     print(f'real-time mode ({short.duration_s:g} s): lag of the seat output behind the wall clock')
     lags: dict[str, list] = {CONFIGURATIONS[0][0]: [], CONFIGURATIONS[3][0]: []}
     for _ in range(args.repeats):

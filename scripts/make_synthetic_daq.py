@@ -152,7 +152,7 @@ Truth:
 
 With SIM a bag or CSV of the same simulation (seat acceleration, same track and speed),
 
-    afv-ride compare bags/synthetic_paper_track/bag SIM --highpass-b {info['highpass_hz']:g} --highpass-order {info['highpass_order']}
+    afv-ride compare bags/synthetic_paper_track/bag SIM --highpass-b-hz {info['highpass_hz']:g} --highpass-order {info['highpass_order']}
 
 should report `lag_s` near {info['delay_s']:g} and `weighted_rms_ratio` near {info['gain']:g}
 (tests/test_synthetic_daq.py checks this). Without `--highpass-b` the sensor's high-pass

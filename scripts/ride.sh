@@ -6,6 +6,6 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 bash scripts/setup.sh
 # DDS on the loopback (the project's Fast DDS profile unless the caller set one)
-eval "$(.venv/bin/python -m afv_dynamics.executables)"
+eval "$(.venv/bin/python -m afv_interfaces.executables)"
 export MPLBACKEND=Agg
 exec .venv/bin/afv-ride ride "$@"

@@ -8,9 +8,9 @@ bash scripts/setup.sh
 # ament_flake8/ament_pep257): zero findings or the run stops here.
 .venv/bin/ruff check --no-cache .
 # DDS stays on the loopback: the project's Fast DDS profile unless the caller set one
-# (afv_dynamics.executables.localhost_only, which every test and executable applies too);
+# (afv_interfaces.executables.localhost_only, which every test and executable applies too);
 # this run gets its own domain (tests derive theirs from it).
-eval "$(.venv/bin/python -m afv_dynamics.executables)"
+eval "$(.venv/bin/python -m afv_interfaces.executables)"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 80) + 10 ))}"
 export MPLBACKEND=Agg
 .venv/bin/python -m pytest -q -p no:cacheprovider src/afv_interfaces/test src/afv_dynamics/test src/afv_terrain/test src/afv_seat_opt/test src/afv_ride/test tests "$@"

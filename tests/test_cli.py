@@ -38,7 +38,7 @@ def test_modes_json_shows_the_errata_chassis_modes(capsys):
 
 def test_freqresp_low_frequency_limit_follows_the_ground(capsys):
     """All seven wheels in phase at f -> 0: every vertical dof moves with the road."""
-    args = ['freqresp', '--fmin', '0.001', '--fmax', '0.002', '--points', '2']
+    args = ['freqresp', '--fmin-hz', '0.001', '--fmax-hz', '0.002', '--points', '2']
     for i in range(1, 8):
         args += ['--input', f'wheel_{i}']
     for output in ('head', 'seat', 'chassis_bounce', 'chassis_pitch'):
@@ -55,12 +55,12 @@ def test_freqresp_low_frequency_limit_follows_the_ground(capsys):
 
 
 def test_simulate_json_and_input_modes(capsys):
-    full = run_json(capsys, 'simulate', '--duration', '3')
+    full = run_json(capsys, 'simulate', '--duration-s', '3')
     assert set(full) >= {'seat', 'head', 'run'}
     for where in ('seat', 'head'):
         assert set(full[where]) >= {'peak_m_s2', 'rms_m_s2'}
         assert 0 < full[where]['rms_m_s2'] < full[where]['peak_m_s2']
-    paper_b = run_json(capsys, 'simulate', '--duration', '3', '--input-mode', 'paper')
+    paper_b = run_json(capsys, 'simulate', '--duration-s', '3', '--input-mode', 'paper')
     assert paper_b['run']['input_mode'] == 'paper'
     assert paper_b['seat']['peak_m_s2'] != full['seat']['peak_m_s2']   # ERRATA 2 term dropped
     assert full['run']['wheel_lags_s'][1] == pytest.approx(0.072, abs=5e-4)
@@ -69,13 +69,14 @@ def test_simulate_json_and_input_modes(capsys):
 
 def test_ride_json_equals_offline_simulation(capsys, tmp_path):
     bag = tmp_path / 'ride_bag'
-    live = run_json(capsys, 'ride', '--duration', '1.5', '--record', str(bag))
-    offline = run_json(capsys, 'simulate', '--duration', '1.5')
+    live = run_json(capsys, 'ride', '--duration-s', '1.5', '--record', str(bag))
+    offline = run_json(capsys, 'simulate', '--duration-s', '1.5')
     for where in ('seat', 'head'):
-        for key in ('peak_m_s2', 'rms_m_s2'):
-            assert live[where][key] == pytest.approx(offline[where][key], rel=1e-9)
-        assert live[where]['iso2631']['weighted_rms'] == pytest.approx(
-            offline[where]['iso2631']['weighted_rms'], rel=1e-9)
+        assert set(live[where]) == set(offline[where]) >= {'weighted_rms_m_s2',
+                                                          'absorbed_power_w'}
+        for key, value in offline[where].items():
+            assert live[where][key] == (value if key == 'weighting'
+                                        else pytest.approx(value, rel=1e-9)), key
     assert live['bag'] == str(bag) and (bag / 'metadata.yaml').is_file()
     assert (bag / 'ride.png').is_file()
 
@@ -98,9 +99,9 @@ def test_seat_opt_method2_beats_the_papers_point(capsys):
     (['simulate', '--preset', 'papr'], "unknown preset 'papr'"),
     (['simulate', '--speed-kmh', '-5'], 'speed'),
     (['freqresp', '--input', 'wheel_9'], 'wheel_9'),
-    (['simulate', '--profile', 'csv'], '--csv'),
-    (['simulate', '--duration', '1e9'], 'duration'),
-    (['simulate', '--seat-stiffness', '-5'], '--seat-stiffness'),
+    (['simulate', '--profile', 'csv'], '--csv-path'),
+    (['simulate', '--duration-s', '1e9'], 'duration'),
+    (['simulate', '--seat-stiffness-n-per-m', '-5'], '--seat-stiffness-n-per-m'),
     (['seat-opt', 'invariant-ga', '--cushion-stiffness-bounds-n-per-m', '50000', '40000'],
      'cushion_stiffness_bounds'),
 ])
@@ -112,8 +113,9 @@ def test_bad_input_is_a_clear_error(capsys, argv, expected):
 
 @pytest.mark.ros
 @pytest.mark.parametrize('argv, expected', [
-    (['dynamics_node', '--ros-args', '-p', 'model_preset:=bogus'], "unknown preset 'bogus'"),
-    (['dynamics_node', '--ros-args', '-p', 'seat_stiffness:=-5.0'], 'seat_stiffness'),
+    (['dynamics_node', '--ros-args', '-p', 'preset:=bogus'], "unknown preset 'bogus'"),
+    (['dynamics_node', '--ros-args', '-p', 'seat_stiffness_n_per_m:=-5.0'],
+     'seat_stiffness_n_per_m'),
     (['terrain_node', '--ros-args', '-p', 'speed_kmh:=40'], 'DOUBLE'),
     (['seat_optimiser_node', '--ros-args', '-p', 'method:=bogus'], 'method'),
     (['daq_replay_node'], 'bag_path'),
@@ -132,14 +134,14 @@ def test_nodes_refuse_bad_start_parameters_with_one_line(argv, expected):
 
 def test_ride_refuses_a_bag_that_is_not_a_daq_recording(capsys, tmp_path):
     model_bag = tmp_path / 'model_run'
-    assert main(['ride', '--duration', '0.3', '--record', str(model_bag), '--json']) == 0
+    assert main(['ride', '--duration-s', '0.3', '--record', str(model_bag), '--json']) == 0
     capsys.readouterr()
     out = tmp_path / 'second'
-    assert main(['ride', '--duration', '0.3', '--record', str(out),
+    assert main(['ride', '--duration-s', '0.3', '--record', str(out),
                  '--compare-with', str(model_bag)]) == 2
     assert '/daq/seat/imu' in capsys.readouterr().err
     assert not out.exists()                       # nothing recorded for a refused run
-    assert main(['ride', '--duration', '0.3', '--sensor-highpass', '0.5']) == 2
+    assert main(['ride', '--duration-s', '0.3', '--sensor-highpass-hz', '0.5']) == 2
     assert '--compare-with' in capsys.readouterr().err
 
 
@@ -157,20 +159,21 @@ def test_ride_stopped_by_ctrl_c_leaves_a_readable_bag(tmp_path):
     from mcap.reader import make_reader
     from sensor_msgs.msg import Imu
 
-    from afv_dynamics import topics
-    from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+    from afv_interfaces import names
+    from afv_interfaces.qos import SIMULATION_CHAIN
+    from afv_interfaces.testing import executor_with, ros_context, spin_until
     from afv_ride.bags import bag_info
     bag = tmp_path / 'stopped'
     proc = subprocess.Popen([str(Path(sys.executable).parent / 'afv-ride'), 'ride', '--realtime',
-                             '--duration', '30', '--record', str(bag)],
+                             '--duration-s', '30', '--record', str(bag)],
                             env=dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         with ros_context() as ctx:
             seen = []
             probe = rclpy.create_node('ctrl_c_probe', context=ctx)
-            probe.create_subscription(Imu, topics.SEAT_IMU, seen.append,
-                                      topics.SIMULATION_CHAIN)
+            probe.create_subscription(Imu, names.SEAT_IMU, seen.append,
+                                      SIMULATION_CHAIN)
             with executor_with(ctx, probe) as ex:
                 assert spin_until(ex, lambda: len(seen) >= 200 or proc.poll() is not None,
                                   120.0), 'no seat acceleration within 120 s'

@@ -56,6 +56,6 @@ def test_colcon_build_installs_runnable_executables(tmp_path):
                            env=env, capture_output=True, text=True)
     assert str(install) in probe.stdout
     # ... and the loopback Fast DDS profile, which the installed executables point DDS at
-    profile = subprocess.run([sys.executable, '-m', 'afv_dynamics.executables'], env=dict(
+    profile = subprocess.run([sys.executable, '-m', 'afv_interfaces.executables'], env=dict(
         env, FASTRTPS_DEFAULT_PROFILES_FILE=''), capture_output=True, text=True)
     assert f"FASTRTPS_DEFAULT_PROFILES_FILE={install}" in profile.stdout, profile.stdout

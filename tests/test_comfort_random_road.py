@@ -34,5 +34,5 @@ def test_frequency_domain_comfort_matches_a_time_domain_run():
     runs = np.array([time_domain(seed) for seed in (1, 2)])
     aw_time, travel_sigma = runs.mean(axis=0)
     # Two 230 s realisations: the r.m.s. estimates scatter by about a per cent.
-    assert figures['weighted_rms'] == pytest.approx(aw_time, rel=0.03)
+    assert figures['weighted_rms_m_s2'] == pytest.approx(aw_time, rel=0.03)
     assert figures['travel'] == pytest.approx(3 * travel_sigma, rel=0.04)   # 3 sigma

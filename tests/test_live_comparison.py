@@ -17,7 +17,7 @@ SAMPLE = Path(__file__).resolve().parents[1] / 'bags' / 'synthetic_paper_track'
 
 
 def _ride(capsys, tmp_path, *extra):
-    argv = ['ride', '--duration', '3', '--record', str(tmp_path / 'live'),
+    argv = ['ride', '--duration-s', '3', '--record', str(tmp_path / 'live'),
             '--compare-with', str(SAMPLE / 'bag'), '--json', *extra]
     assert main(argv) == 0
     return json.loads(capsys.readouterr().out)
@@ -25,7 +25,7 @@ def _ride(capsys, tmp_path, *extra):
 
 def test_ride_with_live_replay_recovers_the_injected_delay_and_gain(capsys, tmp_path):
     truth = json.loads((SAMPLE / 'truth.json').read_text())
-    result = _ride(capsys, tmp_path, '--sensor-highpass', str(truth['highpass_hz']))
+    result = _ride(capsys, tmp_path, '--sensor-highpass-hz', str(truth['highpass_hz']))
     comparison = result['comparison']
     assert result['recorded_messages']['/daq/seat/imu'] == 3000
     # A = recording, B = model through the sensor's high-pass.

@@ -20,8 +20,10 @@ from mcap.reader import make_reader
 from mcap.records import Schema as McapSchema
 from mcap_ros2.decoder import DecoderFactory
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.testing import (
+from afv_interfaces import names
+from afv_interfaces.names import absolute
+from afv_interfaces.qos import CLOCK_QOS, SIMULATION_CHAIN
+from afv_interfaces.testing import (
     LoggedProcess,
     bound_sockets,
     executor_with,
@@ -70,7 +72,7 @@ def test_ride_live_serves_the_seat_acceleration_the_bag_records(tmp_path):
     """
     bag = tmp_path / 'ride'
     argv = [VENV_BIN / 'afv-ride', 'ride', '--live', '--live-port', '0', '--live-wait',
-            '--duration', '2', '--record', bag, '--json']
+            '--duration-s', '2', '--record', bag, '--json']
     with LoggedProcess(argv, env=_env()) as ride:
         line = ride.wait_for_line(r'live view: ws://127\.0\.0\.1:\d+', timeout=120.0)
         assert line, ride.text
@@ -80,22 +82,22 @@ def test_ride_live_serves_the_seat_acceleration_the_bag_records(tmp_path):
                      and s.port == port]
         assert listening and all(s.loopback for s in listening), listening
         with FoxgloveTestClient(url) as client:
-            assert client.wait_for_channels([topics.SEAT_IMU], timeout=60.0), client.got
-            client.subscribe([topics.SEAT_IMU])
+            assert client.wait_for_channels([absolute(names.SEAT_IMU)], timeout=60.0), client.got
+            client.subscribe([absolute(names.SEAT_IMU)])
             # --live-wait: the ride starts once the subscription is in place
-            assert client.read_until(lambda got: got.messages.get(topics.SEAT_IMU), 120.0), \
-                ride.text
+            assert client.read_until(
+                lambda got: got.messages.get(absolute(names.SEAT_IMU)), 120.0), ride.text
             assert client.read_until(lambda got: got.closed, 120.0), 'server did not close'
         assert ride.wait(timeout=120.0) == 0, ride.text
     result = json.loads(ride.stdout)
-    advertised = client.got.channels[topics.SEAT_IMU]
+    advertised = client.got.channels[absolute(names.SEAT_IMU)]
     assert (advertised['encoding'], advertised['schemaEncoding'], advertised['schemaName']) \
         == ('cdr', 'ros2msg', IMU)
-    received = client.messages(topics.SEAT_IMU)
+    received = client.messages(absolute(names.SEAT_IMU))
     recorded = _bag_messages(bag)
     store = jazzy_typestore()
     by_stamp = {_stamp_ns(store.deserialize_cdr(data, IMU)): data
-                for _, data in recorded[topics.SEAT_IMU]}
+                for _, data in recorded[absolute(names.SEAT_IMU)]}
     decode = _decoder(advertised)
     for _, data in received:
         msg = store.deserialize_cdr(data, IMU)
@@ -103,22 +105,23 @@ def test_ride_live_serves_the_seat_acceleration_the_bag_records(tmp_path):
         # the app's decoder (ros2msg schema + CDR) reads the same value
         assert decode(data).linear_acceleration.z == msg.linear_acceleration.z
     # Lossy by design, but a client that keeps up gets the run: report what it got
-    assert 0 < len(received) <= result['live_view']['messages_sent'][topics.SEAT_IMU]
+    assert 0 < len(received) <= result['live_view']['messages_sent'][absolute(names.SEAT_IMU)]
     stamps = [_stamp_ns(store.deserialize_cdr(d, IMU)) for _, d in received]
     assert stamps == sorted(stamps)
     assert stamps[0] == min(by_stamp)        # --live-wait: served from the first sample on
     # the layout's comfort panels select statuses the run publishes
     layout = json.loads((Path(__file__).resolve().parents[1] / 'docs' / 'foxglove'
                          / 'afv_ride_layout.json').read_text())
-    comfort = store.deserialize_cdr(recorded[topics.COMFORT][-1][1],
+    comfort = store.deserialize_cdr(recorded[absolute(names.COMFORT)][-1][1],
                                     'diagnostic_msgs/msg/DiagnosticArray')
     published = {(st.hardware_id, st.name) for st in comfort.status}
     selected = {(c['selectedHardwareId'], c['selectedName'])
-                for c in layout['configById'].values() if c.get('topicToRender') == topics.COMFORT}
+                for c in layout['configById'].values()
+                if c.get('topicToRender') == absolute(names.COMFORT)}
     assert selected and selected <= published, (selected, published)
     # the time axis: the server sent the graph's /clock (fast mode: simulation time)
     clock = {int.from_bytes(d[4:8], 'little', signed=True) * 10**9
-             + int.from_bytes(d[8:12], 'little') for _, d in recorded[topics.CLOCK]}
+             + int.from_bytes(d[8:12], 'little') for _, d in recorded[absolute(names.CLOCK)]}
     assert clock & set(client.got.times), (sorted(clock)[:5], client.got.times[:5])
 
 
@@ -152,9 +155,10 @@ def test_a_viewer_that_never_reads_does_not_change_the_bag(tmp_path):
         send_buffer_max = int(f.read().split()[2])
     # seat + head Imu alone are ~0.6 MB per simulated second: twice the kernel's buffers
     duration = max(8.0, math.ceil(2 * (send_buffer_max + 2**20) / 6e5))
-    spec = RunSpec(duration_s=duration)
+    spec = RunSpec.of(duration_s=duration)
     plain = run_graph(spec, bag_path=str(tmp_path / 'plain'))
-    wanted = [topics.SEAT_IMU, topics.HEAD_IMU, topics.STATE, topics.BODY_ACCELERATIONS]
+    wanted = [absolute(names.SEAT_IMU), absolute(names.HEAD_IMU), absolute(names.STATE),
+              absolute(names.BODY_ACCELERATIONS)]
     subscribed, finished, failures = threading.Event(), threading.Event(), []
     with LiveServer('127.0.0.1', 0, message_backlog_size=16) as live:
         client = threading.Thread(target=_stalled_client, daemon=True,
@@ -170,18 +174,18 @@ def test_a_viewer_that_never_reads_does_not_change_the_bag(tmp_path):
     assert plain.complete and served.complete
     # every sample was handed to the server while the client was subscribed ...
     samples = int(round(duration * spec.sample_rate_hz))
-    assert served.live[topics.SEAT_IMU] == served.live[topics.HEAD_IMU] == samples
+    assert served.live[absolute(names.SEAT_IMU)] == served.live[absolute(names.HEAD_IMU)] == samples
     a, b = _bag_messages(plain.bag_path), _bag_messages(served.bag_path)
     sent = sum(len(a[t][0][1]) * served.live.get(t, 0) for t in wanted)
     assert sent > 2 * send_buffer_max          # ... far more than the socket could hold
     assert set(a) == set(b)
     # /clock goes with the flow control's batches, /diagnostics (the recorder's counts on a
     # steady timer, the dynamics node's) with the wall clock: timing, by nature
-    for topic in set(a) - {topics.CLOCK, topics.DYNAMICS_DIAGNOSTICS}:
+    for topic in set(a) - {absolute(names.CLOCK), absolute(names.DIAGNOSTICS)}:
         assert a[topic] == b[topic], f'{topic}: messages, bytes or log times differ'
     _, offline = run_offline(spec)
     seat = np.array([jazzy_typestore().deserialize_cdr(d, IMU).linear_acceleration.z
-                     for _, d in b[topics.SEAT_IMU]])
+                     for _, d in b[absolute(names.SEAT_IMU)]])
     expected = offline.output('seat.acceleration')
     np.testing.assert_allclose(seat, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
 
@@ -202,8 +206,8 @@ def test_live_view_executable_serves_topics_of_other_processes():
         assert line, view.text
         url = re.search(r'ws://127\.0\.0\.1:\d+', line)[0]
         node = rclpy.create_node('live_view_probe', context=ctx)
-        imu_pub = node.create_publisher(Imu, '/live_test/imu', topics.SIMULATION_CHAIN)
-        clock_pub = node.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
+        imu_pub = node.create_publisher(Imu, '/live_test/imu', SIMULATION_CHAIN)
+        clock_pub = node.create_publisher(Clock, absolute(names.CLOCK), CLOCK_QOS)
         published, clocks = [], []
 
         def tick() -> None:
@@ -218,7 +222,7 @@ def test_live_view_executable_serves_topics_of_other_processes():
         node.create_timer(0.01, tick)
         with executor_with(ctx, node) as ex, FoxgloveTestClient(url) as client:
             client.read_in_background()
-            assert spin_until(ex, lambda: {'/live_test/imu', topics.CLOCK}
+            assert spin_until(ex, lambda: {'/live_test/imu', absolute(names.CLOCK)}
                               <= set(client.got.channels), timeout=60.0), client.got.channels
             client.subscribe(['/live_test/imu'])
             assert spin_until(ex, lambda: len(client.messages('/live_test/imu')) >= 20,

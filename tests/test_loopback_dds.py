@@ -1,7 +1,7 @@
 """DDS stays on the loopback: no socket bound beyond it, no packet out of an interface.
 
-The project's Fast DDS profile (``afv_dynamics/fastdds_loopback.xml``, applied by
-``afv_dynamics.executables.localhost_only``) must leave every UDP/TCP socket of a running
+The project's Fast DDS profile (``afv_interfaces/fastdds_loopback.xml``, applied by
+``afv_interfaces.executables.localhost_only``) must leave every UDP/TCP socket of a running
 graph bound to 127.0.0.1 (the kernel's socket table, /proc/PID/net/*, matched with the
 process's socket inodes), and a graph run inside a network namespace of its own, beside a
 dummy interface with a TEST-NET address, must not move that interface's transmit
@@ -20,8 +20,8 @@ from pathlib import Path
 
 import pytest
 
-from afv_dynamics.executables import dds_is_loopback, loopback_profile, uses_loopback_profile
-from afv_dynamics.nodes.testing import (
+from afv_interfaces.executables import dds_is_loopback, loopback_profile, uses_loopback_profile
+from afv_interfaces.testing import (
     LoggedProcess,
     bound_sockets,
     executor_with,
@@ -48,7 +48,7 @@ def _not_loopback(pid: int) -> list:
 
 def test_ride_graph_and_a_node_bind_only_the_loopback(tmp_path):
     """``afv-ride ride`` streaming, a node in its own process and this test's context."""
-    ride = LoggedProcess([VENV_BIN / 'afv-ride', 'ride', '--realtime', '--duration', '30',
+    ride = LoggedProcess([VENV_BIN / 'afv-ride', 'ride', '--realtime', '--duration-s', '30',
                           '--verbose', '--no-record'], env=_env())
     node = LoggedProcess([VENV_BIN / 'seat_optimiser_node'], env=_env())
     with ride, node, ros_context() as ctx:
@@ -59,7 +59,7 @@ def test_ride_graph_and_a_node_bind_only_the_loopback(tmp_path):
             seen = spin_until(ex, lambda: 'seat_optimiser' in {
                 n for n, _ in probe.get_node_names_and_namespaces()}, timeout=90.0)
             assert seen, node.text
-            assert ride.wait_for_line(r'\[terrain_node\]: streaming', timeout=90.0), ride.text
+            assert ride.wait_for_line(r'\[terrain\]: streaming', timeout=90.0), ride.text
             sockets = {'afv-ride ride': bound_sockets(ride.pid),
                        'seat_optimiser_node': bound_sockets(node.pid),
                        'test process': bound_sockets(os.getpid())}
@@ -74,7 +74,7 @@ def test_ride_graph_and_a_node_bind_only_the_loopback(tmp_path):
 
 
 def test_environment_keeps_a_users_own_profile(monkeypatch, tmp_path):
-    from afv_dynamics.executables import localhost_only
+    from afv_interfaces.executables import localhost_only
     own = tmp_path / 'networked.xml'
     own.write_text('<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"/>')
     monkeypatch.setenv('FASTRTPS_DEFAULT_PROFILES_FILE', str(own))
@@ -126,7 +126,7 @@ until grep -q 'ready:' "$OUT/optimiser.err"; do
     sleep 0.05
 done
 ride=0
-"$BIN/afv-ride" ride --duration 1 --no-record >"$OUT/ride.out" 2>"$OUT/ride.err" || ride=$?
+"$BIN/afv-ride" ride --duration-s 1 --no-record >"$OUT/ride.out" 2>"$OUT/ride.err" || ride=$?
 kill -INT $optimiser
 optimiser_status=0
 wait $optimiser || optimiser_status=$?

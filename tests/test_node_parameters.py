@@ -16,7 +16,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from afv_dynamics.nodes.dynamics_node import DynamicsNode
-from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+from afv_interfaces.testing import executor_with, ros_context, spin_until
 from afv_ride.bags import BagWriter
 from afv_ride.bags.messages import imu_bytes
 from afv_ride.nodes.daq_replay_node import DaqReplayNode

@@ -27,7 +27,8 @@ def imported_roots(package_dir: Path) -> set[str]:
     return roots
 
 
-@pytest.mark.parametrize('package', ['afv_dynamics', 'afv_terrain', 'afv_seat_opt', 'afv_ride'])
+@pytest.mark.parametrize('package', ['afv_interfaces', 'afv_dynamics', 'afv_terrain',
+                                     'afv_seat_opt', 'afv_ride'])
 def test_manifest_declares_every_import(package):
     package_dir = SRC / package
     manifest = ET.parse(package_dir / 'package.xml').getroot()
@@ -38,3 +39,21 @@ def test_manifest_declares_every_import(package):
     needed |= {LIBRARIES[r] for r in roots if r in LIBRARIES}
     assert needed <= declared, f'{package}/package.xml lacks {sorted(needed - declared)}'
     assert manifest.find('export/build_type').text == 'ament_python'
+
+
+#: Issue 9's package graph: which project packages each one may run with (exec_depend).
+ALLOWED = {'afv_interfaces': set(),
+           'afv_terrain': {'afv_interfaces'},
+           'afv_dynamics': {'afv_interfaces'},
+           'afv_seat_opt': {'afv_interfaces', 'afv_dynamics', 'afv_terrain'},
+           'afv_ride': {'afv_interfaces', 'afv_dynamics', 'afv_terrain', 'afv_seat_opt'}}
+
+
+@pytest.mark.parametrize('package', sorted(ALLOWED))
+def test_dependencies_point_one_way(package):
+    package_dir = SRC / package
+    manifest = ET.parse(package_dir / 'package.xml').getroot()
+    declared = {e.text for tag in ('depend', 'exec_depend') for e in manifest.iter(tag)}
+    project = {r for r in imported_roots(package_dir) | declared if r.startswith('afv_')}
+    assert project - {package} <= ALLOWED[package], (
+        f'{package} imports or depends on {sorted(project - {package} - ALLOWED[package])}')

@@ -25,8 +25,8 @@ from rclpy.node import Node
 from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import Imu
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.testing import LoggedProcess, ros_context
+from afv_interfaces.qos import SIMULATION_CHAIN
+from afv_interfaces.testing import LoggedProcess, ros_context
 from afv_ride.bags import BagTruncatedError, read_messages
 from afv_ride.bags.messages import imu_bytes
 from afv_ride.bags.testing import MCAP_MAGIC, messages_in_whole_chunks
@@ -89,7 +89,7 @@ def test_killed_recorder_bag_is_recoverable(tmp_path, moment):
         try:
             assert rec.wait_for_line(r'recording into', timeout=120), rec.text
             if moment != 'before_any_topic':
-                pub = talker.create_publisher(Imu, TOPIC, topics.SIMULATION_CHAIN)
+                pub = talker.create_publisher(Imu, TOPIC, SIMULATION_CHAIN)
                 assert rec.wait_for_line(rf'recording {TOPIC}', timeout=60), rec.text
             if moment == 'after_messages':
                 _wait_for(lambda: pub.get_subscription_count() > 0, 60, 'recorder matched')

@@ -15,7 +15,9 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from afv_dynamics import topics
+from afv_interfaces import names
+from afv_interfaces.names import absolute
+from afv_interfaces.qos import STATUS
 from afv_ride.graph import run_graph
 from afv_ride.runs import RunSpec, run_offline
 
@@ -35,8 +37,8 @@ def _mcap_messages(bag_dir):
 
 @pytest.mark.parametrize('executor', ['events', 'single'])
 def test_live_graph_equals_offline_model_and_bag_is_complete(tmp_path, executor):
-    spec = RunSpec(preset='paper', profile='paper-track', speed_kmh=40.0, duration_s=1.5,
-                   seat_x=0.6)
+    spec = RunSpec.of(preset='paper', profile='paper-track', speed_kmh=40.0, duration_s=1.5,
+                      seat_x_m=0.6)
     bag = tmp_path / 'ride'
     result = run_graph(spec, bag_path=str(bag), executor=executor)
     inputs, offline = run_offline(spec)
@@ -52,28 +54,30 @@ def test_live_graph_equals_offline_model_and_bag_is_complete(tmp_path, executor)
 
     messages = _mcap_messages(bag)
     types = {topic: {m[0] for m in msgs} for topic, msgs in messages.items()}
-    assert types[topics.WHEEL_INPUTS] == {'sensor_msgs/msg/JointState'}
-    assert types[topics.SEAT_IMU] == {'sensor_msgs/msg/Imu'}
-    assert types[topics.STATE] == {'sensor_msgs/msg/JointState'}
-    assert len(messages[topics.WHEEL_INPUTS]) == n
-    assert len(messages[topics.SEAT_IMU]) == n and len(messages[topics.HEAD_IMU]) == n
-    assert len(messages[topics.STATE]) == n // 10
+    assert types[absolute(names.WHEEL_INPUTS)] == {'sensor_msgs/msg/JointState'}
+    assert types[absolute(names.SEAT_IMU)] == {'sensor_msgs/msg/Imu'}
+    assert types[absolute(names.STATE)] == {'sensor_msgs/msg/JointState'}
+    assert len(messages[absolute(names.WHEEL_INPUTS)]) == n
+    assert len(messages[absolute(names.SEAT_IMU)]) == n
+    assert len(messages[absolute(names.HEAD_IMU)]) == n
+    assert len(messages[absolute(names.STATE)]) == n // 10
     wheel_stamps = [d.header.stamp.sec * 10**9 + d.header.stamp.nanosec
-                    for _, _, d in messages[topics.WHEEL_INPUTS]]
+                    for _, _, d in messages[absolute(names.WHEEL_INPUTS)]]
     seat_stamps = [d.header.stamp.sec * 10**9 + d.header.stamp.nanosec
-                   for _, _, d in messages[topics.SEAT_IMU]]
+                   for _, _, d in messages[absolute(names.SEAT_IMU)]]
     assert wheel_stamps == seat_stamps == sorted(seat_stamps)
-    bag_seat = np.array([d.linear_acceleration.z for _, _, d in messages[topics.SEAT_IMU]])
+    bag_seat = np.array([d.linear_acceleration.z for _, _, d in messages[absolute(names.SEAT_IMU)]])
     np.testing.assert_array_equal(bag_seat, seat)
     # Live ISO 2631-1 figures (streamed in blocks) = the batch figures of the offline run.
-    from afv_dynamics.comfort import comfort_figures
+    from afv_dynamics.comfort import FIGURE_KEYS, signal_figures
     last = {s.name: {kv.key: kv.value for kv in s.values}
-            for s in messages[topics.COMFORT][-1][2].status}
-    batch = comfort_figures(expected, spec.sample_rate_hz, weighting='Wk')
+            for s in messages[absolute(names.COMFORT)][-1][2].status}
+    batch = signal_figures(expected, spec.sample_rate_hz, weighting='Wk').to_dict()
     seat_live = last['dynamics: ISO 2631-1 Wk seat']
-    for key in ('weighted_rms', 'vdv', 'mtvv'):
-        assert float(seat_live[key]) == pytest.approx(getattr(batch, key), rel=1e-9), key
-    first = messages[topics.WHEEL_INPUTS][0][2]
+    assert seat_live['weighting'] == 'Wk' and set(FIGURE_KEYS) <= set(seat_live)
+    for key in FIGURE_KEYS[:-1]:
+        assert float(seat_live[key]) == pytest.approx(batch[key], rel=1e-9), key
+    first = messages[absolute(names.WHEEL_INPUTS)][0][2]
     assert list(first.name) == [f'wheel_{i}' for i in range(1, 8)]
     np.testing.assert_allclose(first.position, inputs.displacement[0], atol=1e-15)
 
@@ -98,7 +102,7 @@ def _recorder_reports(counts, timeout):
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
 
-    from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+    from afv_interfaces.testing import executor_with, ros_context, spin_until
     seen: dict[str, int] = {}
 
     def on_status(msg):
@@ -107,8 +111,8 @@ def _recorder_reports(counts, timeout):
                 seen.update({v.key: int(v.value) for v in status.values if v.value.isdigit()})
     with ros_context() as ctx:
         probe = rclpy.create_node('recorder_probe', context=ctx)
-        probe.create_subscription(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS, on_status,
-                                  topics.STATUS)
+        probe.create_subscription(DiagnosticArray, absolute(names.DIAGNOSTICS), on_status,
+                                  STATUS)
         with executor_with(ctx, probe) as ex:
             return spin_until(ex, lambda: all(seen.get(t, 0) >= n for t, n in counts.items()),
                               timeout)
@@ -120,7 +124,7 @@ def test_graph_as_separate_processes(tmp_path):
     bag = tmp_path / 'multi'
     recorder = subprocess.Popen(
         [str(VENV_BIN / 'recorder_node'), '--ros-args', '-p', f'bag_path:={bag}',
-         '-p', f'topics:=[{topics.WHEEL_INPUTS},{topics.SEAT_IMU}]',
+         '-p', f'topics:=[{absolute(names.WHEEL_INPUTS)},{absolute(names.SEAT_IMU)}]',
          '-p', 'discovery_period_s:=0.1'], env=env, stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT)
     dynamics = subprocess.Popen([str(VENV_BIN / 'dynamics_node'), '--ros-args', '-p',
@@ -129,7 +133,7 @@ def test_graph_as_separate_processes(tmp_path):
     try:
         # Start the terrain last, once the recorder has found the dynamics node's output;
         # the terrain itself waits until both subscribe to its wheel inputs.
-        _wait_for_line(recorder, f'recording {topics.SEAT_IMU}', 30.0)
+        _wait_for_line(recorder, f'recording {absolute(names.SEAT_IMU)}', 30.0)
         terrain = subprocess.run(
             [str(VENV_BIN / 'terrain_node'), '--ros-args', '-p', 'duration_s:=1.0',
              '-p', 'mode:=realtime', '-p', 'start_delay_s:=0.2', '-p', 'min_subscribers:=2',
@@ -137,7 +141,7 @@ def test_graph_as_separate_processes(tmp_path):
             env=env, capture_output=True, text=True, timeout=60)
         assert terrain.returncode == 0, terrain.stdout + terrain.stderr
         # Stop only once the recorder says (on /diagnostics) that the whole run is written.
-        want = {topics.WHEEL_INPUTS: 1000, topics.SEAT_IMU: 1000}
+        want = {absolute(names.WHEEL_INPUTS): 1000, absolute(names.SEAT_IMU): 1000}
         assert _recorder_reports(want, 60.0), f'recorder never reported {want}'
     finally:
         for proc in (dynamics, recorder):
@@ -145,5 +149,5 @@ def test_graph_as_separate_processes(tmp_path):
         outputs = [proc.communicate(timeout=20)[0].decode() for proc in (dynamics, recorder)]
     assert recorder.returncode == 0, outputs[1]
     messages = _mcap_messages(bag)
-    assert len(messages[topics.WHEEL_INPUTS]) == 1000, outputs
-    assert len(messages[topics.SEAT_IMU]) == 1000, outputs
+    assert len(messages[absolute(names.WHEEL_INPUTS)]) == 1000, outputs
+    assert len(messages[absolute(names.SEAT_IMU)]) == 1000, outputs

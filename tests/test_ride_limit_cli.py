@@ -50,12 +50,15 @@ def test_not_reached_says_why(capsys):
 
 def test_obstacle_json_text_and_png(capsys, tmp_path):
     png = tmp_path / 'limit.png'
-    args = ['--obstacle-height', '0.3', '--lowest-kmh', '30', '--highest-kmh', '40']
+    args = ['--obstacle-height-m', '0.3', '--lowest-kmh', '30', '--highest-kmh', '40']
     result = run_json(capsys, *args, '--png', str(png))
     assert result['criterion']['name'] == 'peak-g' and result['criterion']['limit'] == 2.5
     assert result['reached'] and 30 < result['ride_limiting_speed_kmh'] < 40
     assert result['case']['filter']['cutoff_hz'] == 30.0
     assert len(result['scan']['peak_m_s2']) == len(result['scan']['speed_kmh']) == 3
+    # the criterion's peak is the low-passed one; peak_m_s2 is unfiltered, as in the figures
+    assert result['scan']['value'] == pytest.approx(
+        [peak / 9.80665 for peak in result['scan']['lowpass_peak_m_s2']], rel=1e-12)
     assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     assert main(['ride-limit', *args]) == 0
     text = capsys.readouterr().out
@@ -66,16 +69,16 @@ def test_obstacle_json_text_and_png(capsys, tmp_path):
 @pytest.mark.parametrize('argv, expected', [
     (['--road-class', 'Z'], "--road-class: expected an ISO 8608 class"),
     (['--criterion', 'speed:3'], '--criterion: expected NAME[:LIMIT]'),
-    (['--obstacle-height', '0.2', '--criterion', 'absorbed-power'],
+    (['--obstacle-height-m', '0.2', '--criterion', 'absorbed-power'],
      '--criterion: absorbed-power applies to random terrain'),
     (['--criterion', 'peak-g'], '--criterion: peak-g applies to a discrete obstacle'),
-    (['--lowpass-hz', '20'], '--lowpass-hz: applies to --obstacle-height'),
-    (['--obstacle-height', '0.2', '--points', '100'], '--points: applies to random terrain'),
-    (['--obstacle-height', '-1'], '--obstacle-height: expected 0 < height <= 2 m'),
+    (['--lowpass-hz', '20'], '--lowpass-hz: applies to --obstacle-height-m'),
+    (['--obstacle-height-m', '0.2', '--points', '100'], '--points: applies to random terrain'),
+    (['--obstacle-height-m', '-1'], '--obstacle-height-m: expected 0 < height <= 2 m'),
     (['--rms-elevation-m', '0'], '--rms-elevation-m: expected 0 < r.m.s. elevation'),
     (['--lowest-kmh', '50', '--highest-kmh', '40'], '--highest-kmh: expected a highest speed'),
     (['--step-kmh', '-5'], '--step-kmh: expected a number > 0'),
-    (['--seat-damping', '0'], '--seat-damping'),
+    (['--seat-damping-n-s-per-m', '0'], '--seat-damping-n-s-per-m'),
     (['--png', '/nonexistent-dir/x.png'], '--png: directory /nonexistent-dir does not exist'),
 ])
 def test_bad_options_are_one_line_errors(capsys, argv, expected):

@@ -11,9 +11,10 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.serialization import deserialize_message
 
-from afv_dynamics import topics
 from afv_dynamics.nodes import dynamics_node
-from afv_dynamics.nodes.messages import diagnostic_values, stamp_to_ns
+from afv_interfaces import names
+from afv_interfaces.messages import diagnostic_values, stamp_to_ns
+from afv_interfaces.names import absolute
 from afv_ride.bags import read_messages
 from afv_ride.cli.main import main
 from afv_ride.cli.ride import EXIT_INCOMPLETE
@@ -39,7 +40,7 @@ def lossy_dynamics(monkeypatch):
 def test_a_run_that_loses_samples_exits_1_and_says_what_is_missing(lossy_dynamics, tmp_path,
                                                                     capsys):
     bag = tmp_path / 'lossy'
-    status = main(['ride', '--duration', '1', '--record', str(bag), '--json'])
+    status = main(['ride', '--duration-s', '1', '--record', str(bag), '--json'])
     captured = capsys.readouterr()
     assert status == EXIT_INCOMPLETE == 1
     result = json.loads(captured.out)
@@ -48,12 +49,12 @@ def test_a_run_that_loses_samples_exits_1_and_says_what_is_missing(lossy_dynamic
     assert result['completeness'] == {'complete': False, 'samples_seen': stepped,
                                       'samples_announced': 1000, 'terrain_done': True}
     assert f'stepped {stepped} of 1000 samples' in result['incomplete_reason']
-    assert f'{topics.SEAT_IMU}: {stepped} of 1000' in result['incomplete_reason']
+    assert f'{absolute(names.SEAT_IMU)}: {stepped} of 1000' in result['incomplete_reason']
     assert result['samples'] == stepped                  # the figures are of what arrived
     assert 'run incomplete' in captured.err and f'{stepped} of 1000' in captured.err
     # The dynamics node's last comfort figures in the bag are marked as partial.
     last = [deserialize_message(raw, DiagnosticArray)
-            for _, _, _, raw in read_messages(bag, [topics.COMFORT])][-1]
+            for _, _, _, raw in read_messages(bag, [absolute(names.COMFORT)])][-1]
     seat, = [s for s in last.status if s.name.endswith('seat')]
     values = diagnostic_values(seat)
     assert seat.message == 'incomplete' and seat.level == DiagnosticStatus.WARN
@@ -61,7 +62,7 @@ def test_a_run_that_loses_samples_exits_1_and_says_what_is_missing(lossy_dynamic
 
 
 def test_a_whole_run_is_complete_and_fast_mode_has_no_lag(capsys):
-    assert main(['ride', '--duration', '0.5', '--no-record', '--json']) == 0
+    assert main(['ride', '--duration-s', '0.5', '--no-record', '--json']) == 0
     result = json.loads(capsys.readouterr().out)
     assert result['complete'] is True and result['incomplete_reason'] is None
     assert result['completeness']['samples_seen'] == 500 == result['samples']
@@ -70,15 +71,15 @@ def test_a_whole_run_is_complete_and_fast_mode_has_no_lag(capsys):
 
 
 def test_realtime_ride_reports_its_lag_in_json_and_text(capsys):
-    assert main(['ride', '--realtime', '--duration', '0.5', '--no-record', '--json']) == 0
+    assert main(['ride', '--realtime', '--duration-s', '0.5', '--no-record', '--json']) == 0
     lag = json.loads(capsys.readouterr().out)['real_time_lag']
     assert lag['applicable'] is True and lag['samples'] == 500 and lag['limit_s'] == 0.05
     # The terrain publishes sample k once it is due, so no output precedes its stamp.
     assert lag['max_s'] >= lag['p95_s'] and lag['max_s'] >= lag['current_s'] > -1e-3
     assert 0 <= lag['over_limit'] <= 500 and isinstance(lag['behind'], bool)
     assert isinstance(lag['fell_behind'], bool) and lag['window_samples'] == 500
-    assert main(['ride', '--realtime', '--duration', '0.5', '--no-record']) == 0
+    assert main(['ride', '--realtime', '--duration-s', '0.5', '--no-record']) == 0
     out = capsys.readouterr().out
     assert 'real-time lag (output vs wall clock)' in out and 'of 500 samples over 50 ms' in out
-    assert main(['ride', '--duration', '0.5', '--no-record']) == 0
+    assert main(['ride', '--duration-s', '0.5', '--no-record']) == 0
     assert 'real-time lag' not in capsys.readouterr().out     # fast mode: not applicable

@@ -64,8 +64,9 @@ def two_dof_seat_acceleration(point, t):
 def figures(accel, fs):
     from afv_dynamics.comfort import apply_weighting
     aw = apply_weighting('Wk', accel, fs)
-    return {'peak': float(np.abs(accel).max()), 'rms': float(np.sqrt(np.mean(accel ** 2))),
-            'weighted_rms': float(np.sqrt(np.mean(aw ** 2)))}
+    return {'peak_m_s2': float(np.abs(accel).max()),
+            'rms_m_s2': float(np.sqrt(np.mean(accel ** 2))),
+            'weighted_rms_m_s2': float(np.sqrt(np.mean(aw ** 2)))}
 
 
 def check_before_after(result, nominal_point, optimised_point):
@@ -84,13 +85,13 @@ def check_before_after(result, nominal_point, optimised_point):
     expected = {}
     for key, point in (('nominal', nominal_point), ('optimised', optimised_point)):
         expected[key] = figures(two_dof_seat_acceleration(point, t), rate)
-        for fig in ('peak', 'rms', 'weighted_rms'):
+        for fig in ('peak_m_s2', 'rms_m_s2', 'weighted_rms_m_s2'):
             assert block[key][fig] == pytest.approx(expected[key][fig], rel=2e-3), (key, fig)
-    for fig in ('peak', 'rms', 'weighted_rms'):
+    for fig in ('peak_m_s2', 'rms_m_s2', 'weighted_rms_m_s2'):
         n, o = expected['nominal'][fig], expected['optimised'][fig]
         assert block['improvement_percent'][fig] == pytest.approx(100 * (n - o) / n, abs=0.1)
     assert result['improvement_percent'] == pytest.approx(
-        block['improvement_percent']['weighted_rms'])
+        block['improvement_percent']['weighted_rms_m_s2'])
     assert result['road'] == 'paper-track' and result['speed_kmh'] == 40.0
     assert result['base'] == 'track' and result['preset'] is None   # the paper's 2-dof values
     assert 'seat_stiffness' not in result       # cushion values, not the seat (ERRATA 11)
@@ -158,7 +159,7 @@ def test_method1_on_the_floor_base_states_the_preset(capsys):
     assert block['base_description']['seat_x_m'] == 0.0
     # the chassis filters the track: the seat on the floor sees far less than on the track
     track = run_json(capsys, 'seat-opt', 'invariant-closed-form')
-    assert block['nominal']['peak'] < 0.5 * track['before_after']['nominal']['peak']
+    assert block['nominal']['peak_m_s2'] < 0.5 * track['before_after']['nominal']['peak_m_s2']
 
 
 def comfort_run_by_hand(kp, cp, rate=500.0, settle=3.0):
@@ -201,13 +202,13 @@ def test_comfort_improves_on_nominal_within_the_travel_limit(capsys, tmp_path):
     assert np.abs(travel_fine).max() <= limit * 1.01
     nominal_accel, _ = comfort_run_by_hand(90000.0, 400.0)        # the preset's Kp, Cp
     opt, nom = figures(accel, 500.0), figures(nominal_accel, 500.0)
-    assert result['objective'] == pytest.approx(opt['weighted_rms'], rel=1e-6)
-    assert opt['weighted_rms'] < nom['weighted_rms']
+    assert result['objective'] == pytest.approx(opt['weighted_rms_m_s2'], rel=1e-6)
+    assert opt['weighted_rms_m_s2'] < nom['weighted_rms_m_s2']
     block = result['before_after']
-    for fig in ('peak', 'rms', 'weighted_rms'):
+    for fig in ('peak_m_s2', 'rms_m_s2', 'weighted_rms_m_s2'):
         assert block['nominal'][fig] == pytest.approx(nom[fig], rel=1e-6), fig
         assert block['optimised'][fig] == pytest.approx(opt[fig], rel=1e-6), fig
-    expected = 100 * (1 - opt['weighted_rms'] / nom['weighted_rms'])
+    expected = 100 * (1 - opt['weighted_rms_m_s2'] / nom['weighted_rms_m_s2'])
     assert result['improvement_percent'] == pytest.approx(expected, abs=1e-4)
     assert result['improvement_percent'] > 0
     assert block['quantity'] == 'seat.acceleration' and block['preset'] == 'plausible'
@@ -277,7 +278,7 @@ def test_pareto_front_of_comfort_against_seat_travel(pareto_runs):
     result = pareto_runs[0]
     points = result['pareto']
     assert len(points) >= 2
-    f = np.array([[p['weighted_rms'], p['travel']] for p in points])
+    f = np.array([[p['weighted_rms_m_s2'], p['travel']] for p in points])
     for i in range(len(f)):
         dominated = np.all(f <= f[i], axis=1) & np.any(f < f[i], axis=1)
         assert not dominated.any(), points[i]
@@ -286,8 +287,8 @@ def test_pareto_front_of_comfort_against_seat_travel(pareto_runs):
     for p in (points[0], points[-1]):
         accel, travel = comfort_run_by_hand(p['seat_stiffness'], p['seat_damping'])
         assert np.abs(travel).max() == pytest.approx(p['travel'], rel=1e-6)
-        assert figures(accel, 500.0)['weighted_rms'] == pytest.approx(p['weighted_rms'],
-                                                                      rel=1e-6)
+        assert figures(accel, 500.0)['weighted_rms_m_s2'] == pytest.approx(
+            p['weighted_rms_m_s2'], rel=1e-6)
 
 
 @pytest.mark.parametrize('limit', [0.1, 0.0])
@@ -342,7 +343,7 @@ def test_pareto_front_is_a_text_table_and_a_png_panel(pareto_runs):
     rows = lines[start + 3:start + 3 + len(result['pareto'])]
     for n, (row, p) in enumerate(zip(rows, result['pareto'], strict=True), 1):
         assert row == [str(n), f"{p['seat_stiffness']:.0f}", f"{p['seat_damping']:.0f}",
-                       f"{p['weighted_rms']:.4f}", f"{p['travel']:.4f}",
+                       f"{p['weighted_rms_m_s2']:.4f}", f"{p['travel']:.4f}",
                        'yes' if p['travel'] <= 0.05 else 'no'], (n, row)
     assert not any(line.lstrip().startswith(('{', '[')) for line in out.splitlines())
     data = png.read_bytes()
@@ -448,9 +449,9 @@ def test_an_optimum_forced_onto_bounds_names_them(capsys):
     assert kp and cp, line
     assert float(kp[2]) == pytest.approx(kp_min, rel=1e-5)
     kp, cp = float(kp[1]), float(cp[1])
-    aw = figures(comfort_run_by_hand(kp, cp)[0], 500.0)['weighted_rms']
-    assert figures(comfort_run_by_hand(1.05 * kp, cp)[0], 500.0)['weighted_rms'] > aw
-    assert figures(comfort_run_by_hand(kp, 0.95 * cp)[0], 500.0)['weighted_rms'] > aw
+    aw = figures(comfort_run_by_hand(kp, cp)[0], 500.0)['weighted_rms_m_s2']
+    assert figures(comfort_run_by_hand(1.05 * kp, cp)[0], 500.0)['weighted_rms_m_s2'] > aw
+    assert figures(comfort_run_by_hand(kp, 0.95 * cp)[0], 500.0)['weighted_rms_m_s2'] > aw
     assert 'WARNING' not in out
 
 

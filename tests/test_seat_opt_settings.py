@@ -32,8 +32,8 @@ def test_cli_node_and_core_defaults_are_the_same_objects():
     parameter, the settings the node runs and the request the core builds from
     ``{"method": ...}`` are the very object the settings class declares (``is``).
     """
-    from afv_dynamics.nodes.testing import ros_context
     from afv_interfaces.ros_parameters import current
+    from afv_interfaces.testing import ros_context
     from afv_seat_opt.nodes.seat_optimiser_node import SeatOptimiserNode
     parser = build_parser()
     with ros_context() as ctx:
@@ -68,9 +68,9 @@ def test_core_functions_default_to_the_settings_objects():
         parameters = inspect.signature(function).parameters
         for name in ('road', 'speed_kmh', 'preset', 'base', 'rate'):
             if name in parameters:
-                expected = run['rate_hz'] if name == 'rate' else run[name]
+                expected = run['sample_rate_hz'] if name == 'rate' else run[name]
                 assert parameters[name].default is expected, (function.__name__, name)
-    assert RATE_HZ is run['rate_hz']
+    assert RATE_HZ is run['sample_rate_hz']
     assert PAPER_BOUNDS['Ks'] is ga['cushion_stiffness_bounds_n_per_m']
     assert PAPER_WEIGHTS is ga['weights']
     problem = ComfortProblem()

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import pytest
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.testing import (
+from afv_interfaces import names
+from afv_interfaces.testing import (
     LoggedProcess,
     executor_with,
     mapped_files,
@@ -40,7 +40,7 @@ ALARMS = re.compile(r'Traceback|Error|Exception|KeyboardInterrupt|Failed to|Segm
                     r'|Aborted')
 #: Extension modules loaded by the heavy imports of every executable (numpy, rclpy).
 HEAVY = ('_multiarray_umath', 'librcl.so', '_rclpy_pybind11')
-NODE_NAMES = {'terrain_node': 'terrain_node', 'dynamics_node': 'dynamics',
+NODE_NAMES = {'terrain_node': 'terrain', 'dynamics_node': 'dynamics',
               'recorder_node': 'recorder', 'daq_replay_node': 'daq_replay',
               'seat_optimiser_node': 'seat_optimiser'}
 
@@ -61,7 +61,7 @@ def _argv(exe: str, tmp_path: Path) -> list[str]:
         'seat_optimiser_node': [],
     }
     if exe == 'afv-ride':
-        return [str(VENV_BIN / exe), 'ride', '--realtime', '--duration', '30', '--verbose',
+        return [str(VENV_BIN / exe), 'ride', '--realtime', '--duration-s', '30', '--verbose',
                 '--record', str(tmp_path / 'ride')]
     return [str(VENV_BIN / exe), '--ros-args', *ros[exe]]
 
@@ -132,7 +132,7 @@ def test_stop_while_data_flows(tmp_path, sig):
         import rclpy
         probe = rclpy.create_node('signal_probe', context=ctx)
         received = []
-        probe.create_subscription(Imu, topics.SEAT_IMU, received.append, 1000)
+        probe.create_subscription(Imu, names.SEAT_IMU, received.append, 1000)
         procs = {}
         try:
             for exe in exes:
@@ -156,7 +156,7 @@ def test_stop_while_data_flows(tmp_path, sig):
 def test_ride_stopped_while_streaming(tmp_path, sig):
     exe = 'afv-ride'
     with LoggedProcess(_argv(exe, tmp_path), env=dict(_env(), MPLBACKEND='Agg')) as proc:
-        assert proc.wait_for_line(r'\[terrain_node\]: streaming', timeout=90.0), proc.text
+        assert proc.wait_for_line(r'\[terrain\]: streaming', timeout=90.0), proc.text
         proc.signal(sig)
         status = proc.wait(timeout=60.0, repeat=sig)
     _assert_clean_end(proc, exe, status, 'while streaming')
@@ -168,7 +168,7 @@ MALFORMED = [
     ('terrain_node', ['-p', 'mode:='], '-p mode:='),
     ('dynamics_node', ['-p', '{bad'], '-p {bad'),
     ('recorder_node', ['-p', 'topics:=[1,a'], '-p topics:=[1,a'),
-    ('daq_replay_node', ['-p', 'rate:='], '-p rate:='),
+    ('daq_replay_node', ['-p', 'playback_rate:='], '-p playback_rate:='),
     ('seat_optimiser_node', ['-p', '{bad'], '-p {bad'),
     ('dynamics_node', ['--params-file', '/nonexistent/afv.yaml'], '/nonexistent/afv.yaml'),
     ('terrain_node', ['--bogus-flag'], '--bogus-flag'),
@@ -199,7 +199,7 @@ def test_context_shut_down_under_a_publishing_timer_is_a_normal_end():
     from rclpy.node import Node
     from std_msgs.msg import String
 
-    from afv_dynamics.nodes.runner import run_node
+    from afv_interfaces.runner import run_node
 
     class PublishingNode(Node):
         executable = 'publishing_node'

@@ -42,7 +42,7 @@ def test_cli_writes_the_table_and_the_map(capsys, tmp_path):
     table = pq.read_table(out / 'results.parquet')
     assert table.num_rows == 12 and table.column('case_index').to_pylist() == list(range(12))
     assert {'speed_kmh', 'road_class', 'obstacle_height_m', 'seat_stiffness_n_m',
-            'weighted_rms_m_s2', 'vdv_m_s1_75', 'absorbed_power_w', 'peak_g',
+            'weighted_rms_m_s2', 'vdv_m_s1_75', 'absorbed_power_w', 'lowpass_peak_g',
             'ride_limiting_speed_kmh'} <= set(table.column_names)
     assert (out / 'mobility_map.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     assert result['png'] == str(out / 'mobility_map.png')
@@ -154,7 +154,7 @@ def test_unreachable_scheduler_is_one_line(capsys, tmp_path):
         port = probe.getsockname()[1]
     path = write(tmp_path, CAMPAIGN)
     assert main(['sweep', str(path), '--scheduler', f'tcp://127.0.0.1:{port}', '--out',
-                 str(tmp_path / 'o'), '--connect-timeout', '1']) == 2
+                 str(tmp_path / 'o'), '--connect-timeout-s', '1']) == 2
     err = capsys.readouterr().err.strip()
     assert '\n' not in err
     assert err.startswith(f'afv-ride sweep: error: --scheduler: cannot reach the dask '

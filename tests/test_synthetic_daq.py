@@ -48,7 +48,7 @@ def test_compare_recovers_injected_gain_and_delay(tmp_path, capsys):
     sim = fresh_simulation_csv(tmp_path / 'sim.csv', TRUTH['bag_rate_hz'],
                                TRUTH['record_length_s'])
     argv = ['compare', str(SAMPLE / TRUTH['bag']), str(sim), '--json',
-            '--highpass-b', str(TRUTH['highpass_hz']),
+            '--highpass-b-hz', str(TRUTH['highpass_hz']),
             '--highpass-order', str(TRUTH['highpass_order'])]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)

@@ -17,10 +17,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
 
-from afv_dynamics import topics
 from afv_dynamics.nodes.dynamics_node import STREAM_STATUS, DynamicsNode
-from afv_dynamics.nodes.messages import diagnostic_values
-from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+from afv_interfaces import names
+from afv_interfaces.messages import diagnostic_values
+from afv_interfaces.qos import SIMULATION_CHAIN, STATUS
+from afv_interfaces.testing import executor_with, ros_context, spin_until
 
 VENV_BIN = Path(sys.executable).parent
 DURATION_S, RATE_HZ = 30.0, 1000.0
@@ -40,11 +41,11 @@ def test_a_killed_terrain_leaves_an_incomplete_run_not_a_final_one():
             Parameter('idle_reset_s', value=0.5)])
         probe = rclpy.create_node('kill_probe', context=ctx)
         seat, diag, comfort = [], [], []
-        probe.create_subscription(Imu, topics.SEAT_IMU, seat.append, topics.SIMULATION_CHAIN)
-        probe.create_subscription(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS, diag.append,
-                                  topics.STATUS)
-        probe.create_subscription(DiagnosticArray, topics.COMFORT, comfort.append,
-                                  topics.STATUS)
+        probe.create_subscription(Imu, names.SEAT_IMU, seat.append, SIMULATION_CHAIN)
+        probe.create_subscription(DiagnosticArray, names.DIAGNOSTICS, diag.append,
+                                  STATUS)
+        probe.create_subscription(DiagnosticArray, names.COMFORT, comfort.append,
+                                  STATUS)
         with executor_with(ctx, dynamics, probe) as ex:
             # min_subscribers=1: the dynamics node's wheel-input subscription (the probe
             # listens to its outputs only), so the terrain streams once it has matched.

@@ -7,6 +7,7 @@
   <maintainer email="afv-ride@example.com">AFV Ride developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>afv_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -8,7 +8,7 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={'': ['*.yaml', '*.csv', '*.json', '*.xml', 'presets/*.yaml', 'data/*.csv',
+    package_data={'': ['*.yaml', '*.csv', '*.json', 'presets/*.yaml', 'data/*.csv',
                        'data/*.json']},
     include_package_data=True,
     data_files=[

@@ -8,7 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>afv_dynamics</exec_depend>
+  <exec_depend>afv_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
@@ -20,6 +20,8 @@
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <!-- oracle only: the default wheel positions equal the paper preset's -->
+  <test_depend>afv_dynamics</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -1,5 +1,5 @@
 """Console scripts of afv_dynamics: stop signals are taken before the node module loads."""
-from afv_dynamics.executables import entry
+from afv_interfaces.executables import entry
 
 
 def dynamics_node() -> int:

@@ -18,15 +18,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from afv_dynamics.comfort import RunningComfort, minimum_sample_rate
+from afv_dynamics.comfort import SignalFiguresAccumulator, minimum_sample_rate
 from afv_dynamics.model import VehicleOccupantModel
 from afv_dynamics.model.stepper import Stepper
+from afv_interfaces.errors import InputError
 
 COMFORT_OUTPUTS = {'seat': 'seat.acceleration', 'head': 'head.acceleration'}
 COMFORT_BLOCK = 100     # samples buffered per comfort update (sosfilt per block, not per sample)
 
 
-class StampError(ValueError):
+class StampError(InputError):
     """An input stamp that does not advance the model."""
 
 
@@ -111,7 +112,7 @@ class RideStream:
         self._configured_period = self.nominal_period_s
         self._stepper = Stepper(self.model)
         self._last_ns: int | None = None
-        self._comfort: dict[str, RunningComfort] = {}
+        self._comfort: dict[str, SignalFiguresAccumulator] = {}
         self._buffer: list[np.ndarray] = []
         self._comfort_rows = [self.model.output_index(n) for n in COMFORT_OUTPUTS.values()]
         self.comfort_disabled_reason: str | None = None
@@ -221,14 +222,16 @@ class RideStream:
                                                 f'{needed:.0f} Hz the Wk weighting needs')
                 self._buffer = []
                 return
-            self._comfort = {k: RunningComfort('Wk', rate) for k in COMFORT_OUTPUTS}
+            self._comfort = {k: SignalFiguresAccumulator(rate, 'Wk') for k in COMFORT_OUTPUTS}
         block = np.array(self._buffer)
         self._buffer = []
         for column, key in enumerate(COMFORT_OUTPUTS):
             self._comfort[key].update(block[:, column])
 
     def comfort(self) -> dict[str, dict]:
-        """Running ISO 2631-1 figures of the current run ({} before any)."""
+        """Figures of the current run so far ({} before any): per output the
+        :class:`~afv_dynamics.comfort.SignalFigures` keys and ``running_rms_m_s2``.
+        """
         self.flush_comfort()
-        return {key: {'running_rms': c.running_rms, **c.figures().to_dict()}
+        return {key: {**c.figures().to_dict(), 'running_rms_m_s2': c.running_rms_m_s2}
                 for key, c in self._comfort.items() if c.sample_count}

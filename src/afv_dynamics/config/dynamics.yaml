@@ -1,11 +1,11 @@
 # dynamics_node defaults (ros2 run afv_dynamics dynamics_node --ros-args --params-file ...)
-dynamics:
+/**:                            # any node name and namespace (ROS convention)
   ros__parameters:
-    model_preset: plausible     # paper | plausible | path to a YAML parameter file
+    preset: plausible           # paper | plausible | path to a YAML parameter file
     input_mode: full            # full (road displacement + velocity) | paper (printed B)
-    seat_x: .nan                # seat position Xp ahead of the c.g. (m); NaN = preset value
-    seat_stiffness: 0.0         # seat suspension Kp (N/m); 0 = preset value
-    seat_damping: 0.0           # seat suspension Cp (N s/m); 0 = preset value
+    seat_x_m: .nan              # seat position Xp ahead of the c.g. (m); NaN = preset value
+    seat_stiffness_n_per_m: .nan      # seat suspension Kp (N/m); NaN = preset value
+    seat_damping_n_s_per_m: .nan      # seat suspension Cp (N s/m); NaN = preset value
     gap_factor: 1.5             # steps longer than this many nominal periods are gaps
     state_divisor: 10           # state and body accelerations every N samples
     comfort_period_s: 1.0       # comfort and diagnostics period (s of input time)

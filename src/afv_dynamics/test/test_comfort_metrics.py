@@ -5,15 +5,16 @@ import numpy as np
 import pytest
 
 from afv_dynamics.comfort import (
-    ComfortFigures,
+    FIGURE_KEYS,
     SignalError,
-    comfort_figures,
+    SignalFigures,
     comfort_reaction,
     comfort_reactions,
     crest_factor,
     mtvv,
     rms,
     running_rms,
+    signal_figures,
     vdv,
 )
 
@@ -35,11 +36,12 @@ def test_sine_rms_crest_factor_and_vdv():
 
 def test_unweighted_figures_of_a_sine():
     amplitude, duration = 2.0, 20.0
-    figures = comfort_figures(sine(amplitude, duration=duration), FS, weighting=None)
-    assert figures.duration == pytest.approx(duration)
-    assert figures.rms == pytest.approx(amplitude / math.sqrt(2), rel=1e-12)
-    assert figures.weighted_rms == pytest.approx(figures.rms, rel=1e-12)
-    assert figures.peak == pytest.approx(amplitude, rel=1e-9)
+    figures = signal_figures(sine(amplitude, duration=duration), FS, weighting=None)
+    assert figures.duration_s == pytest.approx(duration)
+    assert figures.rms_m_s2 == pytest.approx(amplitude / math.sqrt(2), rel=1e-12)
+    assert figures.weighted_rms_m_s2 == pytest.approx(figures.rms_m_s2, rel=1e-12)
+    assert figures.weighted_peak_m_s2 == pytest.approx(amplitude, rel=1e-9)
+    assert figures.peak_m_s2 == figures.weighted_peak_m_s2 and figures.weighting is None
     # The sine ratios: (3/8)^(1/4) sqrt(2) = 1.107 for VDV, about 1 for MTVV.
     assert figures.vdv_ratio == pytest.approx((3 / 8) ** 0.25 * math.sqrt(2), rel=1e-9)
     assert figures.mtvv_ratio == pytest.approx(1.0, abs=0.02)
@@ -48,7 +50,7 @@ def test_unweighted_figures_of_a_sine():
 
 def test_gaussian_noise_vdv_ratio_is_fourth_root_of_three():
     x = np.random.default_rng(7).standard_normal(200_000)
-    figures = comfort_figures(x, FS, weighting=None)
+    figures = signal_figures(x, FS, weighting=None)
     # Kurtosis 3 of a Gaussian: VDV^4 / (a_w^4 T) = 3. 2e5 samples: std of the ratio ~0.3 %.
     assert figures.vdv_ratio == pytest.approx(3 ** 0.25, rel=0.015)
 
@@ -78,20 +80,18 @@ def test_linear_running_rms_window():
 def test_shock_raises_the_additional_methods_flag():
     x = 0.1 * np.random.default_rng(1).standard_normal(60_000)
     x[30_000:30_050] += 10.0
-    figures = comfort_figures(x, FS, weighting='Wk')
+    figures = signal_figures(x, FS, weighting='Wk')
     assert figures.mtvv_ratio > 1.5 and figures.vdv_ratio > 1.75
     assert figures.additional_methods_needed
 
 
 def test_to_dict_round_trip():
-    figures = comfort_figures(sine(), FS, weighting='Wk')
+    figures = signal_figures(sine(), FS, weighting='wk')
     values = figures.to_dict()
-    assert ComfortFigures(peak=values['weighted_peak'], rms=values['unweighted_rms'],
-                          **{key: values[key] for key in (
-                              'weighted_rms', 'vdv', 'mtvv', 'crest_factor', 'duration')}
-                          ) == figures
-    assert values['additional_methods_needed'] is False
-    assert values['vdv_ratio'] == figures.vdv_ratio
+    assert tuple(values) == FIGURE_KEYS
+    assert SignalFigures(**values) == figures
+    assert values['weighting'] == 'Wk'
+    assert not figures.additional_methods_needed
 
 
 def test_comfort_reaction_cut_points():

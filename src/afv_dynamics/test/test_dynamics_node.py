@@ -1,4 +1,6 @@
 """dynamics_node in-process: outputs equal the batch model; bad input is reported, not used."""
+import math
+
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -6,11 +8,12 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
 
-from afv_dynamics import topics
 from afv_dynamics.model import build_model, load_preset, simulate
 from afv_dynamics.nodes.dynamics_node import RESET_SERVICE, DynamicsNode
-from afv_dynamics.nodes.messages import diagnostic_values, joint_state, stamp_to_ns
-from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+from afv_interfaces import names
+from afv_interfaces.messages import diagnostic_values, joint_state, stamp_to_ns
+from afv_interfaces.qos import LATCHED, SIMULATION_CHAIN, STATUS
+from afv_interfaces.testing import executor_with, ros_context, spin_until
 
 RATE = 1000.0
 LAGS = (2.5 - np.array([2.5, 1.7, 0.8, 0.0, -0.8, -1.6, -2.7])) / 11.11
@@ -28,15 +31,15 @@ class Probe:
     def __init__(self, ctx):
         import rclpy
         self.node = rclpy.create_node('probe', context=ctx)
-        self.pub = self.node.create_publisher(JointState, topics.WHEEL_INPUTS,
-                                              topics.SIMULATION_CHAIN)
+        self.pub = self.node.create_publisher(JointState, names.WHEEL_INPUTS,
+                                              SIMULATION_CHAIN)
         self.seat, self.diag = [], []
-        self.node.create_subscription(Imu, topics.SEAT_IMU, self.seat.append,
-                                      topics.SIMULATION_CHAIN)
-        self.node.create_subscription(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS,
-                                      self.diag.append, topics.STATUS)
+        self.node.create_subscription(Imu, names.SEAT_IMU, self.seat.append,
+                                      SIMULATION_CHAIN)
+        self.node.create_subscription(DiagnosticArray, names.DIAGNOSTICS,
+                                      self.diag.append, STATUS)
 
-    def send(self, stamp_ns, disp, vel, names=topics.WHEEL_NAMES):
+    def send(self, stamp_ns, disp, vel, names=names.WHEEL_NAMES):
         self.pub.publish(joint_state(stamp_ns, 'base_link', names, disp, vel))
 
 
@@ -44,7 +47,7 @@ class Probe:
 def graph():
     with ros_context() as ctx:
         dyn = DynamicsNode(context=ctx, parameter_overrides=[
-            Parameter('model_preset', value='paper'), Parameter('idle_reset_s', value=0.0)])
+            Parameter('preset', value='paper'), Parameter('idle_reset_s', value=0.0)])
         probe = Probe(ctx)
         with executor_with(ctx, dyn, probe.node) as ex:
             assert spin_until(ex, lambda: probe.pub.get_subscription_count() > 0, 5.0)
@@ -75,7 +78,7 @@ def test_backwards_stamp_is_rejected_and_a_gap_is_reported(graph):
         probe.send(int(stamps[k]), disp[k], vel[k])
     probe.send(int(stamps[5]), disp[5], vel[5])          # goes backwards
     probe.send(int(stamps[19]), disp[19], vel[19])       # skips 9 samples: a gap
-    probe.send(int(stamps[19]), disp[19], [np.nan] * 7, names=topics.WHEEL_NAMES)  # NaN
+    probe.send(int(stamps[19]), disp[19], [np.nan] * 7, names=names.WHEEL_NAMES)  # NaN
     probe.send(int(stamps[19]) + 10**6, disp[19], vel[19], names=['a'] * 7)        # bad names
     assert spin_until(ex, lambda: dyn.stream.counters.rejected_messages == 2, 10.0)
     counters = dyn.stream.counters
@@ -88,11 +91,11 @@ def test_backwards_stamp_is_rejected_and_a_gap_is_reported(graph):
 
 def test_bad_parameter_updates_are_rejected_and_the_node_keeps_running(graph):
     ex, dyn, probe = graph
-    for name, value in (('model_preset', 'no-such-preset'), ('seat_damping', -3.0),
+    for name, value in (('preset', 'no-such-preset'), ('seat_damping_n_s_per_m', -3.0),
                         ('input_mode', 'sideways'), ('gap_factor', 0.5)):
         result = dyn.set_parameters([Parameter(name, value=value)])[0]
         assert not result.successful and result.reason, name
-    assert dyn.get_parameter('model_preset').value == 'paper'
+    assert dyn.get_parameter('preset').value == 'paper'
     stamps, disp, vel = _road(5)
     for k in range(5):
         probe.send(int(stamps[k]), disp[k], vel[k])
@@ -102,7 +105,7 @@ def test_bad_parameter_updates_are_rejected_and_the_node_keeps_running(graph):
 def test_seat_parameters_apply_at_the_next_run(graph):
     ex, dyn, probe = graph
     stamps, disp, vel = _road(60)
-    assert dyn.set_parameters([Parameter('seat_stiffness', value=40000.0)])[0].successful
+    assert dyn.set_parameters([Parameter('seat_stiffness_n_per_m', value=40000.0)])[0].successful
     for k in range(30):
         probe.send(int(stamps[k]), disp[k], vel[k])
     assert spin_until(ex, lambda: len(probe.seat) == 30, 10.0)
@@ -144,8 +147,8 @@ def test_optimiser_result_is_picked_up_when_asked(graph):
     ex, dyn, probe = graph
     logs = _rosout_of(probe.node, dyn)
     assert dyn.set_parameters([Parameter('use_optimiser_result', value=True)])[0].successful
-    pub = probe.node.create_publisher(String, topics.SEAT_PARAMETERS, topics.LATCHED)
-    before = dyn.get_parameter('seat_stiffness').value
+    pub = probe.node.create_publisher(String, names.SEAT_PARAMETERS, LATCHED)
+    before = dyn.get_parameter('seat_stiffness_n_per_m').value
 
     def deliver(payload: str, log_text: str) -> None:
         seen = len(logs)
@@ -153,14 +156,17 @@ def test_optimiser_result_is_picked_up_when_asked(graph):
         assert spin_until(ex, lambda: any(log_text in m for m in logs[seen:]), 10.0), logs
 
     deliver(json.dumps({'status': 'error', 'seat_stiffness': 1.0}), "status 'error'")
-    assert dyn.get_parameter('seat_stiffness').value == before     # an error carries no seat
+    # an error carries no seat: still the preset's (NaN, none set)
+    assert math.isnan(before)
+    assert math.isnan(dyn.get_parameter('seat_stiffness_n_per_m').value)
     pub.publish(String(data=json.dumps({'status': 'done', 'seat_stiffness': 42000.0,
                                         'seat_damping': 900.0})))
-    assert spin_until(ex, lambda: dyn.get_parameter('seat_stiffness').value == 42000.0, 5.0)
-    assert dyn.get_parameter('seat_damping').value == 900.0
+    assert spin_until(
+        ex, lambda: dyn.get_parameter('seat_stiffness_n_per_m').value == 42000.0, 5.0)
+    assert dyn.get_parameter('seat_damping_n_s_per_m').value == 900.0
     deliver('{not json', 'not usable JSON')                          # logged, node alive
     deliver(json.dumps({'status': 'done', 'seat_damping': -5.0}), 'optimiser result rejected')
-    assert dyn.get_parameter('seat_damping').value == 900.0
+    assert dyn.get_parameter('seat_damping_n_s_per_m').value == 900.0
 
 
 def test_same_inputs_give_bit_identical_outputs_whatever_the_timing(graph):
@@ -191,7 +197,7 @@ def test_config_file_holds_the_declared_defaults():
 
     import yaml
     path = Path(__file__).resolve().parents[1] / 'config' / 'dynamics.yaml'
-    values = yaml.safe_load(path.read_text())['dynamics']['ros__parameters']
+    values = yaml.safe_load(path.read_text())['/**']['ros__parameters']
     with ros_context() as ctx:
         node = DynamicsNode(context=ctx)
         try:
@@ -238,10 +244,10 @@ def test_a_new_run_at_another_rate_learns_its_period(graph):
 
 
 def test_terrain_restart_starts_a_new_run_from_rest(graph):
-    from afv_dynamics.nodes.messages import diagnostic_array, diagnostic_status
+    from afv_interfaces.messages import diagnostic_array, diagnostic_status
     ex, dyn, probe = graph
-    status_pub = probe.node.create_publisher(DiagnosticArray, topics.TERRAIN_STATUS,
-                                             topics.STATUS)
+    status_pub = probe.node.create_publisher(DiagnosticArray, names.TERRAIN_STATUS,
+                                             STATUS)
     assert spin_until(ex, lambda: status_pub.get_subscription_count() > 0, 5.0)
     stamps, disp, vel = _road(120)
     for k in range(60):

@@ -12,15 +12,16 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
 
-from afv_dynamics import topics
 from afv_dynamics.nodes.dynamics_node import LAG_STATUS, STREAM_STATUS, DynamicsNode
-from afv_dynamics.nodes.messages import (
+from afv_interfaces import names
+from afv_interfaces.messages import (
     diagnostic_array,
     diagnostic_status,
     diagnostic_values,
     joint_state,
 )
-from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+from afv_interfaces.qos import SIMULATION_CHAIN, STATUS
+from afv_interfaces.testing import executor_with, ros_context, spin_until
 
 PERIOD_NS = 1_000_000       # 1 kHz
 LAGS = (2.5 - np.array([2.5, 1.7, 0.8, 0.0, -0.8, -1.6, -2.7])) / 11.11
@@ -31,17 +32,17 @@ class FakeTerrain:
 
     def __init__(self, ctx):
         self.node = rclpy.create_node('fake_terrain', context=ctx)
-        self.wheels = self.node.create_publisher(JointState, topics.WHEEL_INPUTS,
-                                                 topics.SIMULATION_CHAIN)
-        self.status = self.node.create_publisher(DiagnosticArray, topics.TERRAIN_STATUS,
-                                                 topics.STATUS)
+        self.wheels = self.node.create_publisher(JointState, names.WHEEL_INPUTS,
+                                                 SIMULATION_CHAIN)
+        self.status = self.node.create_publisher(DiagnosticArray, names.TERRAIN_STATUS,
+                                                 STATUS)
         self.seat, self.diag, self.comfort = [], [], []
-        self.node.create_subscription(Imu, topics.SEAT_IMU, self.seat.append,
-                                      topics.SIMULATION_CHAIN)
-        self.node.create_subscription(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS,
-                                      self.diag.append, topics.STATUS)
-        self.node.create_subscription(DiagnosticArray, topics.COMFORT, self.comfort.append,
-                                      topics.STATUS)
+        self.node.create_subscription(Imu, names.SEAT_IMU, self.seat.append,
+                                      SIMULATION_CHAIN)
+        self.node.create_subscription(DiagnosticArray, names.DIAGNOSTICS,
+                                      self.diag.append, STATUS)
+        self.node.create_subscription(DiagnosticArray, names.COMFORT, self.comfort.append,
+                                      STATUS)
 
     def matched(self) -> bool:
         return (self.wheels.get_subscription_count() > 0
@@ -57,7 +58,7 @@ class FakeTerrain:
         disp, vel = 0.05 * np.sin(arg), 0.05 * 17.45 * np.cos(arg)
         for k in range(count):
             self.wheels.publish(joint_state(t0_ns + (first + k) * PERIOD_NS, 'base_link',
-                                            topics.WHEEL_NAMES, disp[k], vel[k]))
+                                            names.WHEEL_NAMES, disp[k], vel[k]))
             if k % 50 == 0:
                 ex.spin_once(timeout_sec=0.0)
 
@@ -73,7 +74,7 @@ def graph(request):
     extra = getattr(request, 'param', [])
     with ros_context() as ctx:
         dyn = DynamicsNode(context=ctx, parameter_overrides=[
-            Parameter('model_preset', value='paper'), *extra])
+            Parameter('preset', value='paper'), *extra])
         terrain = FakeTerrain(ctx)
         with executor_with(ctx, dyn, terrain.node) as ex:
             assert spin_until(ex, terrain.matched, 10.0)

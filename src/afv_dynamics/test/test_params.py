@@ -40,9 +40,9 @@ def _tree():
 @pytest.mark.parametrize('mutate, key, expected', [
     (lambda t: t['vehicle'].pop('chassis_mass'), 'vehicle.chassis_mass', 'missing key'),
     (lambda t: t['vehicle']['seat'].__setitem__('stiffness', -1.0), 'vehicle.seat.stiffness',
-     'positive'),
+     '> 0'),
     (lambda t: t['occupant']['masses'].__setitem__('head', 0.0), 'occupant.masses.head',
-     'positive'),
+     '> 0'),
     (lambda t: t['vehicle'].__setitem__('pitch_inertia', float('nan')), 'vehicle.pitch_inertia',
      'finite'),
     (lambda t: t['vehicle']['wheels']['track'].__setitem__('stiffness', 'stiff'),
@@ -52,7 +52,7 @@ def _tree():
     (lambda t: t['vehicle']['wheels']['suspension'].__setitem__('damping', [1.0] * 6),
      'vehicle.wheels.suspension.damping', 'expected 7 values'),
     (lambda t: t['vehicle']['wheels']['suspension'].__setitem__('damping', [1.0] * 6 + [-2.0]),
-     'vehicle.wheels.suspension.damping[6]', 'positive'),
+     'vehicle.wheels.suspension.damping[6]', '> 0'),
 ])
 def test_bad_values_name_file_and_key(tmp_path, mutate, key, expected):
     tree = _tree()

@@ -30,11 +30,13 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+from afv_interfaces.errors import InputError
+
 SPEC_KEY = 'afv_spec'
 S = TypeVar('S', bound='Settings')
 
 
-class SpecError(ValueError):
+class SpecError(InputError):
     """A setting outside what its spec allows (the message names field, value, expectation)."""
 
 
@@ -290,6 +292,41 @@ def help_text(f: Field) -> str:
     return f'{f.spec.description}{unit}: {f.expectation()} (default: {shown})'
 
 
+_GIVEN = '_afv_given'
+
+
+def _remember(namespace: argparse.Namespace, dest: str) -> None:
+    given = getattr(namespace, _GIVEN, None)
+    if given is None:
+        given = set()
+        setattr(namespace, _GIVEN, given)
+    given.add(dest)
+
+
+class _Store(argparse.Action):
+    """Store the value, and remember that the option was given (:func:`given_options`)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, values)
+        _remember(namespace, self.dest)
+
+
+class _StoreBoolean(argparse.BooleanOptionalAction):
+    """``--x``/``--no-x``, remembering that the option was given."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        super().__call__(parser, namespace, values, option_string)
+        _remember(namespace, self.dest)
+
+
+def given_options(namespace: argparse.Namespace) -> frozenset[str]:
+    """The settings whose options :func:`add_options` made were on the command line.
+
+    The value of an option left out is its default: this tells a default from a value typed.
+    """
+    return frozenset(getattr(namespace, _GIVEN, ()))
+
+
 def add_options(parser: argparse.ArgumentParser | Any, cls: type[Settings],
                 names: Iterable[str] | None = None, skip: Iterable[str] = ()) -> None:
     """One option per setting (``--seat-stiffness``); its default is the spec's own object."""
@@ -299,8 +336,9 @@ def add_options(parser: argparse.ArgumentParser | Any, cls: type[Settings],
             continue
         kwargs: dict[str, Any] = {'dest': f.name, 'default': f.default, 'help': help_text(f)}
         if f.kind is bool:
-            kwargs['action'] = argparse.BooleanOptionalAction
+            kwargs['action'] = _StoreBoolean
         else:
+            kwargs['action'] = _Store
             kwargs['type'] = _parse_none if f.optional else f.kind
             if f.spec.choices is not None:
                 kwargs['choices'] = f.spec.choices

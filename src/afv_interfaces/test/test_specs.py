@@ -117,8 +117,8 @@ def test_ros_declarations_follow_the_spec():
     import rclpy
     from rclpy.parameter import Parameter
 
-    from afv_dynamics.nodes.testing import ros_context
     from afv_interfaces.ros_parameters import check_update, declare
+    from afv_interfaces.testing import ros_context
     with ros_context() as ctx:
         node = rclpy.create_node('spec_test', context=ctx, parameter_overrides=[
             Parameter('population', value=20)])

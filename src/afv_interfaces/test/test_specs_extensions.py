@@ -113,8 +113,8 @@ def test_ros_parameters_under_a_prefix():
     import rclpy
     from rclpy.parameter import Parameter
 
-    from afv_dynamics.nodes.testing import ros_context
     from afv_interfaces.ros_parameters import check_update, current, declare, to_parameters
+    from afv_interfaces.testing import ros_context
     with ros_context() as ctx:
         node = rclpy.create_node('prefix_test', context=ctx, parameter_overrides=[
             Parameter('sweep.speeds_kmh', value=[10.0])])

@@ -3,7 +3,7 @@
 A stop signal before a program has taken over ends ``afv-ride`` with status 130 (what a
 shell reports for Ctrl-C) and a node with status 0, without a traceback.
 """
-from afv_dynamics.executables import entry
+from afv_interfaces.executables import entry
 
 
 def afv_ride() -> int:

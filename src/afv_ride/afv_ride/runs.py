@@ -8,41 +8,46 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
-from afv_dynamics.comfort import comfort_figures
+from afv_dynamics.comfort import signal_figures
 from afv_dynamics.comfort.weighting import minimum_sample_rate
-from afv_dynamics.model import ModelParams, VehicleOccupantModel, build_model, load_preset
+from afv_dynamics.model import ModelParams, VehicleOccupantModel, build_model
 from afv_dynamics.model.stepper import SimulationResult, simulate
-from afv_terrain.profiles import PROFILE_NAMES, PROFILE_OPTIONS, RoadProfile
-from afv_terrain.run import LIMITS, SettingError, TerrainRun, TerrainSettings, plan_run
+from afv_dynamics.settings import ModelSettings
+from afv_interfaces.specs import SpecError, add_options, fields, given_options
+from afv_terrain.profiles import RoadProfile
+from afv_terrain.run import (
+    LIMITS,
+    PROFILE_SETTINGS,
+    SettingError,
+    TerrainRun,
+    TerrainSettings,
+    plan_run,
+)
 from afv_terrain.wheels import WheelInputs, sample_wheel_inputs, speed_from_kmh, wheel_lags
 
 REPORTED = (('seat', 'seat.acceleration'), ('head', 'head.acceleration'))
 #: Batch runs hold every sample in memory (inputs, 28 states, 47 outputs: ~0.8 kB each).
 MAX_BATCH_SAMPLES = 20_000_000
-INPUT_MODES = ('full', 'paper')
 #: The comfort figures weight the seat and head with Wk, which needs this sample rate (Hz).
 MINIMUM_RATE_HZ = minimum_sample_rate('Wk')
 #: Sample rates of a reported run: the terrain's range from the Wk minimum up.
 RUN_RATE = dataclasses.replace(LIMITS['sample_rate_hz'], low=MINIMUM_RATE_HZ)
-#: RunSpec.profile_options key -> terrain setting (the terrain node's parameter name).
-TERRAIN_FIELDS = {'amplitude': 'amplitude', 'wavelength': 'wavelength',
-                  'road_class': 'iso_class', 'seed': 'seed', 'path': 'csv_path'}
-#: The CLI option of each RunSpec field, option and terrain setting: errors name what the
-#: user typed (``--speed-kmh``, not ``speed_kmh``).
-OPTION_NAMES = {
-    'preset': '--preset', 'model_preset': '--preset', 'profile': '--profile',
-    'speed_kmh': '--speed-kmh', 'duration_s': '--duration', 'sample_rate_hz': '--rate',
-    'amplitude': '--amplitude', 'wavelength': '--wavelength', 'road_class': '--road-class',
-    'iso_class': '--road-class', 'seed': '--seed', 'path': '--csv', 'csv_path': '--csv',
-    'input_mode': '--input-mode', 'seat_x': '--seat-x', 'seat_stiffness': '--seat-stiffness',
-    'seat_damping': '--seat-damping',
-}
+#: The settings classes a run is made of, in the order of the CLI's options.
+RUN_SETTINGS = (TerrainSettings, ModelSettings)
+#: The CLI option of each run setting (generated: ``speed_kmh`` -> ``--speed-kmh``): errors
+#: name what the user typed.
+OPTION_NAMES = {f.name: f.option for cls in RUN_SETTINGS for f in fields(cls)}
+#: Terrain settings the CLI does not offer: the run sets them from the model's preset.
+DERIVED_TERRAIN = ('wheel_positions_m',)
+
+
+S = TypeVar('S', TerrainSettings, ModelSettings)
 
 
 class RunSpecError(SettingError):
@@ -51,37 +56,76 @@ class RunSpecError(SettingError):
 
 @dataclass(frozen=True)
 class RunSpec:
-    """Everything that defines a ride run."""
+    """Everything that defines a ride run: the terrain node's settings and the model's.
 
-    preset: str = 'plausible'
-    profile: str = 'paper-track'
-    profile_options: dict[str, Any] = field(default_factory=dict)
-    speed_kmh: float = 40.0
-    duration_s: float = 6.0
-    sample_rate_hz: float = 1000.0
-    input_mode: str = 'full'
-    seat_x: float | None = None
-    seat_stiffness: float | None = None
-    seat_damping: float | None = None
+    No field of its own: the defaults, units and ranges are those of
+    :class:`~afv_terrain.run.TerrainSettings` and
+    :class:`~afv_dynamics.settings.ModelSettings`; ``given`` names the terrain settings the
+    user set, so that one the profile does not take is refused (:meth:`validate`).
+    """
+
+    terrain: TerrainSettings = TerrainSettings()
+    model: ModelSettings = ModelSettings()
+    given: frozenset[str] = frozenset()
+
+    @classmethod
+    def of(cls, **values: Any) -> RunSpec:
+        """A run from setting names of either class (``RunSpec.of(speed_kmh=30.0,
+        preset='paper')``); the names given are the ``given`` ones.
+        """
+        parts = []
+        for settings_class in RUN_SETTINGS:
+            names = {f.name for f in fields(settings_class)}
+            parts.append(settings_class(**{k: v for k, v in values.items() if k in names}))
+        known = {f.name for c in RUN_SETTINGS for f in fields(c)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise RunSpecError(f'unknown run setting(s) {", ".join(unknown)}; expected '
+                               f'{", ".join(sorted(known))}')
+        return cls(*parts, given=frozenset(values) & {f.name for f in fields(TerrainSettings)})
+
+    # The run's headline settings, read where they are defined.
+    @property
+    def preset(self) -> str:
+        return self.model.preset
+
+    @property
+    def input_mode(self) -> str:
+        return self.model.input_mode
+
+    @property
+    def profile(self) -> str:
+        return self.terrain.profile
+
+    @property
+    def speed_kmh(self) -> float:
+        return self.terrain.speed_kmh
+
+    @property
+    def duration_s(self) -> float:
+        return self.terrain.duration_s
+
+    @property
+    def sample_rate_hz(self) -> float:
+        return self.terrain.sample_rate_hz
 
     def params(self, labels: Mapping[str, str] | None = None) -> ModelParams:
-        return load_preset(self.preset).with_seat(
-            stiffness=self.seat_stiffness, damping=self.seat_damping, x=self.seat_x,
-            labels=labels)
+        return self.model.params(labels)
 
-    def model(self) -> VehicleOccupantModel:
+    def build_model(self) -> VehicleOccupantModel:
         return build_model(self.params(), input_mode=self.input_mode)
 
     def terrain_settings(self) -> TerrainSettings:
-        """The terrain node's settings for this run (its parameters, see TERRAIN_FIELDS)."""
-        unknown = sorted(set(self.profile_options) - set(TERRAIN_FIELDS))
-        if unknown:
-            raise RunSpecError(f'profile_options: unknown option(s) {", ".join(unknown)}; '
-                               f'expected {", ".join(TERRAIN_FIELDS)}')
-        options = {TERRAIN_FIELDS[key]: value for key, value in self.profile_options.items()}
-        return TerrainSettings(profile=self.profile, speed_kmh=self.speed_kmh,
-                               duration_s=self.duration_s, sample_rate_hz=self.sample_rate_hz,
-                               model_preset=self.preset, **options)
+        """The terrain node's settings for this run: ``terrain``, with the wheel positions of
+        the model's preset.
+        """
+        positions = tuple(float(x) for x in self.params().vehicle.wheel_positions)
+        return self.terrain.replace(wheel_positions_m=positions)
+
+    def profile_options(self) -> dict[str, Any]:
+        """The terrain settings the run's profile takes, by setting name."""
+        return {name: getattr(self.terrain, name)
+                for name, (profiles, _) in PROFILE_SETTINGS.items() if self.profile in profiles}
 
     def road(self) -> RoadProfile:
         """The road, built as the terrain node builds it (so simulate and ride agree)."""
@@ -91,8 +135,8 @@ class RunSpec:
                  batch: bool = False) -> TerrainRun:
         """Check the whole run before any node, bag or batch exists; the terrain's plan.
 
-        The terrain's ranges (afv_terrain.run.LIMITS, the node's parameter descriptors), the
-        profile's options and file, the preset and the seat overrides (the dynamics node's
+        The settings' own ranges are checked when they are made; here: the settings the
+        profile takes and its file, the preset and the seat overrides (the dynamics node's
         checks), then what a reported run needs: the Wk weighting's sample rate, a bounded
         run of at least 2 samples and, for ``batch`` (simulate), one that fits in memory.
         Errors name ``labels[field]`` when given (the CLI's OPTION_NAMES).
@@ -100,25 +144,20 @@ class RunSpec:
         def label(name: str) -> str:
             return (labels or {}).get(name, name)
 
-        settings = self.terrain_settings()
-        takes = PROFILE_OPTIONS.get(self.profile)
-        if takes is not None:
-            for key in self.profile_options:
-                if key not in takes:
-                    users = [name for name, options in PROFILE_OPTIONS.items() if key in options]
-                    which = 'profile' if len(users) == 1 else 'profiles'
-                    raise RunSpecError(f'{label(key)}: applies to {which} {", ".join(users)}, '
-                                       f'not {self.profile}')
-        if self.profile == 'csv' and not str(self.profile_options.get('path') or ''):
-            raise RunSpecError(f'{label("path")}: the csv profile needs a profile file '
+        for name in sorted(self.given):
+            profiles = PROFILE_SETTINGS.get(name, (None,))[0]
+            if profiles is not None and self.profile not in profiles:
+                which = 'profile' if len(profiles) == 1 else 'profiles'
+                raise RunSpecError(f'{label(name)}: applies to {which} {", ".join(profiles)}, '
+                                   f'not {self.profile}')
+        if self.profile == 'csv' and not self.terrain.csv_path:
+            raise RunSpecError(f'{label("csv_path")}: the csv profile needs a profile file '
                                '(two columns: distance m, elevation m)')
-        if self.input_mode not in INPUT_MODES:
-            raise RunSpecError(f'{label("input_mode")}: expected one of '
-                               f'{", ".join(INPUT_MODES)}, got {self.input_mode!r}')
         rate = RUN_RATE.check(self.sample_rate_hz, label('sample_rate_hz'),
                               f' (the ISO 2631-1 Wk weighting of the comfort figures needs '
                               f'>= {MINIMUM_RATE_HZ:g} Hz)')
-        plan = plan_run(settings, labels)
+        self.params(labels)
+        plan = plan_run(self.terrain_settings())
         duration = float(self.duration_s)
         if plan.sample_count is None:
             raise RunSpecError(f'{label("duration_s")}: 0 means the whole pass of a bounded '
@@ -132,7 +171,6 @@ class RunSpec:
                                f'({duration:g} s at {rate:g} Hz) are over the '
                                f'{MAX_BATCH_SAMPLES:.0e} a batch run holds in memory; shorten '
                                'the run or lower the rate')
-        self.params(labels)
         return plan
 
     def wheel_inputs(self, params: ModelParams | None = None) -> WheelInputs:
@@ -147,62 +185,55 @@ class RunSpec:
                                    self.sample_rate_hz)
 
     def describe(self) -> dict[str, Any]:
+        """The run as JSON-ready data: its headline, the settings in force and wheel lags."""
         params = self.params()
         return {
             'preset': self.preset, 'profile': self.profile,
-            'profile_options': dict(self.profile_options), 'speed_kmh': self.speed_kmh,
+            'profile_options': self.profile_options(), 'speed_kmh': self.speed_kmh,
             'duration_s': self.duration_s, 'sample_rate_hz': self.sample_rate_hz,
             'input_mode': self.input_mode,
-            'seat_stiffness': params.vehicle.seat.stiffness,
-            'seat_damping': params.vehicle.seat.damping, 'seat_x': params.vehicle.seat_x,
+            'seat_stiffness_n_per_m': params.vehicle.seat.stiffness,
+            'seat_damping_n_s_per_m': params.vehicle.seat.damping,
+            'seat_x_m': params.vehicle.seat_x,
             'wheel_lags_s': wheel_lags(params.vehicle.wheel_positions,
                                        speed_from_kmh(self.speed_kmh)).tolist(),
         }
 
 
 def add_run_options(parser: argparse.ArgumentParser) -> None:
-    """Options that define a run (shared by simulate and ride)."""
-    parser.add_argument('--profile', default='paper-track', choices=PROFILE_NAMES,
-                        help="road profile (default: the paper's sinusoidal test track, two "
-                             "cycles of A'/2 (1 - cos), A' = 0.15 m, pitch 4 m)")
-    parser.add_argument('--speed-kmh', type=float, default=40.0,
-                        help=f'vehicle speed: {LIMITS["speed_kmh"].describe()}')
-    parser.add_argument('--duration', type=float, default=6.0,
-                        help='run length (s); 0 = the whole pass of a bounded road')
-    parser.add_argument('--rate', type=float, default=1000.0,
-                        help=f'sample rate: {RUN_RATE.describe()}')
-    parser.add_argument('--amplitude', type=float, help='profile amplitude (m)')
-    parser.add_argument('--wavelength', type=float, help='profile wavelength / pitch (m)')
-    parser.add_argument('--road-class', help='ISO 8608 class A-H (profile iso8608)')
-    parser.add_argument('--seed', type=int, help='random-road seed (profile iso8608)')
-    parser.add_argument('--csv', help='profile file (profile csv): two columns, distance (m) and '
-                                      'elevation (m), separated by commas, semicolons, tabs or '
-                                      'spaces; optional header line')
-    parser.add_argument('--input-mode', default='full', choices=('full', 'paper'),
-                        help="'full': road displacement and velocity drive the track pads "
-                             "(eqs 8-14); 'paper': the printed B of eq 16 (ERRATA 2)")
-    parser.add_argument('--seat-x', type=float, help='seat position Xp ahead of the c.g. (m), '
-                                                     'between the rear and front road wheels')
-    parser.add_argument('--seat-stiffness', type=float, help='seat suspension Kp (N/m)')
-    parser.add_argument('--seat-damping', type=float, help='seat suspension Cp (N s/m)')
+    """The options that define a run (simulate and ride), generated from the run's settings:
+    each option's default is the spec's own object.
+    """
+    add_options(parser, TerrainSettings, skip=DERIVED_TERRAIN)
+    add_options(parser, ModelSettings)
 
 
 def spec_from_args(args: argparse.Namespace, batch: bool = False) -> RunSpec:
     """The run the options describe, validated (:meth:`RunSpec.validate`, errors naming the
     options); ``batch`` for simulate, which holds the whole run in memory.
     """
-    options: dict[str, Any] = {}
-    for arg, key in (('amplitude', 'amplitude'), ('wavelength', 'wavelength'),
-                     ('road_class', 'road_class'), ('seed', 'seed'), ('csv', 'path')):
-        value = getattr(args, arg, None)
-        if value is not None:
-            options[key] = value
-    spec = RunSpec(preset=args.preset, profile=args.profile, profile_options=options,
-                   speed_kmh=args.speed_kmh, duration_s=args.duration,
-                   sample_rate_hz=args.rate, input_mode=args.input_mode, seat_x=args.seat_x,
-                   seat_stiffness=args.seat_stiffness, seat_damping=args.seat_damping)
+    parts = [settings_from_args(cls, args) for cls in RUN_SETTINGS]
+    terrain_names = {f.name for f in fields(TerrainSettings)}
+    spec = RunSpec(*parts, given=given_options(args) & terrain_names)
     spec.validate(OPTION_NAMES, batch=batch)
     return spec
+
+
+def settings_from_args(cls: type[S], args: argparse.Namespace) -> S:
+    """Run settings ``cls`` from the options :func:`add_run_options` made; a refused value is a
+    RunSpecError naming the option.
+    """
+    values = {f.name: getattr(args, f.name) for f in fields(cls) if hasattr(args, f.name)}
+    try:
+        return cls(**values)
+    except SpecError as exc:
+        raise RunSpecError(_option_message(str(exc))) from None
+
+
+def _option_message(message: str) -> str:
+    """A settings error naming the option instead of the field (``--speed-kmh: ...``)."""
+    name, sep, rest = message.partition(':')
+    return f'{OPTION_NAMES[name]}{sep}{rest}' if sep and name in OPTION_NAMES else message
 
 
 def check_output_file(path: str | None, option: str) -> None:
@@ -224,32 +255,24 @@ def run_offline(spec: RunSpec) -> tuple[WheelInputs, SimulationResult]:
     return inputs, simulate(model, inputs.time, inputs.displacement, inputs.velocity)
 
 
-def signal_figures(accel: np.ndarray, sample_rate_hz: float) -> dict[str, Any]:
-    """Peak and r.m.s. of vertical acceleration, plus the ISO 2631-1 (Wk) figures."""
-    accel = np.asarray(accel, dtype=float)
-    figures: dict[str, Any] = {
-        'peak_m_s2': float(np.max(np.abs(accel))),
-        'rms_m_s2': float(np.sqrt(np.mean(accel ** 2))),
-    }
-    iso = comfort_figures(accel, sample_rate_hz, weighting='Wk')
-    figures['iso2631'] = {'weighting': 'Wk', **iso.to_dict()}
-    return figures
-
-
 def run_figures(time: np.ndarray, outputs: dict[str, np.ndarray],
                 sample_rate_hz: float) -> dict[str, Any]:
-    """``{'seat': {...}, 'head': {...}}`` from the named acceleration series."""
-    return {label: signal_figures(outputs[name], sample_rate_hz) for label, name in REPORTED}
+    """``{'seat': {...}, 'head': {...}}``: the :class:`~afv_dynamics.comfort.SignalFigures`
+    (``to_dict()``, Wk) of the named vertical acceleration series.
+    """
+    return {label: signal_figures(outputs[name], sample_rate_hz, 'Wk').to_dict()
+            for label, name in REPORTED}
 
 
-FIGURE_HEADER = ['where', 'peak m/s²', 'rms m/s²', 'Wk rms m/s²', 'VDV m/s^1.75', 'MTVV m/s²']
+FIGURE_HEADER = ['where', 'peak m/s²', 'rms m/s²', 'Wk rms m/s²', 'VDV m/s^1.75', 'MTVV m/s²',
+                 'abs. power W']
 
 
 def figure_rows(figures: dict[str, Any]) -> list[list[str]]:
     """Text-table rows of :func:`run_figures` (same columns for simulate and ride)."""
-    return [[where, f"{f['peak_m_s2']:.4f}", f"{f['rms_m_s2']:.4f}",
-             f"{f['iso2631']['weighted_rms']:.4f}", f"{f['iso2631']['vdv']:.4f}",
-             f"{f['iso2631']['mtvv']:.4f}"] for where, f in figures.items()]
+    keys = ('peak_m_s2', 'rms_m_s2', 'weighted_rms_m_s2', 'vdv_m_s1_75', 'mtvv_m_s2',
+            'absorbed_power_w')
+    return [[where, *(f'{f[key]:.4f}' for key in keys)] for where, f in figures.items()]
 
 
 def plot_run(path: str, time: np.ndarray, outputs: dict[str, np.ndarray], title: str) -> None:

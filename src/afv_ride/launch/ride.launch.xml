@@ -7,6 +7,15 @@
   one run and exits; Ctrl-C closes the bag. DDS stays on the loopback: every node applies the
   project's Fast DDS loopback profile unless FASTRTPS_DEFAULT_PROFILES_FILE is set (README).
   Checked by src/afv_ride/test/test_launch_file.py (launch itself is not installable there).
+
+  Node names are those of afv_interfaces.names (terrain, dynamics, recorder); topic and
+  service names are relative and the parameter files use the `/**` key, so the whole graph
+  runs under a namespace when included from a launch file of your own:
+    <group>
+      <push_ros_namespace namespace="vehicle_2"/>
+      <include file="$(find-pkg-share afv_ride)/launch/ride.launch.xml"/>
+    </group>
+  (topics /vehicle_2/terrain/wheel_inputs, ...; /clock and /diagnostics stay global).
 -->
 <launch>
   <arg name="bag_path" default="bags/runs/launched" description="bag directory to write (must not exist)"/>
@@ -21,7 +30,7 @@
     <param from="$(find-pkg-share afv_dynamics)/config/dynamics.yaml"/>
   </node>
 
-  <node pkg="afv_terrain" exec="terrain_node" name="terrain_node" output="screen">
+  <node pkg="afv_terrain" exec="terrain_node" name="terrain" output="screen">
     <param from="$(find-pkg-share afv_terrain)/config/terrain.yaml"/>
     <param name="mode" value="$(var mode)"/>
     <param name="min_subscribers" value="2"/>

@@ -17,7 +17,7 @@ def guarded_init(monkeypatch):
     """
     import rclpy
 
-    from afv_dynamics.executables import PROFILE_VARIABLE, dds_is_loopback
+    from afv_interfaces.executables import PROFILE_VARIABLE, dds_is_loopback
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET')
     monkeypatch.delenv(PROFILE_VARIABLE, raising=False)
     assert not dds_is_loopback()

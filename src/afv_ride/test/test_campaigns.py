@@ -2,6 +2,7 @@
 import itertools
 import math
 
+import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import yaml
@@ -132,14 +133,17 @@ def test_rows_are_the_core_figures_of_their_own_case(tmp_path):
             figures = random_road_figures(vehicle, road, row['speed_kmh'], 400)
             assert row['absorbed_power_w'] == figures.absorbed_power_w
             assert row['weighted_rms_m_s2'] == figures.weighted_rms_m_s2
-            assert row['vdv_m_s1_75'] is None and row['peak_g'] is None
+            assert row['vdv_m_s1_75'] is None and row['lowpass_peak_g'] is None
+            assert row['peak_m_s2'] is None
             limit = ride_limit(RandomRoadCase(vehicle=vehicle, road=road, scan=scan,
                                               points=400))
         else:
             record = obstacle_record(vehicle.displacement_system(), 0.15,
                                      row['speed_kmh'] / 3.6)
-            assert row['peak_m_s2'] == record.peak_m_s2
-            assert row['peak_g'] == pytest.approx(record.peak_m_s2 / 9.80665, rel=1e-15)
+            assert row['lowpass_peak_m_s2'] == record.peak_m_s2          # the criterion's
+            assert row['lowpass_peak_g'] == pytest.approx(record.peak_m_s2 / 9.80665,
+                                                          rel=1e-15)
+            assert row['peak_m_s2'] == float(np.max(np.abs(record.acceleration)))
             assert row['vdv_m_s1_75'] > 0 and row['absorbed_power_w'] > 0
             limit = ride_limit(ObstacleCase(vehicle=vehicle, height_m=0.15, scan=scan))
         assert row['limit_outcome'] == limit.outcome

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from afv_dynamics.comfort import weighting_response
+from afv_dynamics.comfort import FIGURE_KEYS, signal_figures, weighting_response
 from afv_ride.compare import (
     MIN_PEAK_CORRELATION,
     MIN_PEAK_RATIO,
@@ -19,7 +19,6 @@ from afv_ride.compare import (
     estimate_lag,
     parabolic_offset,
     read_text_signal,
-    signal_figures,
 )
 
 RATE = 1000.0
@@ -36,13 +35,12 @@ def sig(t, x, name='x', clock=None):
     return AccelerationSignal(t, x, source=name, clock=clock)
 
 
-def test_sinusoid_rms_peak_crest_factor():
+def test_sinusoid_rms_and_peak():
     t = np.arange(0, 2.0, 1 / RATE)               # 10 whole periods, samples hit the peaks
     amplitude = 2.5
     figures = signal_figures(amplitude * np.sin(2 * np.pi * 5.0 * t), RATE)
-    assert figures.rms == pytest.approx(amplitude / math.sqrt(2), rel=1e-12)
-    assert figures.peak == pytest.approx(amplitude, rel=1e-12)
-    assert figures.crest_factor == pytest.approx(math.sqrt(2), rel=1e-12)
+    assert figures.rms_m_s2 == pytest.approx(amplitude / math.sqrt(2), rel=1e-12)
+    assert figures.peak_m_s2 == pytest.approx(amplitude, rel=1e-12)
 
 
 @pytest.mark.parametrize('rate', [1000.0, 250.0])   # 250 Hz: upsampled for the Wk filter
@@ -51,7 +49,7 @@ def test_weighted_rms_of_a_sinusoid_is_the_analogue_wk_gain(rate):
     amplitude, frequency = 1.0, 5.0
     x = amplitude * np.sin(2 * np.pi * frequency * t)
     expected = abs(weighting_response('Wk', frequency)) * amplitude / math.sqrt(2)
-    assert signal_figures(x, rate).weighted_rms == pytest.approx(expected, rel=0.01)
+    assert signal_figures(x, rate).weighted_rms_m_s2 == pytest.approx(expected, rel=0.01)
 
 
 def test_signal_against_itself():
@@ -75,7 +73,7 @@ def test_lag_and_gain_of_a_delayed_gained_copy(delay):
     assert result.weighted_rms_ratio == pytest.approx(gain, rel=1e-4)
     assert result.gain_least_squares == pytest.approx(gain, rel=1e-4)
     assert result.correlation == pytest.approx(1.0, abs=1e-6)
-    assert result.figures_a.rms == pytest.approx(gain * result.figures_b.rms, rel=1e-4)
+    assert result.figures_a.rms_m_s2 == pytest.approx(gain * result.figures_b.rms_m_s2, rel=1e-4)
 
 
 def test_no_align_keeps_the_delay():
@@ -208,7 +206,7 @@ def test_lag_search_limit_is_reported():
         return s * np.exp(-s ** 2)
     limited = estimate_lag(pulse(0.3), pulse(0.0), RATE, max_lag_s=0.1)
     assert limited.at_search_limit and abs(limited.lag_s) == pytest.approx(0.1)
-    assert not limited.judge(0.1)[0] and '--max-lag' in limited.judge(0.1)[1]
+    assert not limited.judge(0.1)[0] and '--max-lag-s' in limited.judge(0.1)[1]
     free = estimate_lag(pulse(0.3), pulse(0.0), RATE, max_lag_s=None)
     assert not free.at_search_limit and free.lag_s == pytest.approx(0.3, abs=1e-5)
     assert free.judge()[0]
@@ -262,7 +260,7 @@ def test_to_dict_keys():
     assert d['lag_s'] == pytest.approx(0.01, abs=1e-4)
     for key in ('correlation', 'difference_rms', 'figures_a', 'figures_b', 'psd', 'rate_hz'):
         assert key in d
-    assert set(d['figures_a']) >= {'rms', 'peak', 'crest_factor', 'weighted_rms', 'vdv', 'mtvv'}
+    assert tuple(d['figures_a']) == tuple(d['figures_b']) == FIGURE_KEYS
     assert len(d['psd']['frequency_hz']) == len(d['psd']['a']) == len(d['psd']['b'])
 
 

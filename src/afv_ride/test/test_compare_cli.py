@@ -62,7 +62,7 @@ def test_no_align_and_max_lag(bags, capsys):
     daq, sim, _, delay = bags
     out = run_json(capsys, daq, sim, '--no-align')
     assert out['aligned'] is False and out['lag_s'] == 0.0 and out['correlation'] < 0.99
-    limited = run_json(capsys, daq, sim, '--max-lag', 0.01)
+    limited = run_json(capsys, daq, sim, '--max-lag-s', 0.01)
     assert limited['lag_at_search_limit'] is True
 
 

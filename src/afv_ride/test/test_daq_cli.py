@@ -14,9 +14,9 @@ def test_import_cli_json_and_bag(tmp_path, capsys):
     src = tmp_path / 'seat.txt'
     x = 0.5 * np.sin(2 * np.pi * 10 * np.arange(40_000) / 100_000.0)
     src.write_text('DAQ ASCII export\nsampling 100 kHz\n' + '\n'.join(repr(float(v)) for v in x))
-    code = main(['daq', 'import', str(src), '--out', str(tmp_path / 'bag'), '--rate', '100000',
-                 '--units', 'g', '--sensor', 'piezo', '--start-time-ns', '0', '--no-progress',
-                 '--json'])
+    code = main(['daq', 'import', str(src), '--out', str(tmp_path / 'bag'),
+                 '--sample-rate-hz', '100000', '--units', 'g', '--sensor', 'piezo',
+                 '--start-time-ns', '0', '--no-progress', '--json'])
     assert code == 0
     report = json.loads(capsys.readouterr().out)
     assert report['header_lines'] == 2 and report['sample_count'] == 40_000
@@ -31,8 +31,8 @@ def test_import_cli_json_and_bag(tmp_path, capsys):
 def test_import_cli_error_names_file_and_line(tmp_path, capsys):
     src = tmp_path / 'bad.txt'
     src.write_text('1.0\n2.0\nnan\n')
-    code = main(['daq', 'import', str(src), '--out', str(tmp_path / 'bag'), '--rate', '1000',
-                 '--no-progress'])
+    code = main(['daq', 'import', str(src), '--out', str(tmp_path / 'bag'),
+                 '--sample-rate-hz', '1000', '--no-progress'])
     assert code == 2
     err = capsys.readouterr().err
     assert 'bad.txt, line 3' in err and 'non-finite' in err
@@ -80,7 +80,7 @@ def test_import_help_says_how_the_acceleration_column_is_chosen(tmp_path, capsys
     assert json.loads(captured.out)['sample_rate_hz'] == pytest.approx(1000.0)
     assert 'column 1 is time' not in captured.err              # given, not detected
     assert main(base + ['--out', str(tmp_path / 'picked'), '--value-column', '1',
-                        '--rate', '1000']) == 0
+                        '--sample-rate-hz', '1000']) == 0
     assert json.loads(capsys.readouterr().out)['sample_count'] == 2000
     other = tmp_path / 'channels.csv'             # two channels: the first is no time column
     other.write_text('\n'.join(f'{ai:.9f},{-ai:.9f}' for ai in a))
@@ -115,7 +115,7 @@ def test_import_cli_refuses_values_beyond_the_range_in_one_line(tmp_path, capsys
     x = [repr(float(v)) for v in 0.5 * np.sin(2 * np.pi * 5 * np.arange(2000) / 1000.0)]
     x[41] = '1e160'
     src.write_text('\n'.join(x) + '\n')
-    base = ['daq', 'import', str(src), '--rate', '1000', '--no-progress']
+    base = ['daq', 'import', str(src), '--sample-rate-hz', '1000', '--no-progress']
     assert main(base + ['--out', str(tmp_path / 'b1')]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f'afv-ride daq: error: {src}, line 42: '

@@ -250,6 +250,6 @@ def test_volts_with_sensitivity(tmp_path):
 
 
 def test_topic_constants_match_the_graph_contract():
-    from afv_dynamics import topics
+    from afv_interfaces import names
     from afv_ride.daq.importer import SEAT_FRAME
-    assert DAQ_IMU_TOPIC == topics.DAQ_IMU and SEAT_FRAME == topics.FRAME_SEAT
+    assert DAQ_IMU_TOPIC == names.absolute(names.DAQ_IMU) and SEAT_FRAME == names.FRAME_SEAT

@@ -56,8 +56,9 @@ def _interrupt_import(large_file: Path, bag: Path, sig: int):
     """Start the import, wait until it is writing messages, send ``sig``; (rc, stderr)."""
     env = dict(os.environ, PYTHONUNBUFFERED='1')
     proc = subprocess.Popen(
-        _afv_ride() + ['daq', 'import', str(large_file), '--out', str(bag), '--rate', '1000',
-                       '--units', 'g', '--start-time-ns', '0', '--no-progress'],
+        _afv_ride() + ['daq', 'import', str(large_file), '--out', str(bag),
+                       '--sample-rate-hz', '1000', '--units', 'g', '--start-time-ns', '0',
+                       '--no-progress'],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
         mcap = bag / f'{bag.name}.mcap'
@@ -130,7 +131,7 @@ def _replay_and_compare_refuse_then_accept(bag: Path, stamps: list[int], capsys)
     # accepted when asked: replay the last 20 messages (the start offset keeps it short)
     offset_ns = stamps[-20] - stamps[0]
     assert main(['daq', 'replay', str(bag), '--fast', '--json', '--accept-partial',
-                 '--start-offset', f'{offset_ns * 1e-9:.9f}']) == 0
+                 '--start-offset-s', f'{offset_ns * 1e-9:.9f}']) == 0
     captured = capsys.readouterr()
     assert json.loads(captured.out)['published'] == 20
     assert 'warning: ' + refusal.split(';')[0] in captured.err
@@ -149,7 +150,7 @@ def test_ride_compare_with_refuses_a_partial_recording_before_the_graph(tmp_path
     with pytest.raises(ImportInterrupted):
         import_recording(src, bag, ImportOptions(sample_rate_hz=RATE_HZ, progress=False),
                          should_stop=lambda n: signal.SIGINT if n >= 700 else None)
-    assert main(['ride', '--duration', '1', '--compare-with', str(bag),
+    assert main(['ride', '--duration-s', '1', '--compare-with', str(bag),
                  '--record', str(tmp_path / 'ride')]) == 2
     line = _one_error_line(capsys.readouterr().err)
     assert line == (f'afv-ride ride: error: bag {bag} is an interrupted import (700 of 5000 '
@@ -218,7 +219,7 @@ def test_bags_without_a_mark_are_complete(tmp_path):
 def test_replay_node_refuses_a_partial_bag_unless_accept_partial(tmp_path):
     from rclpy.parameter import Parameter
 
-    from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+    from afv_interfaces.testing import executor_with, ros_context, spin_until
     from afv_ride.daq import ImportInterrupted, ImportOptions, import_recording
     from afv_ride.nodes.daq_replay_node import DaqReplayNode
     src = tmp_path / 'rec.txt'

@@ -79,7 +79,7 @@ def test_a_time_name_in_other_units_is_refused(tmp_path, header, unit):
         _import(src, tmp_path / 'bag')
     assert info.value.line == 1
     assert f'time in {unit}; the time column must be in seconds' in str(info.value)
-    assert '--value-column N --rate HZ' in str(info.value)
+    assert '--value-column N --sample-rate-hz HZ' in str(info.value)
 
 
 @pytest.mark.parametrize('header', ['timestamp,a', 'temperature,a', 'tick,a', 'T1,a', 'ta,a'])
@@ -140,7 +140,8 @@ def test_a_second_channel_first_is_not_time(tmp_path):
         _import(src, tmp_path / 'bag')
     assert 'column 1 is not a time column (line ' in str(info.value)
     assert 'is not after the previous sample' in str(info.value)
-    # three columns, a channel first: refused the same way; --value-column with --rate reads it
+    # three columns, a channel first: refused the same way; --value-column with
+    # --sample-rate-hz reads it
     src3 = tmp_path / 'three.csv'
     src3.write_text(''.join(f'{a!r},{b!r},{c!r}\n' for a, b, c in zip(
         (-x).tolist(), x.tolist(), (2 * x).tolist(), strict=True)))

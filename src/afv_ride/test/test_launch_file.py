@@ -54,6 +54,13 @@ def _file_parameters(path: Path, node_name: str) -> dict:
     return params
 
 
+def test_launch_file_uses_the_node_names_of_the_contract():
+    from afv_interfaces import names
+    launched = [name for _, _, name, _, _ in _nodes()]
+    assert launched and set(launched) <= set(names.NODE_NAMES), launched
+    assert 'push_ros_namespace' in LAUNCH.read_text()       # how to namespace the graph
+
+
 def test_every_file_the_launch_file_names_is_installed():
     setup = (SRC / 'afv_ride' / 'setup.py').read_text()
     assert "glob('launch/*.launch.xml')" in setup
@@ -75,7 +82,7 @@ def test_launched_node_takes_its_name_and_declares_every_parameter(tmp_path, pac
     import rclpy
     from rclpy.context import Context
 
-    from afv_dynamics.nodes.testing import domain_id, require_localhost_discovery
+    from afv_interfaces.testing import domain_id, require_localhost_discovery
     params = {}
     for path in files:
         params.update(_file_parameters(path, name))

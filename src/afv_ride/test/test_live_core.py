@@ -20,7 +20,8 @@ from rosbags.typesys.base import Nodetype
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
-from afv_dynamics import names
+from afv_interfaces import names
+from afv_interfaces.names import absolute
 from afv_ride.live import (
     SUBPROTOCOL,
     LiveClock,
@@ -188,11 +189,12 @@ def test_a_client_that_never_reads_never_blocks_the_logger():
 # --- the Foxglove layout in the repository ---------------------------------------------------
 LAYOUT = Path(__file__).resolve().parents[3] / 'docs' / 'foxglove' / 'afv_ride_layout.json'
 #: Types of the graph's topics (docs/ARCHITECTURE.md, "Topics").
-TOPIC_TYPES = {names.SEAT_IMU: 'sensor_msgs/msg/Imu', names.HEAD_IMU: 'sensor_msgs/msg/Imu',
-               names.WHEEL_INPUTS: 'sensor_msgs/msg/JointState',
-               names.BODY_ACCELERATIONS: 'sensor_msgs/msg/JointState',
-               names.COMFORT: 'diagnostic_msgs/msg/DiagnosticArray',
-               names.DYNAMICS_DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray'}
+TOPIC_TYPES = {absolute(names.SEAT_IMU): 'sensor_msgs/msg/Imu',
+               absolute(names.HEAD_IMU): 'sensor_msgs/msg/Imu',
+               absolute(names.WHEEL_INPUTS): 'sensor_msgs/msg/JointState',
+               absolute(names.BODY_ACCELERATIONS): 'sensor_msgs/msg/JointState',
+               absolute(names.COMFORT): 'diagnostic_msgs/msg/DiagnosticArray',
+               absolute(names.DIAGNOSTICS): 'diagnostic_msgs/msg/DiagnosticArray'}
 
 
 def _leaf_type(msgtype: str, path: str) -> str:
@@ -231,6 +233,7 @@ def test_layout_shows_fields_the_graph_publishes():
             plotted.add(topic)
         if 'topicToRender' in config:
             assert TOPIC_TYPES[config['topicToRender']].endswith('DiagnosticArray')
-    assert {names.SEAT_IMU, names.HEAD_IMU, names.WHEEL_INPUTS} <= plotted
+    assert {absolute(names.SEAT_IMU), absolute(names.HEAD_IMU),
+            absolute(names.WHEEL_INPUTS)} <= plotted
     wheels = [s['value'] for s in layout['configById']['Plot!wheels']['paths']]
-    assert wheels == [f'{names.WHEEL_INPUTS}.position[{i}]' for i in range(7)]
+    assert wheels == [f'{absolute(names.WHEEL_INPUTS)}.position[{i}]' for i in range(7)]

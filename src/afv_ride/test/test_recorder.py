@@ -18,8 +18,10 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.testing import LoggedProcess, executor_with, ros_context, spin_until
+from afv_interfaces import names
+from afv_interfaces.names import absolute
+from afv_interfaces.qos import LATCHED, SIMULATION_CHAIN, STATUS
+from afv_interfaces.testing import LoggedProcess, executor_with, ros_context, spin_until
 from afv_ride.bags import bag_info
 from afv_ride.bags.messages import imu_bytes, string_bytes
 from afv_ride.nodes.recorder_node import RecorderNode, compatible_qos, message_class
@@ -41,11 +43,11 @@ def test_records_exact_bytes_of_n_messages(tmp_path):
     with ros_context() as ctx:
         from rclpy.node import Node
         talker = Node('talker', context=ctx)
-        pub = talker.create_publisher(Imu, topics.DAQ_IMU, topics.SIMULATION_CHAIN)
-        note = talker.create_publisher(String, '/not_recorded', topics.STATUS)
+        pub = talker.create_publisher(Imu, absolute(names.DAQ_IMU), SIMULATION_CHAIN)
+        note = talker.create_publisher(String, '/not_recorded', STATUS)
         recorder = RecorderNode(context=ctx, parameter_overrides=[
             Parameter('bag_path', value=str(bag)),
-            Parameter('topics', value=[topics.DAQ_IMU]),
+            Parameter('topics', value=[absolute(names.DAQ_IMU)]),
             Parameter('discovery_period_s', value=0.05),
             Parameter('run_metadata', value=json.dumps({'run': 'test', 'speed_kmh': 40}))])
         with executor_with(ctx, talker, recorder) as ex:
@@ -58,17 +60,17 @@ def test_records_exact_bytes_of_n_messages(tmp_path):
                 pub.publish(raw)
                 note.publish(String(data='x'))
                 sent.append(raw)
-            assert spin_until(ex, lambda: recorder.message_counts.get(topics.DAQ_IMU) == n,
+            assert spin_until(ex, lambda: recorder.message_counts.get(absolute(names.DAQ_IMU)) == n,
                               timeout=10.0)
-            assert recorder.recorded_topics == [topics.DAQ_IMU]
+            assert recorder.recorded_topics == [absolute(names.DAQ_IMU)]
             recorder.close()
     got = _mcap_messages(bag)
-    assert [(t, s) for t, s, _ in got] == [(topics.DAQ_IMU, 'sensor_msgs/msg/Imu')] * n
+    assert [(t, s) for t, s, _ in got] == [(absolute(names.DAQ_IMU), 'sensor_msgs/msg/Imu')] * n
     assert [d for _, _, d in got] == sent                 # byte for byte, in order
     decoded = [deserialize_message(d, Imu) for _, _, d in got]
     assert [m.linear_acceleration.z for m in decoded] == [0.25 * i - 3.0 for i in range(n)]
     info = bag_info(bag)
-    assert info.topics[topics.DAQ_IMU].message_count == n
+    assert info.topics[absolute(names.DAQ_IMU)].message_count == n
     assert json.loads(info.custom_data['run_metadata']) == {'run': 'test', 'speed_kmh': 40}
 
 
@@ -77,15 +79,15 @@ def test_records_every_topic_when_list_empty_and_rejects_bad_parameters(tmp_path
     with ros_context() as ctx:
         from rclpy.node import Node
         talker = Node('talker2', context=ctx)
-        pub = talker.create_publisher(String, '/some/status', topics.LATCHED)
+        pub = talker.create_publisher(String, '/some/status', LATCHED)
         recorder = RecorderNode(context=ctx, parameter_overrides=[
             Parameter('bag_path', value=str(bag)), Parameter('discovery_period_s', value=0.05)])
         with executor_with(ctx, talker, recorder) as ex:
             pub.publish(string_bytes('latched before the recorder subscribed'))
             assert spin_until(ex, lambda: recorder.message_counts.get('/some/status') == 1,
                               timeout=10.0)
-            result = recorder.set_parameters([Parameter('topics', value=['no_slash'])])[0]
-            assert not result.successful and 'no_slash' in result.reason
+            result = recorder.set_parameters([Parameter('topics', value=['no such'])])[0]
+            assert not result.successful and 'no such' in result.reason
             result = recorder.set_parameters([Parameter('discovery_period_s', value=-1.0)])[0]
             assert not result.successful
     raw = [d for t, _, d in _mcap_messages(bag) if t == '/some/status']
@@ -113,18 +115,19 @@ def test_discovery_runs_on_the_steady_clock_with_sim_time_and_no_clock(tmp_path)
     with ros_context() as ctx:
         from rclpy.node import Node
         talker = Node('sim_talker', context=ctx)
-        pub = talker.create_publisher(Imu, topics.DAQ_IMU, topics.SIMULATION_CHAIN)
+        pub = talker.create_publisher(Imu, absolute(names.DAQ_IMU), SIMULATION_CHAIN)
         recorder = RecorderNode(context=ctx, parameter_overrides=[
-            Parameter('bag_path', value=str(bag)), Parameter('topics', value=[topics.DAQ_IMU]),
+            Parameter('bag_path', value=str(bag)),
+            Parameter('topics', value=[absolute(names.DAQ_IMU)]),
             Parameter('discovery_period_s', value=0.05), Parameter('use_sim_time', value=True)])
         with executor_with(ctx, talker, recorder) as ex:
-            assert spin_until(ex, lambda: recorder.recorded_topics == [topics.DAQ_IMU],
+            assert spin_until(ex, lambda: recorder.recorded_topics == [absolute(names.DAQ_IMU)],
                               timeout=20.0), 'the recorder never discovered the publisher'
             assert recorder.get_clock().now().nanoseconds == 0    # sim time: no /clock yet
             assert spin_until(ex, lambda: pub.get_subscription_count() > 0, timeout=10.0)
             raw = imu_bytes(5 * 10**9, 1.5, 'crew_seat')
             pub.publish(raw)
-            assert spin_until(ex, lambda: recorder.message_counts.get(topics.DAQ_IMU) == 1,
+            assert spin_until(ex, lambda: recorder.message_counts.get(absolute(names.DAQ_IMU)) == 1,
                               timeout=10.0)
             recorder.close()
     assert [d for _, _, d in _mcap_messages(bag)] == [raw]
@@ -133,7 +136,8 @@ def test_discovery_runs_on_the_steady_clock_with_sim_time_and_no_clock(tmp_path)
 #: (parameter override, parameter the one-line refusal must name)
 BAD_PARAMETERS = [('bag_path:=5', 'bag_path'), ('topics:=notalist', 'topics'),
                   ('discovery_period_s:=-1.0', 'discovery_period_s'),
-                  ('run_metadata:=[1]', 'run_metadata'), ("topics:=['no_slash']", 'no_slash')]
+                  ('run_metadata:=[1]', 'run_metadata'), ("topics:=['no such']", 'no such'),
+                  ('chunk_compression:=lz4', 'chunk_compression')]
 
 
 @pytest.mark.ros

@@ -12,8 +12,10 @@ from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+from afv_interfaces import names
+from afv_interfaces.names import absolute
+from afv_interfaces.qos import SIMULATION_CHAIN, STATUS
+from afv_interfaces.testing import executor_with, ros_context, spin_until
 from afv_ride.bags import BagWriter, read_messages
 from afv_ride.bags.messages import imu_bytes
 from afv_ride.nodes.daq_replay_node import DaqReplayNode
@@ -25,11 +27,12 @@ N = 60
 @pytest.fixture
 def bag(tmp_path):
     path = tmp_path / 'daq'
-    with BagWriter(path, custom_data={'sensor': 'test'}) as writer:
-        writer.add_topic(topics.DAQ_IMU, 'sensor_msgs/msg/Imu')
+    # plain chunks: the damage tests find a message's bytes in the file
+    with BagWriter(path, custom_data={'sensor': 'test'}, compression='none') as writer:
+        writer.add_topic(absolute(names.DAQ_IMU), 'sensor_msgs/msg/Imu')
         for i in range(N):
             stamp = T0 + i * 1_000_000                          # 1 kHz
-            writer.write(topics.DAQ_IMU, stamp, imu_bytes(stamp, 0.1 * i, 'crew_seat'))
+            writer.write(absolute(names.DAQ_IMU), stamp, imu_bytes(stamp, 0.1 * i, 'crew_seat'))
     return path
 
 
@@ -38,12 +41,12 @@ class Listener(Node):
         super().__init__('listener', **kwargs)
         self.raw, self.clock, self.status = [], [], []
         self.received_steady_ns, self.received_system_ns = [], []
-        self.create_subscription(Imu, topics.DAQ_IMU, self._on_imu,
-                                 topics.SIMULATION_CHAIN, raw=True)
+        self.create_subscription(Imu, absolute(names.DAQ_IMU), self._on_imu,
+                                 SIMULATION_CHAIN, raw=True)
         # deep history: the test wants every /clock message of a burst, not only the latest
-        self.create_subscription(Clock, topics.CLOCK, self.clock.append, topics.SIMULATION_CHAIN)
-        self.create_subscription(DiagnosticArray, topics.DAQ_STATUS, self.status.append,
-                                 topics.STATUS)
+        self.create_subscription(Clock, absolute(names.CLOCK), self.clock.append, SIMULATION_CHAIN)
+        self.create_subscription(DiagnosticArray, absolute(names.DAQ_STATUS), self.status.append,
+                                 STATUS)
 
     def _on_imu(self, raw):
         self.received_steady_ns.append(time.monotonic_ns())
@@ -57,7 +60,8 @@ def _replay(ctx, bag, **params):
     return DaqReplayNode(context=ctx, parameter_overrides=overrides)
 
 
-@pytest.mark.parametrize('params', [{'fast': True}, {'rate': 20.0}], ids=['fast', 'rate20'])
+@pytest.mark.parametrize('params', [{'fast': True}, {'playback_rate': 20.0}],
+                         ids=['fast', 'rate20'])
 def test_replay_publishes_exact_bytes_in_order(bag, params):
     expected = [raw for *_, raw in read_messages(bag)]
     with ros_context() as ctx:
@@ -127,7 +131,7 @@ def _assert_error_reported_and_alive(ex, ctx, listener, replay, *fragments):
     for _ in range(5):
         ex.spin_once(timeout_sec=0.02)                     # still spinning, nothing raised
     assert ctx.ok()
-    result = replay.set_parameters([Parameter('rate', value=2.0)])[0]
+    result = replay.set_parameters([Parameter('playback_rate', value=2.0)])[0]
     assert result.successful                               # still answers parameter calls
 
 
@@ -164,11 +168,13 @@ def test_bag_corrupt_mid_data_fails_while_playing_and_node_stays_alive(tmp_path)
     comes while playing, after the messages before it went out unchanged.
     """
     path = tmp_path / 'corrupt'
-    with BagWriter(path, chunk_size_bytes=2048) as writer:      # several chunks
-        writer.add_topic(topics.DAQ_IMU, 'sensor_msgs/msg/Imu')
+    # several chunks, plain (the message's bytes are found in the file; damaged zstd chunks:
+    # test_bag_compression.py)
+    with BagWriter(path, chunk_size_bytes=2048, compression='none') as writer:
+        writer.add_topic(absolute(names.DAQ_IMU), 'sensor_msgs/msg/Imu')
         for i in range(N):
             stamp = T0 + i * 1_000_000
-            writer.write(topics.DAQ_IMU, stamp, imu_bytes(stamp, 0.1 * i, 'crew_seat'))
+            writer.write(absolute(names.DAQ_IMU), stamp, imu_bytes(stamp, 0.1 * i, 'crew_seat'))
     expected = [raw for *_, raw in read_messages(path)]
     mcap, = path.glob('*.mcap')
     data = bytearray(mcap.read_bytes())
@@ -192,19 +198,19 @@ def test_wrong_message_type_on_daq_topic(tmp_path):
     from afv_ride.bags.messages import string_bytes
     path = tmp_path / 'wrong_type'
     with BagWriter(path) as writer:
-        writer.add_topic(topics.DAQ_IMU, 'std_msgs/msg/String')
+        writer.add_topic(absolute(names.DAQ_IMU), 'std_msgs/msg/String')
         for i in range(5):
-            writer.write(topics.DAQ_IMU, T0 + i * 1_000_000, string_bytes(f'sample {i}'))
+            writer.write(absolute(names.DAQ_IMU), T0 + i * 1_000_000, string_bytes(f'sample {i}'))
     with ros_context() as ctx:
         listener = Listener(context=ctx)
         replay = _replay(ctx, path, fast=True)
         with executor_with(ctx, listener, replay) as ex:
             _assert_error_reported_and_alive(
-                ex, ctx, listener, replay, str(path), topics.DAQ_IMU, 'std_msgs/msg/String',
-                'sensor_msgs/msg/Imu')
+                ex, ctx, listener, replay, str(path), absolute(names.DAQ_IMU),
+                'std_msgs/msg/String', 'sensor_msgs/msg/Imu')
             # nothing was advertised with the wrong type
             assert all(info.topic_type != 'std_msgs/msg/String'
-                       for info in listener.get_publishers_info_by_topic(topics.DAQ_IMU))
+                       for info in listener.get_publishers_info_by_topic(absolute(names.DAQ_IMU)))
         assert replay.published == 0 and listener.raw == []
 
 
@@ -216,7 +222,7 @@ def test_realtime_restamp_keeps_the_bag_spacing(bag, rate):
     times = _bag_times(bag)
     with ros_context() as ctx:
         listener = Listener(context=ctx)
-        replay = _replay(ctx, bag, rate=rate, restamp=True)
+        replay = _replay(ctx, bag, playback_rate=rate, restamp=True)
         before_ns = time.time_ns()          # the node clock is the system clock (no sim time)
         with executor_with(ctx, listener, replay) as ex:
             assert spin_until(ex, lambda: replay.done and len(listener.raw) >= N, timeout=20.0)
@@ -245,7 +251,7 @@ def test_rate_factor_paces_the_publishing(bag):
     times = _bag_times(bag)
     with ros_context() as ctx:
         listener = Listener(context=ctx)
-        replay = _replay(ctx, bag, rate=rate)
+        replay = _replay(ctx, bag, playback_rate=rate)
         with executor_with(ctx, listener, replay) as ex:
             start_ns = time.monotonic_ns()
             assert spin_until(ex, lambda: replay.done and len(listener.raw) >= N, timeout=30.0)
@@ -263,10 +269,10 @@ def test_rate_change_while_playing_keeps_stamps_continuous(bag):
     period = times[1] - times[0]
     with ros_context() as ctx:
         listener = Listener(context=ctx)
-        replay = _replay(ctx, bag, rate=0.5, restamp=True)
+        replay = _replay(ctx, bag, playback_rate=0.5, restamp=True)
         with executor_with(ctx, listener, replay) as ex:
             assert spin_until(ex, lambda: len(listener.raw) >= 15, timeout=20.0)
-            assert replay.set_parameters([Parameter('rate', value=50.0)])[0].successful
+            assert replay.set_parameters([Parameter('playback_rate', value=50.0)])[0].successful
             assert spin_until(ex, lambda: replay.done and len(listener.raw) >= N, timeout=20.0)
     stamps = [_stamp_ns(raw) for raw in listener.raw]
     assert len(stamps) == N
@@ -318,7 +324,7 @@ def test_realtime_loop_restamp_spacing_across_the_seam(bag):
     times = _bag_times(bag)
     with ros_context() as ctx:
         listener = Listener(context=ctx)
-        replay = _replay(ctx, bag, rate=rate, loop=True, restamp=True)
+        replay = _replay(ctx, bag, playback_rate=rate, loop=True, restamp=True)
         with executor_with(ctx, listener, replay) as ex:
             _loop_three_times(ex, replay)
             assert spin_until(ex, lambda: len(listener.raw) >= 3 * N, timeout=10.0)

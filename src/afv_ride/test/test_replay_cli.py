@@ -13,8 +13,10 @@ import pytest
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.testing import LoggedProcess, executor_with, ros_context
+from afv_interfaces import names
+from afv_interfaces.names import absolute
+from afv_interfaces.qos import SIMULATION_CHAIN
+from afv_interfaces.testing import LoggedProcess, executor_with, ros_context
 from afv_ride.bags import BagWriter, read_messages
 from afv_ride.bags.messages import imu_bytes
 from afv_ride.cli.main import main
@@ -27,10 +29,10 @@ N = 40
 def bag(tmp_path):
     path = tmp_path / 'daq'
     with BagWriter(path) as writer:
-        writer.add_topic(topics.DAQ_IMU, 'sensor_msgs/msg/Imu')
+        writer.add_topic(absolute(names.DAQ_IMU), 'sensor_msgs/msg/Imu')
         for i in range(N):
             stamp = T0 + i * 1_000_000                          # 1 kHz
-            writer.write(topics.DAQ_IMU, stamp, imu_bytes(stamp, 0.1 * i, 'crew_seat'))
+            writer.write(absolute(names.DAQ_IMU), stamp, imu_bytes(stamp, 0.1 * i, 'crew_seat'))
     return path
 
 
@@ -41,7 +43,7 @@ def test_replay_fast_json_forces_localhost(bag, guarded_init, capsys):
     assert code == 0
     result = json.loads(out)
     assert result == {'bag': str(bag), 'published': N, 'messages_in_bag': N,
-                      'topics': [topics.DAQ_IMU], 'loops': 0, 'done': True, 'error': None,
+                      'topics': [absolute(names.DAQ_IMU)], 'loops': 0, 'done': True, 'error': None,
                       'skipped_topics': {}}
 
 
@@ -65,20 +67,20 @@ def test_replay_text_output_and_errors(tmp_path, bag, guarded_init, capsys):
     assert main(['daq', 'replay', str(not_a_bag), '--fast', '--json']) == 2
     captured = capsys.readouterr()
     assert str(not_a_bag) in _one_error_line(captured.err) and captured.out == ''
-    assert main(['daq', 'replay', str(bag), '--rate', '0']) == 2      # refused before ROS
-    assert '--rate' in capsys.readouterr().err
+    assert main(['daq', 'replay', str(bag), '--playback-rate', '0']) == 2      # refused before ROS
+    assert '--playback-rate' in capsys.readouterr().err
     assert guarded_init == [True]                   # only the first call started ROS
 
 
 def test_replay_start_offset_beyond_the_bag_is_refused(bag, guarded_init, capsys):
     # N messages 1 ms apart: the bag spans (N - 1) ms from its first to its last message
     span_s = (N - 1) * 1e-3
-    assert main(['daq', 'replay', str(bag), '--fast', '--start-offset', '100']) == 2
+    assert main(['daq', 'replay', str(bag), '--fast', '--start-offset-s', '100']) == 2
     line = _one_error_line(capsys.readouterr().err)
-    assert '--start-offset 100 s' in line and str(bag) in line and f'{span_s:g} s long' in line
+    assert '--start-offset-s 100 s' in line and str(bag) in line and f'{span_s:g} s long' in line
     assert guarded_init == []                       # refused before ROS started
     # at the span exactly, the last message (and only it) is played
-    assert main(['daq', 'replay', str(bag), '--fast', '--start-offset', f'{span_s:g}',
+    assert main(['daq', 'replay', str(bag), '--fast', '--start-offset-s', f'{span_s:g}',
                  '--json']) == 0
     assert json.loads(capsys.readouterr().out)['published'] == 1
 
@@ -114,7 +116,7 @@ def test_replay_signal_never_lands_between_a_publish_and_its_count(bag, guarded_
 
     def publish_then_signal(self, msg):
         real_publish(self, msg)
-        if self.topic_name == topics.DAQ_IMU:
+        if self.topic_name == absolute(names.DAQ_IMU):
             published_here.append(msg)
             if len(published_here) == 1:
                 os.kill(os.getpid(), signal.SIGTERM)
@@ -129,7 +131,7 @@ class Listener(Node):
     def __init__(self, **kwargs):
         super().__init__('cli_listener', **kwargs)
         self.raw = []
-        self.create_subscription(Imu, topics.DAQ_IMU, self.raw.append, topics.SIMULATION_CHAIN,
+        self.create_subscription(Imu, absolute(names.DAQ_IMU), self.raw.append, SIMULATION_CHAIN,
                                  raw=True)
 
 

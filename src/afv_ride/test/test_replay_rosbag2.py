@@ -20,8 +20,9 @@ from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+from afv_interfaces import names
+from afv_interfaces.qos import CLOCK_QOS, SIMULATION_CHAIN, STATUS
+from afv_interfaces.testing import executor_with, ros_context, spin_until
 from afv_ride.bags.messages import IMU_TYPE, imu_bytes
 from afv_ride.bags.testing import (
     PARAMETER_EVENTS_TOPIC,
@@ -57,13 +58,13 @@ def bag_order(messages):
 class Listener(Node):
     """Raw messages per topic; /rosout and /parameter_events of this process left out."""
 
-    def __init__(self, data: bool = True, clock_qos=topics.SIMULATION_CHAIN, **kwargs):
+    def __init__(self, data: bool = True, clock_qos=SIMULATION_CHAIN, **kwargs):
         super().__init__('rosbag2_listener', **kwargs)
         self.raw = {IMU_TOPIC: [], ROSOUT_TOPIC: [], PARAMETER_EVENTS_TOPIC: []}
         self.clock, self.status = [], []
-        self.create_subscription(Clock, topics.CLOCK, self.clock.append, clock_qos)
-        self.create_subscription(DiagnosticArray, topics.DAQ_STATUS, self.status.append,
-                                 topics.STATUS)
+        self.create_subscription(Clock, names.CLOCK, self.clock.append, clock_qos)
+        self.create_subscription(DiagnosticArray, names.DAQ_STATUS, self.status.append,
+                                 STATUS)
         if data:
             self.subscribe_data()
 
@@ -125,8 +126,8 @@ def test_every_message_of_every_topic_in_the_bags_order(tmp_path, case):
         # every /clock value of a short bag; of a long one, as rclpy's TimeSource subscribes
         # (the publisher keeps the last 10: a clock's latest value is what counts)
         every_clock = len(bag.messages) <= daq_replay_node.FAST_BATCH
-        listener = Listener(context=ctx, data=False, clock_qos=topics.SIMULATION_CHAIN
-                            if every_clock else topics.CLOCK_QOS)
+        listener = Listener(context=ctx, data=False, clock_qos=SIMULATION_CHAIN
+                            if every_clock else CLOCK_QOS)
         replay = _replay(ctx, bag.path)
         with executor_with(ctx, listener, replay) as ex:
             assert spin_until(ex, lambda: replay._clock_pub.get_subscription_count() >= 1, 30.0)

@@ -5,7 +5,7 @@ from scipy import special
 
 from afv_dynamics.model import simulate
 from afv_dynamics.model.batch import simulate_outputs_fast
-from afv_dynamics.model.stepper import discretise_foh
+from afv_dynamics.model.discretisation import discretise_foh
 from afv_ride.ride_limits import (
     CROSSED,
     STANDARD_GRAVITY,

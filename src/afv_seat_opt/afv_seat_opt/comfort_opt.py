@@ -45,20 +45,32 @@ the seat suspension Kp, Cp (equal to ``seat_stiffness``, ``seat_damping``); the 
 ``cushion_stiffness``, ``cushion_damping`` (Kth, Cth). Every result states the road, speed,
 model preset and the improvement over the nominal seat in percent (``improvement_percent``:
 a_w; ``before_after``: peak, r.m.s. and a_w of nominal and optimum and the improvement of
-each). ``peak`` is the peak |a| of the unweighted acceleration on the paper track and, on the
-random road, 3 sigma of the unweighted acceleration at the worst speed (Gaussian response).
+each). The figures use the keys of :class:`afv_dynamics.comfort.SignalFigures`: on the paper
+track those of the record; on the random road those a spectrum determines
+(:func:`afv_dynamics.comfort.spectrum_figures`: r.m.s., a_w, absorbed power, aggregated over
+the speeds like a_w: the mean square over the speeds for ``'rms'``, the worst for ``'max'``).
 """
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import optimize
 
+from afv_dynamics.comfort import signal_figures, spectrum_figures
+from afv_dynamics.model import VehicleOccupantModel, build_model, load_preset, simulate
 from afv_interfaces.specs import from_mapping
 from afv_seat_opt.errors import SeatOptError, check_positive
+from afv_seat_opt.paper import (
+    PAPER_TRACK_AMPLITUDE,
+    PAPER_TRACK_CYCLES,
+    PAPER_TRACK_WAVELENGTH,
+)
 from afv_seat_opt.progress import Monitor
+from afv_seat_opt.report import before_after_block
 from afv_seat_opt.settings import (
     COMFORT_VARIABLES,
     LOCATIONS,
@@ -66,6 +78,8 @@ from afv_seat_opt.settings import (
     ComfortRequest,
 )
 from afv_seat_opt.two_dof import SETTLE_S
+from afv_terrain.profiles import displacement_psd, make_profile, road_class_by_letter
+from afv_terrain.profiles.iso8608 import DEFAULT_BAND
 
 __all__ = ['ROADS', 'LOCATIONS', 'AGGREGATES', 'VARIABLE_NAMES', 'SYMBOLS', 'BOUND_TOLERANCE',
            'ComfortProblem', 'road_response', 'comfort_series', 'optimise_comfort',
@@ -85,10 +99,6 @@ SYMBOLS = {'seat_stiffness': 'Kp', 'seat_damping': 'Cp', 'cushion_stiffness': 'K
 BOUND_TOLERANCE = 0.01
 
 
-def _setting(name: str) -> property:
-    return property(lambda self: getattr(self.settings, name), doc=f'``settings.{name}``')
-
-
 class ComfortProblem:
     """What to optimise (a :class:`~afv_seat_opt.settings.ComfortRequest`: preset, road,
     speed(s), location, limits, bounds, budget) and how a seat is evaluated.
@@ -99,14 +109,46 @@ class ComfortProblem:
     lines) are how the figures are computed, not part of the request.
     """
 
-    preset = _setting('preset')
-    road = _setting('road')
-    speed_kmh = _setting('speed_kmh')
-    speeds_kmh = _setting('speeds_kmh')
-    road_class = _setting('road_class')
-    location = _setting('location')
-    travel_limit_m = _setting('travel_limit_m')
-    static_sag_limit_m = _setting('static_sag_limit_m')
+    # The request's settings, read through (the request is the one source of their values).
+    @property
+    def preset(self) -> str:
+        """``settings.preset``."""
+        return self.settings.preset
+
+    @property
+    def road(self) -> str:
+        """``settings.road``."""
+        return self.settings.road
+
+    @property
+    def speed_kmh(self) -> float:
+        """``settings.speed_kmh``."""
+        return self.settings.speed_kmh
+
+    @property
+    def speeds_kmh(self) -> tuple[float, ...]:
+        """``settings.speeds_kmh``."""
+        return self.settings.speeds_kmh
+
+    @property
+    def road_class(self) -> str:
+        """``settings.road_class``."""
+        return self.settings.road_class
+
+    @property
+    def location(self) -> str:
+        """``settings.location``."""
+        return self.settings.location
+
+    @property
+    def travel_limit_m(self) -> float:
+        """``settings.travel_limit_m``."""
+        return self.settings.travel_limit_m
+
+    @property
+    def static_sag_limit_m(self) -> float:
+        """``settings.static_sag_limit_m``."""
+        return self.settings.static_sag_limit_m
 
     def __init__(self, settings: ComfortRequest | None = None, *, aggregate: str = 'rms',
                  fs: float = 500.0, settle: float = SETTLE_S, n_freq: int = 400,
@@ -120,7 +162,6 @@ class ComfortProblem:
         self.settle = settle
         self.n_freq = n_freq
         self._cache: dict[str, Any] = {}
-        from afv_dynamics.model import load_preset
         self.params = load_preset(self.preset)
 
     # -- description -------------------------------------------------------------------
@@ -130,7 +171,8 @@ class ComfortProblem:
                                'travel_limit_m': self.travel_limit_m,
                                'static_sag_limit_m': self.static_sag_limit_m}
         if self.road == 'paper-track':
-            out.update(speed_kmh=self.speed_kmh, amplitude_m=0.15, wavelength_m=4.0, cycles=2,
+            out.update(speed_kmh=self.speed_kmh, amplitude_m=PAPER_TRACK_AMPLITUDE,
+                       wavelength_m=PAPER_TRACK_WAVELENGTH, cycles=PAPER_TRACK_CYCLES,
                        domain='time', travel='peak |Yp - floor|')
         else:
             out.update(road_class=self.road_class, speeds_kmh=list(self.speeds_kmh),
@@ -174,15 +216,13 @@ class ComfortProblem:
         return (x[0] - x) / (speed_kmh / 3.6)
 
     # -- evaluation --------------------------------------------------------------------
-    def model(self, values: dict[str, float]):
-        from afv_dynamics.model import build_model
+    def model(self, values: dict[str, float]) -> VehicleOccupantModel:
         p = self.params.with_seat(values.get('seat_stiffness'), values.get('seat_damping'))
         p = p.with_cushion(values.get('cushion_stiffness'), values.get('cushion_damping'))
         return build_model(p)
 
     def _track_inputs(self):
         if 'track' not in self._cache:
-            from afv_terrain.profiles import make_profile
             profile = make_profile('paper-track')
             speed = self.speed_kmh / 3.6
             x = np.asarray(self.params.vehicle.wheel_positions, dtype=float)
@@ -196,7 +236,6 @@ class ComfortProblem:
 
     def time_response(self, values: dict[str, float]) -> dict[str, np.ndarray]:
         """Paper-track time histories (t, seat/head/floor acceleration, seat travel)."""
-        from afv_dynamics.model import simulate
         t, disp, vel = self._track_inputs()
         res = simulate(self.model(values), t, disp, vel)
         return {'t': t, **{name: res.output(name) for name in (
@@ -204,22 +243,17 @@ class ComfortProblem:
             'floor.displacement', 'floor.velocity', 'seat_travel.displacement')}}
 
     def evaluate(self, values: dict[str, float]) -> dict[str, float]:
-        """a_w at the location, the travel measure and (paper track) peak and r.m.s."""
+        """The figures at the location (SignalFigures keys) and the travel measure (m)."""
         self._cache['evaluations'] = self._cache.get('evaluations', 0) + 1
         if self.road == 'paper-track':
-            from afv_dynamics.comfort import comfort_figures
             r = self.time_response(values)
-            accel = r[f'{self.location}.acceleration']
-            fig = comfort_figures(accel, self.fs)
-            return {'weighted_rms': fig.weighted_rms, 'peak': float(np.abs(accel).max()),
-                    'weighted_peak': fig.peak, 'rms': fig.rms, 'vdv': fig.vdv,
+            figures = signal_figures(r[f'{self.location}.acceleration'], self.fs, 'Wk')
+            return {**figures.to_dict(),
                     'travel': float(np.abs(r['seat_travel.displacement']).max())}
         return self._random_road(values)
 
     def _speed_spectra(self, model, v_kmh: float):
         """Freq (Hz), output PSDs (n_freq, 2: location acceleration, seat travel) at one speed."""
-        from afv_terrain.profiles import displacement_psd, road_class_by_letter
-        from afv_terrain.profiles.iso8608 import DEFAULT_BAND
         gd0 = road_class_by_letter(self.road_class).displacement_psd_n0
         names = [f'{self.location}.acceleration', 'seat_travel.displacement']
         speed = v_kmh / 3.6
@@ -228,29 +262,37 @@ class ComfortProblem:
         s_road = displacement_psd(freq / speed, gd0) / speed
         return freq, np.abs(h) ** 2 * s_road[:, None]
 
-    def acceleration_psd(self, values: dict[str, float], speed_kmh: float):
+    def acceleration_psd(self, values: dict[str, float],
+                         speed_kmh: float) -> tuple[np.ndarray, np.ndarray]:
         """Freq (Hz) and one-sided PSD ((m/s^2)^2/Hz) of the location acceleration, iso8608."""
         freq, psd = self._speed_spectra(self.model(values), speed_kmh)
         return freq, psd[:, 0]
 
     def _random_road(self, values: dict[str, float]) -> dict[str, float]:
-        from afv_dynamics.comfort import weighted_rms_from_spectrum
         model = self.model(values)
-        aw, rms, travel = [], [], []
+        aw, rms, power, travel = [], [], [], []
         for v_kmh in self.speeds_kmh:
             freq, psd = self._speed_spectra(model, v_kmh)
-            aw.append(weighted_rms_from_spectrum(freq, psd[:, 0], 'Wk'))
-            rms.append(math.sqrt(np.trapezoid(psd[:, 0], freq)))
+            figures = spectrum_figures(freq, psd[:, 0], 'Wk')
+            aw.append(figures['weighted_rms_m_s2'])
+            rms.append(figures['rms_m_s2'])
+            power.append(figures['absorbed_power_w'])
             travel.append(3.0 * math.sqrt(np.trapezoid(psd[:, 1], freq)))
-        agg = (lambda a: float(np.sqrt(np.mean(np.square(a))))) if self.aggregate == 'rms' \
+        rms_like = self.aggregate == 'rms'
+        agg = (lambda a: float(np.sqrt(np.mean(np.square(a))))) if rms_like \
             else (lambda a: float(np.max(a)))
-        return {'weighted_rms': agg(aw), 'rms': agg(rms), 'peak': 3.0 * float(max(rms)),
+        # absorbed power is a mean square: the 'rms' aggregate is its plain mean
+        power_agg = float(np.mean(power)) if rms_like else float(np.max(power))
+        return {'rms_m_s2': agg(rms), 'weighted_rms_m_s2': agg(aw),
+                'absorbed_power_w': power_agg, 'weighting': figures['weighting'],
                 'travel': float(max(travel)),
-                'weighted_rms_per_speed': [float(a) for a in aw],
-                'rms_per_speed': [float(a) for a in rms]}
+                'weighted_rms_per_speed_m_s2': [float(a) for a in aw],
+                'rms_per_speed_m_s2': [float(a) for a in rms],
+                'absorbed_power_per_speed_w': [float(p) for p in power]}
 
 
-def road_response(model, freq_hz, lags_s, outputs) -> np.ndarray:
+def road_response(model: VehicleOccupantModel, freq_hz: ArrayLike, lags_s: ArrayLike,
+                  outputs: Sequence[str]) -> np.ndarray:
     """H (n_freq, n_out) to one road profile, by modal decomposition of A.
 
     Equal to ``afv_dynamics.model.freqresp.road_frequency_response`` (tested) but one
@@ -341,13 +383,12 @@ def _active_bounds(values: dict[str, float], box: dict[str, tuple],
 
 def _before_after(problem: ComfortProblem, nominal: dict[str, Any],
                   best: dict[str, Any]) -> dict[str, Any]:
-    from afv_seat_opt.report import before_after_block
     d = problem.describe()
     context = {'road': problem.road, 'preset': problem.preset, 'base': None,
                'model': '14-dof vehicle-occupant',
                'speed_kmh': d.get('speed_kmh', d.get('speeds_kmh')),
-               'peak_definition': 'peak |a|' if problem.road == 'paper-track'
-               else '3 sigma at the worst speed (Gaussian response)'}
+               'figures_from': 'record (time domain)' if problem.road == 'paper-track'
+               else 'spectrum (frequency domain; no peak, VDV or MTVV)'}
     return before_after_block(nominal, best, context, d['location'], ('nominal', 'optimum'))
 
 
@@ -365,7 +406,7 @@ def comfort_series(problem: ComfortProblem, nominal: dict[str, float],
                            'comfort optimum (Fig. 9)': after[quantity]},
                 'title': f'14-dof {problem.location} acceleration, paper track '
                          f'{problem.speed_kmh:g} km/h, {problem.preset}'}
-    per_speed = problem.evaluate(nominal)['weighted_rms_per_speed']
+    per_speed = problem.evaluate(nominal)['weighted_rms_per_speed_m_s2']
     v = problem.speeds_kmh[int(np.argmax(per_speed))]
     freq, before = problem.acceleration_psd(nominal, v)
     _, after = problem.acceleration_psd(best, v)
@@ -414,7 +455,7 @@ def optimise_comfort(problem: ComfortProblem, *, polish: bool = True,
         if key not in cache:
             figures = cache[key] = problem.evaluate(values_of(z))
             feasible = figures['travel'] <= limit
-            aw = figures['weighted_rms']
+            aw = figures['weighted_rms_m_s2']
             if feasible and (not best_feasible or aw < best_feasible[0]):
                 best_feasible[:] = [aw, np.array(z, float)]
             monitor.evaluated(1, aw if feasible else None)
@@ -424,27 +465,30 @@ def optimise_comfort(problem: ComfortProblem, *, polish: bool = True,
     monitor.stage('search', 'a_w (m/s^2)')
     constraint = optimize.NonlinearConstraint(lambda z: ev(z)['travel'], -np.inf, limit)
     de = optimize.differential_evolution(
-        lambda z: ev(z)['weighted_rms'], list(zip(low, high, strict=True)),
+        lambda z: ev(z)['weighted_rms_m_s2'], list(zip(low, high, strict=True)),
         constraints=[constraint],
         seed=settings.seed, popsize=settings.population, maxiter=settings.generations,
         tol=1e-6, polish=False, init='latinhypercube', callback=_recorder(history, monitor))
     z_best = np.asarray(de.x, float)
     if polish:
         monitor.stage('polish')
-        res = optimize.minimize(lambda z: ev(z)['weighted_rms'], z_best, method='COBYQA',
+        res = optimize.minimize(lambda z: ev(z)['weighted_rms_m_s2'], z_best, method='COBYQA',
                                 bounds=optimize.Bounds(low, high),
                                 constraints=[optimize.NonlinearConstraint(
                                     lambda z: ev(z)['travel'], -np.inf, limit)],
                                 options={'maxfev': 60 * len(variables)})
-        if ev(res.x)['travel'] <= limit and ev(res.x)['weighted_rms'] <= ev(z_best)['weighted_rms']:
+        polished = ev(res.x)
+        if (polished['travel'] <= limit
+                and polished['weighted_rms_m_s2'] <= ev(z_best)['weighted_rms_m_s2']):
             z_best = np.asarray(res.x, float)
     if best_feasible and (ev(z_best)['travel'] > limit
-                          or best_feasible[0] < ev(z_best)['weighted_rms']):
+                          or best_feasible[0] < ev(z_best)['weighted_rms_m_s2']):
         z_best = best_feasible[1]
     best_values = values_of(z_best)
     best = ev(z_best)
     base = problem.evaluate(nominal)
-    improvement = 100.0 * (base['weighted_rms'] - best['weighted_rms']) / base['weighted_rms']
+    improvement = 100.0 * (base['weighted_rms_m_s2'] - best['weighted_rms_m_s2']) \
+        / base['weighted_rms_m_s2']
     sag_best, sag_nominal = problem.static_sag(best_values), problem.static_sag(nominal)
     sag_limit = problem.static_sag_limit_m
 
@@ -461,7 +505,7 @@ def optimise_comfort(problem: ComfortProblem, *, polish: bool = True,
         'cushion_stiffness': best_values['cushion_stiffness'],
         'cushion_damping': best_values['cushion_damping'],
         **{SYMBOLS[k]: best_values[k] for k in VARIABLE_NAMES},
-        'objective': best['weighted_rms'], 'objective_name': 'Wk-weighted r.m.s. (m/s^2)',
+        'objective': best['weighted_rms_m_s2'], 'objective_name': 'Wk-weighted r.m.s. (m/s^2)',
         'feasible': bool(best['travel'] <= limit * (1 + 1e-9) and sag_ok(sag_best)),
         'static_sag_m': sag_best,
         'figures': dict(best),
@@ -488,6 +532,7 @@ def pareto_front(problem: ComfortProblem, *, monitor: Monitor | None = None) -> 
     Population, generations and seed are the problem's settings (``pareto_population``,
     ``pareto_generations``, ``seed``).
     """
+    # Deferred: pymoo takes ~0.5 s to import and only an NSGA-II run needs it.
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.callback import Callback
     from pymoo.core.problem import ElementwiseProblem
@@ -512,7 +557,7 @@ def pareto_front(problem: ComfortProblem, *, monitor: Monitor | None = None) -> 
         def _evaluate(self, z, out, *args, **kwargs):
             e = problem.evaluate(values_of(z))
             monitor.evaluated(1)       # another problem: no candidate for the best a_w
-            out['F'] = [e['weighted_rms'], e['travel']]
+            out['F'] = [e['weighted_rms_m_s2'], e['travel']]
 
     class _Generations(Callback):
         def notify(self, algorithm):
@@ -528,7 +573,8 @@ def pareto_front(problem: ComfortProblem, *, monitor: Monitor | None = None) -> 
         values = values_of(res.X[i])
         points.append({**{v: values[v] for v in variables},
                        'static_sag_m': problem.static_sag(values)['seat_suspension'],
-                       'weighted_rms': float(res.F[i, 0]), 'travel': float(res.F[i, 1])})
+                       'weighted_rms_m_s2': float(res.F[i, 0]),
+                       'travel': float(res.F[i, 1])})
     return {'method': 'comfort-pareto', **problem.describe(), 'variables': list(variables),
             'points': points, 'bounds': {k: list(v) for k, v in box.items()},
             'seed': settings.seed, 'population': settings.pareto_population,

@@ -1,5 +1,5 @@
 """Console scripts of afv_seat_opt: stop signals are taken before the node module loads."""
-from afv_dynamics.executables import entry
+from afv_interfaces.executables import entry
 
 
 def seat_optimiser_node() -> int:

@@ -4,26 +4,21 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from afv_interfaces.errors import AfvRideError, InputError
+from afv_interfaces.errors import check_positive as _check_positive
 
-class SeatOptError(ValueError):
+
+class SeatOptError(InputError):
     """A seat-optimisation input is outside its domain; the message names the field and value."""
 
 
-class OptimisationCancelled(Exception):
+class OptimisationCancelled(AfvRideError):
     """A running optimisation was asked to stop (not an input error: no ValueError)."""
 
 
 def check_positive(value: Any, field: str) -> float:
     """``value`` as a float, or :class:`SeatOptError` naming ``field`` if not finite and > 0."""
-    if isinstance(value, bool):
-        raise SeatOptError(f'{field}: expected a positive number, got {value!r}')
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise SeatOptError(f'{field}: expected a positive number, got {value!r}') from None
-    if not math.isfinite(number) or number <= 0.0:
-        raise SeatOptError(f'{field}: expected a positive finite number, got {value!r}')
-    return number
+    return _check_positive(value, field, error=SeatOptError)
 
 
 def check_nonnegative(value: Any, field: str) -> float:

@@ -26,14 +26,18 @@ Plain numpy/scipy; uses :mod:`afv_dynamics.model` and :mod:`afv_terrain` (not af
 """
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from afv_dynamics.model import ModelParams, build_model, load_preset, simulate
 from afv_seat_opt.errors import SeatOptError, check_nonnegative, check_positive
 from afv_seat_opt.settings import BASES, ROADS, InvariantRunSettings
-from afv_seat_opt.two_dof import RATE_HZ, SETTLE_S
+from afv_seat_opt.two_dof import RATE_HZ, SETTLE_S, SeatModel2Dof
+from afv_terrain.profiles import ProfileError, make_profile
+from afv_terrain.wheels import WheelSampler
 
 __all__ = ['BASES', 'ROADS', 'ENDING_ROADS', 'BaseMotion', 'track_base', 'floor_base',
            'make_base', 'base_response', 'describe_base']
@@ -68,7 +72,7 @@ class BaseMotion:
         """Sample rate (Hz)."""
         return float((self.t.size - 1) / (self.t[-1] - self.t[0]))
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[np.ndarray]:
         """``t, displacement, velocity = base``."""
         return iter((self.t, self.displacement, self.velocity))
 
@@ -76,7 +80,6 @@ class BaseMotion:
 def _profile(road: str, road_options: dict[str, Any] | None):
     if road not in ROADS:
         raise SeatOptError(f'road: expected one of {ROADS}, got {road!r}')
-    from afv_terrain.profiles import ProfileError, make_profile
     try:
         return make_profile(road, **(road_options or {}))
     except ProfileError as exc:
@@ -154,9 +157,6 @@ def floor_base(preset: Any = _RUN.preset, road: str = _RUN.road,
     paper track plus ``settle`` s (iso8608: :data:`DEFAULT_UNBOUNDED_DURATION`). ``rate`` in Hz.
     Exact first-order-hold stepping of the 28-state model from rest.
     """
-    from afv_dynamics.model import ModelParams, build_model, load_preset, simulate
-    from afv_terrain.wheels import WheelSampler
-
     speed_kmh = check_positive(speed_kmh, 'speed_kmh')
     rate = check_positive(rate, 'rate')
     settle = check_nonnegative(settle, 'settle')
@@ -203,7 +203,7 @@ def make_base(base: str = _RUN.base, preset: Any = _RUN.preset, road: str = _RUN
     return floor_base(preset, road, speed_kmh, duration, rate, **options)
 
 
-def base_response(model, base: BaseMotion) -> dict[str, np.ndarray]:
+def base_response(model: SeatModel2Dof, base: BaseMotion) -> dict[str, np.ndarray]:
     """Response of a :class:`~afv_seat_opt.two_dof.SeatModel2Dof` to ``base``, from rest."""
     return model.simulate(base.t, base.displacement, base.velocity)
 

@@ -33,10 +33,12 @@ pymoo counterpart; pymoo's GA uses tournament selection, SBX crossover (probabil
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import optimize
 
 from afv_interfaces.specs import from_mapping
@@ -100,7 +102,8 @@ def method1_both(ms: float, mt: float, Kt: float) -> dict[str, Method1Result]:
 
 # -- method 2 objective ---------------------------------------------------------------
 
-def method2_terms(ms, mt, Cs, Ks, Kt) -> tuple[np.ndarray, ...]:
+def method2_terms(ms: ArrayLike, mt: ArrayLike, Cs: ArrayLike, Ks: ArrayLike,
+                  Kt: ArrayLike) -> tuple[np.ndarray, ...]:
     """Y1..Y4 of eqs 19-22 (broadcasting arrays allowed)."""
     return _terms(tuple(np.asarray(v, dtype=float) for v in (ms, mt, Cs, Ks, Kt)))
 
@@ -121,14 +124,16 @@ def _terms(x) -> tuple:
     return y1, y2, y3, y4
 
 
-def method2_objective(ms, mt, Cs, Ks, Kt, weights=PAPER_WEIGHTS) -> np.ndarray:
+def method2_objective(ms: ArrayLike, mt: ArrayLike, Cs: ArrayLike, Ks: ArrayLike, Kt: ArrayLike,
+                      weights: Sequence[float] = PAPER_WEIGHTS) -> np.ndarray:
     """F = b1 Y1^2 + b2 Y2^2 + b3 Y3^2 + b4 Y4^2 (eq 18)."""
     b = _check_weights(weights)
     y = method2_terms(ms, mt, Cs, Ks, Kt)
     return sum(bi * yi ** 2 for bi, yi in zip(b, y, strict=True))
 
 
-def method2_log_objective(ms, mt, Cs, Ks, Kt, weights=PAPER_WEIGHTS) -> np.ndarray:
+def method2_log_objective(ms: ArrayLike, mt: ArrayLike, Cs: ArrayLike, Ks: ArrayLike,
+                          Kt: ArrayLike, weights: Sequence[float] = PAPER_WEIGHTS) -> np.ndarray:
     """log10(F): the quantity the optimiser minimises (F > 0 except on a null set)."""
     f = method2_objective(ms, mt, Cs, Ks, Kt, weights)
     return np.log10(np.maximum(f, np.finfo(float).tiny))
@@ -187,7 +192,8 @@ class Method2Result:
         return out
 
 
-def evaluate_point(point: dict[str, float], weights=PAPER_WEIGHTS) -> dict[str, Any]:
+def evaluate_point(point: dict[str, float],
+                   weights: Sequence[float] = PAPER_WEIGHTS) -> dict[str, Any]:
     """F, log10 F and Y1..Y4 at a named point (ms, mt, Cs, Ks, Kt)."""
     values = [float(point[k]) for k in VARIABLES]
     y = method2_terms(*values)
@@ -275,6 +281,7 @@ def method2_optimise(settings: InvariantGaRequest | None = None, *, polish: bool
 
 def _run_ga(fun: _Scaled, population: int, generations: int, tolerance: float,
             stall_generations: int, seed: int):
+    # Deferred: pymoo takes ~0.5 s to import and only a GA run needs it.
     from pymoo.algorithms.soo.nonconvex.ga import GA
     from pymoo.core.callback import Callback
     from pymoo.core.problem import Problem

@@ -6,8 +6,17 @@ Crew* (Def. Sci. J. 2018); section, equation and figure numbers are the paper's 
 settings (:mod:`afv_seat_opt.settings`) take their paper defaults from these objects, and
 the core compares with them. Symbols: ms occupant (sprung) mass, mt seat (unsprung) mass,
 Ks, Cs the thigh/pelvis-to-seat (cushion) stiffness and damping, Kt the seat spring
-(ERRATA 11). SI units (kg, N/m, N s/m). No imports: light enough for ``--help``.
+(ERRATA 11). SI units (kg, N/m, N s/m). The test track (section 3.2: A' = 0.15 m, pitch
+4 m, two waves, at 40 km/h) is the terrain's own (afv_terrain: its profile and run defaults).
 """
+from afv_terrain.profiles.closed_form import PAPER_AMPLITUDE as PAPER_TRACK_AMPLITUDE
+from afv_terrain.profiles.closed_form import PAPER_CYCLES as PAPER_TRACK_CYCLES
+from afv_terrain.profiles.closed_form import PAPER_WAVELENGTH as PAPER_TRACK_WAVELENGTH
+from afv_terrain.run import PAPER_SPEED_KMH as PAPER_TRACK_SPEED_KMH
+
+__all__ = ['PAPER_BOUNDS', 'PAPER_GA_SETTINGS', 'PAPER_METHOD1_RESULT', 'PAPER_METHOD2_POINT',
+           'PAPER_NOMINAL', 'PAPER_TRACK_AMPLITUDE', 'PAPER_TRACK_CYCLES',
+           'PAPER_TRACK_SPEED_KMH', 'PAPER_TRACK_WAVELENGTH', 'PAPER_WEIGHTS']
 
 #: Section 3.3.1: the nominal 2-dof values ms, mt (kg), Cs (N s/m), Ks, Kt (N/m).
 PAPER_NOMINAL = {'ms': 61.0, 'mt': 10.0, 'Cs': 2475.0, 'Ks': 49340.0, 'Kt': 90000.0}
@@ -24,8 +33,3 @@ PAPER_GA_SETTINGS = {'population': 50, 'generations': 5000, 'tolerance': 1e-15,
 PAPER_METHOD1_RESULT = {'Ks': 10891.0, 'Cs': 806.94}
 #: Section 4.4.2: the paper's GA result (its F is 2.85e39, ERRATA 10).
 PAPER_METHOD2_POINT = {'ms': 61.0, 'mt': 8.0, 'Cs': 1980.0, 'Ks': 39473.0, 'Kt': 72000.0}
-#: Section 3.2: the sinusoidal test track, A' = 0.15 m, pitch 4 m, two waves, at 40 km/h.
-PAPER_TRACK_AMPLITUDE = 0.15
-PAPER_TRACK_WAVELENGTH = 4.0
-PAPER_TRACK_CYCLES = 2
-PAPER_TRACK_SPEED_KMH = 40.0

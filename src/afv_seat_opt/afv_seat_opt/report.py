@@ -1,16 +1,21 @@
 """Side-by-side reports and the before/after comparison of the paper's Figs 8(a) and 9.
 
-Every before/after block states the road, speed, base and model preset, the figures
-(peak |a|, r.m.s. and ISO 2631-1 Wk-weighted r.m.s. a_w, m/s^2) of the nominal and the
-optimised parameters, and the improvement over the nominal in percent
-(100 (nominal - optimised) / nominal, positive = better).
+Every before/after block states the road, speed, base and model preset, the figures of the
+nominal and the optimised parameters (:class:`afv_dynamics.comfort.SignalFigures` keys: of a
+record, all of them; of a spectrum, those it determines, see
+:func:`afv_dynamics.comfort.spectrum_figures`), and the improvement over the nominal in
+percent (100 (nominal - optimised) / nominal, positive = better) of each of
+:data:`IMPROVEMENT_KEYS` that both have.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from afv_dynamics.comfort import FIGURE_KEYS, signal_figures
 from afv_seat_opt.floor_base import BaseMotion, base_response, describe_base, track_base
 from afv_seat_opt.invariant_points import (
     PAPER_METHOD2_POINT,
@@ -20,25 +25,26 @@ from afv_seat_opt.invariant_points import (
 )
 from afv_seat_opt.two_dof import PAPER_NOMINAL, PAPER_TRACK_SPEED_KMH, RATE_HZ, SeatModel2Dof
 
-#: The figures whose improvement is reported.
-FIGURE_KEYS = ('peak', 'rms', 'weighted_rms')
+#: The figures whose improvement is reported (those of them both sides have).
+IMPROVEMENT_KEYS = ('peak_m_s2', 'rms_m_s2', 'weighted_rms_m_s2', 'vdv_m_s1_75',
+                    'absorbed_power_w')
 
 
-def acceleration_figures(accel, fs: float) -> dict[str, float]:
-    """Peak |a|, r.m.s. and ISO 2631-1 Wk-weighted r.m.s. (m/s^2) and VDV of one record."""
-    from afv_dynamics.comfort import comfort_figures
-    accel = np.asarray(accel, float)
-    fig = comfort_figures(accel, fs, 'Wk')
-    return {'peak': float(np.abs(accel).max()), 'rms': fig.rms,
-            'weighted_rms': fig.weighted_rms, 'vdv': fig.vdv}
+def acceleration_figures(accel: ArrayLike, fs: float) -> dict[str, Any]:
+    """The :class:`~afv_dynamics.comfort.SignalFigures` (Wk) of one record, as a dict."""
+    return signal_figures(accel, fs, 'Wk').to_dict()
 
 
 def improvement_percent(nominal: dict[str, Any], optimised: dict[str, Any],
-                        keys=FIGURE_KEYS) -> dict[str, float | None]:
-    """100 (nominal - optimised) / nominal for each figure (None where nominal is 0/absent)."""
+                        keys: Iterable[str] = IMPROVEMENT_KEYS) -> dict[str, float | None]:
+    """100 (nominal - optimised) / nominal for each of ``keys`` that both have (None where
+    the nominal is 0 or a value is missing).
+    """
     out: dict[str, float | None] = {}
     for k in keys:
-        n, o = nominal.get(k), optimised.get(k)
+        if k not in nominal or k not in optimised:
+            continue
+        n, o = nominal[k], optimised[k]
         out[k] = None if n is None or o is None or n == 0 else 100.0 * (n - o) / n
     return out
 
@@ -50,8 +56,8 @@ def before_after_block(nominal: dict[str, Any], optimised: dict[str, Any],
     both sets of figures and the improvement in percent.
     """
     return {'quantity': quantity, **context, 'labels': list(labels),
-            'nominal': {k: nominal.get(k) for k in (*FIGURE_KEYS, 'vdv') if k in nominal},
-            'optimised': {k: optimised.get(k) for k in (*FIGURE_KEYS, 'vdv') if k in optimised},
+            'nominal': {k: nominal[k] for k in FIGURE_KEYS if k in nominal},
+            'optimised': {k: optimised[k] for k in FIGURE_KEYS if k in optimised},
             'improvement_percent': improvement_percent(nominal, optimised)}
 
 
@@ -103,7 +109,7 @@ def two_dof_before_after(points: dict[str, dict[str, float]], base: BaseMotion,
     return block
 
 
-def method2_comparison(result: Method2Result, weights=PAPER_WEIGHTS,
+def method2_comparison(result: Method2Result, weights: Sequence[float] = PAPER_WEIGHTS,
                        speed_kmh: float = PAPER_TRACK_SPEED_KMH,
                        base: BaseMotion | None = None) -> dict[str, Any]:
     """Nominal, the paper's reported point and the minimiser found, each with F (ERRATA 10)
@@ -133,7 +139,7 @@ def _draw_curves(ax, t, series: dict[str, np.ndarray], title: str, xlabel: str,
     ax.legend()
 
 
-def before_after_png(path: str, t, series: dict[str, np.ndarray], title: str,
+def before_after_png(path: str, t: ArrayLike, series: dict[str, np.ndarray], title: str,
                      xlabel: str = 'time (s)',
                      ylabel: str = 'seat acceleration (m/s$^2$)', log: bool = False) -> None:
     """One curve per label (Figs 8(a) and 9 overlaid); ``log`` for spectra."""
@@ -152,9 +158,9 @@ def comfort_pareto_series(result: dict[str, Any]) -> dict[str, Any]:
     (a_w against travel, sorted by travel), the nominal seat, the chosen optimum (with its
     feasibility) and the travel limit.
     """
-    return {'points': [(p['travel'], p['weighted_rms']) for p in result['pareto']],
+    return {'points': [(p['travel'], p['weighted_rms_m_s2']) for p in result['pareto']],
             'nominal': (result['nominal']['figures']['travel'],
-                        result['nominal']['figures']['weighted_rms']),
+                        result['nominal']['figures']['weighted_rms_m_s2']),
             'optimum': (result['figures']['travel'], result['objective']),
             'optimum_feasible': bool(result['feasible']),
             'travel_limit': result['travel_limit_m'],

@@ -40,7 +40,21 @@ from typing import Any
 
 from afv_dynamics.jsonable import jsonable
 from afv_interfaces.specs import Settings
+from afv_seat_opt.comfort_opt import (
+    ComfortProblem,
+    comfort_series,
+    optimise_comfort,
+    pareto_front,
+)
+from afv_seat_opt.floor_base import make_base
+from afv_seat_opt.invariant_points import (
+    PAPER_METHOD1_RESULT,
+    PAPER_METHOD2_POINT,
+    method1_both,
+    method2_optimise,
+)
 from afv_seat_opt.progress import Monitor
+from afv_seat_opt.report import method2_comparison, two_dof_before_after
 from afv_seat_opt.settings import (
     ClosedFormRequest,
     ComfortRequest,
@@ -49,6 +63,7 @@ from afv_seat_opt.settings import (
     SeatOptRequest,
     parse_request,
 )
+from afv_seat_opt.two_dof import PAPER_NOMINAL
 
 
 def run_request(request: SeatOptRequest | Mapping[str, Any],
@@ -69,28 +84,24 @@ def run_request(request: SeatOptRequest | Mapping[str, Any],
 
 def _base(settings: InvariantRunSettings):
     """The 2-dof base motion of an invariant-method request."""
-    from afv_seat_opt.floor_base import make_base
     options: dict[str, Any] = {}
     if settings.road == 'iso8608':
         options = {'road_class': settings.road_class, 'seed': settings.road_seed}
     return make_base(settings.base, preset=settings.preset, road=settings.road,
                      speed_kmh=settings.speed_kmh, duration=settings.duration_s,
-                     rate=settings.rate_hz, road_options=options)
+                     rate=settings.sample_rate_hz, road_options=options)
 
 
 def _headline(out: dict[str, Any], block: dict[str, Any]) -> None:
     """Road, speed, preset and the improvement (Wk-weighted r.m.s.) at the top level."""
     out.update(road=block['road'], speed_kmh=block['speed_kmh'], preset=block['preset'],
                base=block.get('base'),
-               improvement_percent=block['improvement_percent']['weighted_rms'],
+               improvement_percent=block['improvement_percent']['weighted_rms_m_s2'],
                before_after=block)
 
 
 def _method1(settings: ClosedFormRequest, series: dict[str, Any] | None,
              monitor: Monitor) -> dict[str, Any]:
-    from afv_seat_opt.invariant_points import PAPER_METHOD1_RESULT, method1_both
-    from afv_seat_opt.report import two_dof_before_after
-    from afv_seat_opt.two_dof import PAPER_NOMINAL
     formula = settings.formula
     monitor.stage('closed form')
     both = method1_both(settings.occupant_mass_kg, settings.seat_mass_kg,
@@ -118,9 +129,6 @@ def _method1(settings: ClosedFormRequest, series: dict[str, Any] | None,
 
 def _method2(settings: InvariantGaRequest, series: dict[str, Any] | None,
              monitor: Monitor) -> dict[str, Any]:
-    from afv_seat_opt.invariant_points import PAPER_METHOD2_POINT, method2_optimise
-    from afv_seat_opt.report import method2_comparison, two_dof_before_after
-    from afv_seat_opt.two_dof import PAPER_NOMINAL
     base = _base(settings)      # made before the (long) search: a bad road fails at once
     res = method2_optimise(settings, monitor=monitor)
     out = res.as_dict()
@@ -138,12 +146,6 @@ def _method2(settings: InvariantGaRequest, series: dict[str, Any] | None,
 
 def _comfort(settings: ComfortRequest, series: dict[str, Any] | None,
              monitor: Monitor) -> dict[str, Any]:
-    from afv_seat_opt.comfort_opt import (
-        ComfortProblem,
-        comfort_series,
-        optimise_comfort,
-        pareto_front,
-    )
     problem = ComfortProblem(settings)
     out = optimise_comfort(problem, monitor=monitor)
     if settings.pareto:

@@ -5,7 +5,11 @@ names:
 
 * :class:`ClosedFormRequest`, ``invariant-closed-form``: method 1, eq 17;
 * :class:`InvariantGaRequest`, ``invariant-ga``: method 2, eqs 18-23;
-* :class:`ComfortRequest`, ``comfort``: ISO 2631-1 comfort of the 14-dof model.
+* :class:`ComfortRequest`, ``comfort``: ISO 2631-1 comfort of the 14-dof model;
+
+The ``ride-limit`` method of ``afv-ride seat-opt`` builds on these classes but lives in
+afv_ride (:mod:`afv_ride.ride_limits.seat_settings`): it needs the ride-limit core, which
+afv_seat_opt may not import; the node and the request schema do not know it.
 
 Each field owns its default, unit, range and description; the paper's values come from
 :mod:`afv_seat_opt.paper` (the same objects), cited in each class's docstring. Paper symbols
@@ -19,17 +23,23 @@ unit suffixes. Generated from these classes, and nowhere written again:
   ``docs/schemas/seat_opt_request.schema.json`` (``python -m afv_seat_opt.settings`` prints it).
 
 A request as JSON is ``{"method": "comfort", "travel_limit_m": 0.02, ...}``: the method and
-any of its settings (:func:`parse_request`, :func:`request_dict`). Only
-:mod:`afv_interfaces.specs` is imported, so that the CLI's ``--help`` loads no optimiser.
+any of its settings (:func:`parse_request`, :func:`request_dict`). The run defaults these
+share with ``afv-ride simulate``/``ride`` (preset, road class, sample rate) are the run
+settings' own objects (:class:`afv_dynamics.settings.ModelSettings`,
+:class:`afv_terrain.run.TerrainSettings`). No optimiser is imported, so that the CLI's
+``--help`` loads none.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from afv_dynamics.settings import ModelSettings
 from afv_interfaces.specs import (
+    SPEC_KEY,
     Settings,
     SpecError,
     field,
@@ -44,10 +54,10 @@ from afv_seat_opt.paper import (
     PAPER_TRACK_SPEED_KMH,
     PAPER_WEIGHTS,
 )
+from afv_terrain.profiles.iso8608 import ROAD_CLASSES
+from afv_terrain.run import TerrainSettings
 
 ROADS = ('paper-track', 'iso8608')
-#: ISO 8608 road classes.
-ROAD_CLASSES = tuple('ABCDEFGH')
 BASES = ('track', 'floor')
 #: Eq 17's damping: the corrected (ms + mt)^4 and the printed (ms mt)^4 (ERRATA 1).
 FORMULAS = ('corrected', 'as-printed')
@@ -65,7 +75,8 @@ def default_of(cls: type[Settings], name: str) -> Any:
     return field(cls, name).default
 
 
-def _check_bounds(settings: Settings, names: Mapping[str, str]) -> None:
+def check_bound_pairs(settings: Settings, names: Mapping[str, str]) -> None:
+    """Refuse a ``(low, high)`` setting of ``settings`` (by field name) with low > high."""
     for name in names.values():
         low, high = getattr(settings, name)
         if low > high:
@@ -79,15 +90,16 @@ class RoadSettings(Settings):
     """
 
     preset: str = setting(
-        'plausible', "14-dof model parameters: 'paper' (Tables 1 and 3 as printed), "
-        "'plausible' (Table 3 suspension stiffness and damping swapped, ERRATA 8) or a YAML "
-        'file (comfort; the floor base of the invariant methods)')
+        field(ModelSettings, 'preset').default, "14-dof model parameters: 'paper' (Tables 1 "
+        "and 3 as printed), 'plausible' (Table 3 suspension stiffness and damping swapped, "
+        'ERRATA 8) or a YAML file (comfort; the floor base of the invariant methods)')
     road: str = setting(
         ROADS[0], "'paper-track' (section 3.2: two (1 - cos) waves, A' = 0.15 m, pitch 4 m) or "
         "'iso8608' (a random road of road_class)", choices=ROADS)
     speed_kmh: float = setting(PAPER_TRACK_SPEED_KMH, 'vehicle speed (section 3.2)',
                                unit='km/h', above=0.0)
-    road_class: str = setting('C', 'ISO 8608 class of the iso8608 road', choices=ROAD_CLASSES)
+    road_class: str = setting(field(TerrainSettings, 'road_class').default,
+                              'ISO 8608 class of the iso8608 road', choices=ROAD_CLASSES)
 
 
 @dataclass(frozen=True)
@@ -102,8 +114,9 @@ class InvariantRunSettings(RoadSettings):
     duration_s: float | None = setting(
         None, 'length of the before/after run (none: the crossing plus 3 s on the paper '
         'track, 10 s on iso8608)', unit='s', above=0.0, maximum=3600.0)
-    rate_hz: float = setting(1000.0, 'sample rate of the before/after run', unit='Hz',
-                             above=0.0, maximum=100000.0)
+    sample_rate_hz: float = setting(field(TerrainSettings, 'sample_rate_hz').default,
+                                    'sample rate of the before/after run', unit='Hz',
+                                    above=0.0, maximum=100000.0)
 
 
 @dataclass(frozen=True)
@@ -187,7 +200,7 @@ class InvariantGaRequest(InvariantRunSettings):
     seed: int = setting(DEFAULT_SEED, 'seed of the first global run', minimum=0)
 
     def check_together(self) -> None:
-        _check_bounds(self, METHOD2_BOUND_FIELDS)
+        check_bound_pairs(self, METHOD2_BOUND_FIELDS)
         if not any(self.weights):
             raise SpecError(f'weights: at least one of b1..b4 must be > 0, got '
                             f'{list(self.weights)!r}')
@@ -263,11 +276,19 @@ class ComfortRequest(RoadSettings):
                                       minimum=1, maximum=100000)
 
     def check_together(self) -> None:
-        _check_bounds(self, COMFORT_BOUND_FIELDS)
+        check_bound_pairs(self, COMFORT_BOUND_FIELDS)
 
     def bounds(self) -> dict[str, tuple[float, float]]:
         """The search box of the design variables, by variable name."""
         return {name: getattr(self, COMFORT_BOUND_FIELDS[name]) for name in self.variables}
+
+
+def same_setting(cls: type[Settings], name: str) -> Any:
+    """A field of another settings class with ``cls.name``'s own default and spec (one
+    source: a change there is a change here).
+    """
+    f = field(cls, name)
+    return dataclasses.field(default=f.default, metadata={SPEC_KEY: f.spec})
 
 
 SeatOptRequest = ClosedFormRequest | InvariantGaRequest | ComfortRequest

@@ -22,8 +22,10 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
 
 from afv_seat_opt.errors import SeatOptError, check_nonnegative, check_positive
@@ -35,6 +37,10 @@ from afv_seat_opt.paper import (
     PAPER_TRACK_WAVELENGTH,
 )
 from afv_seat_opt.settings import InvariantRunSettings, default_of
+from afv_terrain.profiles import CosineBumps
+
+if TYPE_CHECKING:  # annotations only: the 2-dof model needs nothing of the 14-dof one
+    from afv_dynamics.model.params import ModelParams
 
 __all__ = ['PAPER_NOMINAL', 'PAPER_TRACK_AMPLITUDE', 'PAPER_TRACK_CYCLES',
            'PAPER_TRACK_SPEED_KMH', 'PAPER_TRACK_WAVELENGTH', 'OUTPUTS', 'SeatModel2Dof',
@@ -44,7 +50,7 @@ __all__ = ['PAPER_NOMINAL', 'PAPER_TRACK_AMPLITUDE', 'PAPER_TRACK_CYCLES',
 #: How long (s) a run on a road that ends (the paper track) goes on after the crossing.
 SETTLE_S = 3.0
 #: Sample rate (Hz) of the 2-dof runs: the request's default.
-RATE_HZ = default_of(InvariantRunSettings, 'rate_hz')
+RATE_HZ = default_of(InvariantRunSettings, 'sample_rate_hz')
 
 OUTPUTS = ('occupant.displacement', 'seat.displacement', 'occupant.acceleration',
            'seat.acceleration', 'cushion.deflection', 'seat_travel.displacement')
@@ -83,7 +89,8 @@ class SeatModel2Dof:
         return cls.from_symbols(**PAPER_NOMINAL)
 
     @classmethod
-    def from_composite(cls, params, include_seat_damping: bool = False) -> SeatModel2Dof:
+    def from_composite(cls, params: ModelParams,
+                       include_seat_damping: bool = False) -> SeatModel2Dof:
         """The 2-dof reduction of a 14-dof :class:`~afv_dynamics.model.params.ModelParams`.
 
         ms = total occupant mass, mt = seat mass mp, Ks, Cs = Kth, Cth, Kt = Kp and,
@@ -93,7 +100,7 @@ class SeatModel2Dof:
         return cls(o.total_mass, v.seat_mass, o.thigh_seat.stiffness, o.thigh_seat.damping,
                    v.seat.stiffness, v.seat.damping if include_seat_damping else 0.0)
 
-    def replace(self, **changes) -> SeatModel2Dof:
+    def replace(self, **changes: float) -> SeatModel2Dof:
         return dataclasses.replace(self, **changes)
 
     def symbols(self) -> dict[str, float]:
@@ -127,7 +134,7 @@ class SeatModel2Dof:
         return a, b, cmat, dmat
 
     # -- frequency domain --------------------------------------------------------------
-    def frequency_response(self, freq_hz) -> dict[str, np.ndarray]:
+    def frequency_response(self, freq_hz: ArrayLike) -> dict[str, np.ndarray]:
         """Complex response per unit base displacement Xr at ``freq_hz`` (Hz), each output.
 
         The base velocity is consistent (j w Xr). Accelerations are in (m/s^2)/m.
@@ -145,14 +152,15 @@ class SeatModel2Dof:
                 'occupant.acceleration': s ** 2 * xs, 'seat.acceleration': s ** 2 * xt,
                 'cushion.deflection': xs - xt, 'seat_travel.displacement': xt - 1.0}
 
-    def transmissibility(self, freq_hz, body: str = 'occupant') -> np.ndarray:
+    def transmissibility(self, freq_hz: ArrayLike, body: str = 'occupant') -> np.ndarray:
         """|X/Xr| of ``body`` ('occupant' = Xs, 'seat' = Xt) for base displacement."""
         if body not in ('occupant', 'seat'):
             raise SeatOptError(f"body: expected 'occupant' or 'seat', got {body!r}")
         return np.abs(self.frequency_response(freq_hz)[f'{body}.displacement'])
 
     # -- time domain -------------------------------------------------------------------
-    def simulate(self, t, base_displacement, base_velocity=None) -> dict[str, np.ndarray]:
+    def simulate(self, t: ArrayLike, base_displacement: ArrayLike,
+                 base_velocity: ArrayLike | None = None) -> dict[str, np.ndarray]:
         """Response from rest to a sampled base motion (exact for piecewise-linear input).
 
         ``base_velocity`` defaults to the numerical derivative of the displacement; it only
@@ -176,7 +184,7 @@ class SeatModel2Dof:
         return out
 
 
-def paper_track_profile(x, amplitude: float = PAPER_TRACK_AMPLITUDE,
+def paper_track_profile(x: ArrayLike, amplitude: float = PAPER_TRACK_AMPLITUDE,
                         wavelength: float = PAPER_TRACK_WAVELENGTH,
                         cycles: int = PAPER_TRACK_CYCLES) -> tuple[np.ndarray, np.ndarray]:
     """(z, dz/dx) of the paper's track: A'/2 (1 - cos(2 pi x / lambda)) for 0 <= x <= n lambda.
@@ -184,14 +192,13 @@ def paper_track_profile(x, amplitude: float = PAPER_TRACK_AMPLITUDE,
     0..A' swing (ERRATA 5: the (1 - cos) form, 0.15 m peak to peak for A' = 0.15 m). The
     profile is the terrain package's, so the 2-dof and 14-dof runs see the same ground.
     """
-    from afv_terrain.profiles import CosineBumps
     track = CosineBumps(check_positive(amplitude, 'amplitude'),
                         check_positive(wavelength, 'wavelength'), cycles=cycles)
     x = np.asarray(x, dtype=float)
     return track.elevation(x), track.slope(x)
 
 
-def paper_track_base(t, speed_kmh: float = PAPER_TRACK_SPEED_KMH, delay: float = 0.0,
+def paper_track_base(t: ArrayLike, speed_kmh: float = PAPER_TRACK_SPEED_KMH, delay: float = 0.0,
                      amplitude: float = PAPER_TRACK_AMPLITUDE,
                      wavelength: float = PAPER_TRACK_WAVELENGTH,
                      cycles: int = PAPER_TRACK_CYCLES) -> tuple[np.ndarray, np.ndarray]:

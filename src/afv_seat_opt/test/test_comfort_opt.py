@@ -35,9 +35,9 @@ def test_comfort_optimum_beats_nominal_respects_travel_and_a_grid():
     p = ComfortProblem(travel_limit_m=0.02, seed=3, population=6, generations=8, **box(BOUNDS))
     res = optimise_comfort(p)
     assert res['feasible'] and res['figures']['travel'] <= 0.02 * (1 + 1e-9)
-    assert res['objective'] < res['nominal']['figures']['weighted_rms']
+    assert res['objective'] < res['nominal']['figures']['weighted_rms_m_s2']
     assert res['improvement_percent'] == pytest.approx(
-        100 * (1 - res['objective'] / res['nominal']['figures']['weighted_rms']))
+        100 * (1 - res['objective'] / res['nominal']['figures']['weighted_rms_m_s2']))
     assert res['road'] == 'paper-track' and res['speed_kmh'] == 40.0
     assert res['preset'] == 'plausible'
     # independent check: a 7 x 7 log grid over the same bounds, feasible points only
@@ -47,7 +47,7 @@ def test_comfort_optimum_beats_nominal_respects_travel_and_a_grid():
         for cp in np.geomspace(*BOUNDS['seat_damping'], 7):
             e = p.evaluate({**p.nominal(), 'seat_stiffness': kp, 'seat_damping': cp})
             if e['travel'] <= 0.02 and (OCCUPANT + SEAT) * G / kp <= 0.075:
-                best_grid = min(best_grid, e['weighted_rms'])
+                best_grid = min(best_grid, e['weighted_rms_m_s2'])
     assert res['objective'] <= best_grid * 1.001
 
 
@@ -55,8 +55,8 @@ def test_random_road_result_states_its_road_and_speeds():
     p = ComfortProblem(road='iso8608', road_class='D', speeds_kmh=(30.0, 50.0))
     nominal = p.evaluate(p.nominal())
     softer = p.evaluate({**p.nominal(), 'seat_stiffness': 20000.0, 'seat_damping': 800.0})
-    assert softer['weighted_rms'] < nominal['weighted_rms']
-    assert len(nominal['weighted_rms_per_speed']) == 2
+    assert softer['weighted_rms_m_s2'] < nominal['weighted_rms_m_s2']
+    assert len(nominal['weighted_rms_per_speed_m_s2']) == 2
     assert p.describe()['road_class'] == 'D'
 
 
@@ -101,7 +101,7 @@ def test_static_sag_limit_keeps_the_optimum_usable():
     # the bound is binding: the same Cp on a stiffer seat is worse (independent evaluation)
     p = ComfortProblem()
     stiffer = p.evaluate({**p.nominal(), 'seat_stiffness': 1.05 * kp, 'seat_damping': cp})
-    assert stiffer['weighted_rms'] > res['objective']
+    assert stiffer['weighted_rms_m_s2'] > res['objective']
     # headline Ks, Cs = the seat suspension; the cushion is the preset's, not optimised
     assert (res['Ks'], res['Cs'], res['Kp'], res['Cp']) == (kp, cp, kp, cp)
     assert (res['cushion_stiffness'], res['cushion_damping']) == (49340.0, 2475.0)

@@ -14,7 +14,7 @@ rclpy = pytest.importorskip('rclpy')
 from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
 from rcl_interfaces.msg import Log  # noqa: E402
 
-from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until  # noqa: E402
+from afv_interfaces.testing import executor_with, ros_context, spin_until  # noqa: E402
 from afv_seat_opt.nodes.client import SeatOptimiserClient  # noqa: E402
 from afv_seat_opt.nodes.seat_optimiser_node import SeatOptimiserNode  # noqa: E402
 
@@ -119,6 +119,66 @@ def test_request_json_applies_its_keys_to_the_parameters_users_read(graph):
     assert result['status'] == 'done' and result['method'] == 'invariant-closed-form'
     assert result['ms'] == 70.0 and result['request']['occupant_mass_kg'] == 70.0
     assert result['Ks'] == pytest.approx(90000.0 * 70.0 * 10.0 / 80.0 ** 2, rel=1e-12)
+
+
+def test_request_json_and_a_parameter_of_the_same_set_never_disagree_silently(graph):
+    """One atomic set (``SetParametersAtomically``, a launch or parameter file) holding
+    request_json and a parameter it also sets: a disagreement is refused as a whole, an
+    agreement applies once, and a ``method`` beside a request that names none is the
+    request's method; what ``get`` shows afterwards is what runs.
+    """
+    from rclpy.parameter import Parameter
+    ex, server, client = graph
+    start = client.get_parameters(ex, 'method', 'comfort.travel_limit_m')
+    clash = server.set_parameters_atomically([
+        Parameter('request_json', value=json.dumps({'method': 'comfort'})),
+        Parameter('method', value='invariant-ga')])
+    assert not clash.successful and 'method' in clash.reason and 'comfort' in clash.reason
+    clash = server.set_parameters_atomically([
+        Parameter('comfort.travel_limit_m', value=0.03),
+        Parameter('request_json', value=json.dumps({'method': 'comfort',
+                                                    'travel_limit_m': 0.02}))])
+    assert not clash.successful and 'comfort.travel_limit_m' in clash.reason
+    assert client.get_parameters(ex, 'method', 'comfort.travel_limit_m') == start
+    # agreeing values, and a method given beside a request that names none
+    agreed = server.set_parameters_atomically([
+        Parameter('method', value='comfort'),
+        Parameter('request_json', value=json.dumps({'travel_limit_m': 0.02})),
+        Parameter('comfort.population', value=4)])
+    assert agreed.successful, agreed.reason
+    assert client.get_parameters(ex, 'method', 'comfort.travel_limit_m', 'comfort.population',
+                                 'request_json') == {
+        'method': 'comfort', 'comfort.travel_limit_m': 0.02, 'comfort.population': 4,
+        'request_json': ''}
+    in_force = server.request()
+    assert (in_force.method, in_force.travel_limit_m, in_force.population) == (
+        'comfort', 0.02, 4)
+
+
+def test_a_start_request_json_that_disagrees_with_a_start_parameter_is_refused():
+    """At start (``-p``, a parameter file) as in a running node: request_json and a parameter
+    it also sets to another value do not start the node; agreeing ones do.
+    """
+    from rclpy.parameter import Parameter
+
+    from afv_interfaces.specs import SpecError
+    request = json.dumps({'method': 'comfort', 'travel_limit_m': 0.02})
+    with ros_context() as ctx:
+        with pytest.raises(SpecError, match="sets method to 'comfort'.*'invariant-ga'"):
+            SeatOptimiserNode(context=ctx, parameter_overrides=[
+                Parameter('method', value='invariant-ga'),
+                Parameter('request_json', value=request)])
+        node = SeatOptimiserNode(context=ctx, parameter_overrides=[
+            Parameter('method', value='comfort'), Parameter('request_json', value=request)])
+        try:
+            shown = {name: node.get_parameter(name).value
+                     for name in ('method', 'comfort.travel_limit_m', 'request_json')}
+            assert shown == {'method': 'comfort', 'comfort.travel_limit_m': 0.02,
+                             'request_json': ''}
+            assert node.request().travel_limit_m == 0.02
+        finally:
+            node.close()
+            node.destroy_node()
 
 
 def test_method2_over_the_node_gives_the_eq23_minimiser(graph):

@@ -1,29 +1,36 @@
 """One terrain run: settings (the node's parameters) -> profile, wheel sampler, sample count.
 
 Plain Python (no rclpy), so the node, the CLI and tests build runs the same way. Every error
-is a ValueError subclass naming the field and the value. ``LIMITS`` is the one table of the
-numeric settings' ranges: the terrain node's parameter descriptors are built from it and
-:func:`check_settings` applies it, so the node and the CLI refuse the same values.
+is a ValueError subclass naming the field and the value. :class:`TerrainSettings` is the one
+source of a run's defaults, units and ranges (:mod:`afv_interfaces.specs`): the terrain
+node's parameter declarations (descriptors with ranges), the run options of ``afv-ride
+simulate``/``ride`` and :class:`afv_ride.runs.RunSpec` are generated from it, so the node and
+the CLI take and refuse the same values. ``LIMITS`` is a view of its numeric ranges.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from afv_dynamics.model.params import load_preset
+from afv_interfaces.specs import Field, Settings, SpecError, fields, setting
 
 from .profiles import PROFILE_NAMES, ProfileError, RoadProfile, make_profile
+from .profiles.closed_form import PAPER_AMPLITUDE, PAPER_WAVELENGTH
 from .profiles.iso8608 import DEFAULT_LENGTH, ROAD_CLASSES
 from .wheels import SamplingError, WheelSampler, speed_from_kmh
 
+#: Section 2.2 of the paper: the test track is ridden at 40 km/h.
+PAPER_SPEED_KMH = 40.0
+#: Signed x (m) of the seven road wheels ahead of the c.g., front first (paper Table 3: the
+#: numbers of afv_dynamics' 'paper' preset, which a test checks; the terrain knows no model).
+PAPER_WHEEL_POSITIONS_M = (2.5, 1.7, 0.8, 0.0, -0.8, -1.6, -2.7)
 
-class SettingError(ProfileError, SamplingError):
-    """A run setting outside its range (a profile and a sampling error: both areas catch it)."""
+
+class SettingError(ProfileError, SamplingError, SpecError):
+    """A run setting outside its range (a profile, sampling and spec error: all catch it)."""
 
 
 def _number_text(value: Any) -> str:
@@ -50,6 +57,19 @@ class Limits:
     low_open: bool = False
     integer: bool = False
 
+    @classmethod
+    def of(cls, f: Field) -> Limits:
+        """The range of a numeric setting's spec, as Limits."""
+        s = f.spec
+        low = s.above if s.above is not None else s.minimum
+        quantity = f.name
+        for suffix in ('_kmh', '_hz', '_m', '_s'):
+            quantity = quantity.removesuffix(suffix)
+        return cls(-math.inf if low is None else low,
+                   math.inf if s.maximum is None else s.maximum, s.unit,
+                   quantity.replace('_', ' '), low_open=s.above is not None,
+                   integer=f.kind is int)
+
     def describe(self) -> str:
         unit = f' {self.unit}' if self.unit else ''
         return (f'{_number_text(self.low)} {"<" if self.low_open else "<="} {self.quantity} '
@@ -72,47 +92,76 @@ class Limits:
         return number
 
 
-#: Ranges of the numeric settings (terrain node parameter descriptors and check_settings).
-LIMITS: dict[str, Limits] = {
-    'speed_kmh': Limits(0.0, 150.0, 'km/h', 'speed', low_open=True),
-    'amplitude': Limits(0.0, 2.0, 'm', 'amplitude'),
-    'wavelength': Limits(0.01, 1000.0, 'm', 'wavelength'),
-    'seed': Limits(0, 2**31 - 1, '', 'seed', integer=True),
-    'road_length': Limits(1.0, 1.0e5, 'm', 'road length'),
-    'sample_rate_hz': Limits(1.0, 1.0e4, 'Hz', 'rate'),
-    'duration_s': Limits(0.0, 86400.0, 's', 'duration'),
+#: The profiles each profile setting applies to, and its option name in ``make_profile``.
+PROFILE_SETTINGS: dict[str, tuple[tuple[str, ...], str]] = {
+    'amplitude_m': (('paper-track', 'sinusoid', 'bump'), 'amplitude'),
+    'wavelength_m': (('paper-track', 'sinusoid', 'bump'), 'wavelength'),
+    'road_class': (('iso8608',), 'road_class'),
+    'road_seed': (('iso8608',), 'seed'),
+    'road_length_m': (('iso8608',), 'length'),
+    'csv_path': (('csv',), 'path'),
 }
 
 
 @dataclass(frozen=True)
-class TerrainSettings:
-    """What defines a run; field names are the terrain node's parameter names."""
+class TerrainSettings(Settings):
+    """What defines a run; field names are the terrain node's parameter names.
 
-    profile: str = 'paper-track'       # one of PROFILE_NAMES
-    speed_kmh: float = 40.0            # vehicle speed V (km/h)
-    amplitude: float = 0.15            # A' (m); bump height for 'bump'
-    wavelength: float = 4.0            # lambda (m); bump length for 'bump'
-    iso_class: str = 'C'               # ISO 8608 class A..H
-    seed: int = 0                      # ISO 8608 random phases
-    road_length: float = DEFAULT_LENGTH   # ISO 8608 road length (m)
-    csv_path: str = ''                 # CSV profile file
-    sample_rate_hz: float = 1000.0
-    duration_s: float = 6.0            # 0: whole pass of a bounded profile, endless otherwise
-    model_preset: str = 'plausible'    # preset name or YAML path, for the wheel positions
+    Defaults: the paper's test track (section 2.2: A' = 0.15 m, pitch 4 m) at 40 km/h, 6 s
+    at 1 kHz.
+    """
+
+    profile: str = setting(
+        'paper-track', "road profile: 'paper-track' (two (1 - cos) waves of the paper), "
+        "'sinusoid' (endless), 'bump' (one wave), 'iso8608' (a random road of road_class) or "
+        "'csv' (a profile file, csv_path)", choices=PROFILE_NAMES)
+    speed_kmh: float = setting(PAPER_SPEED_KMH, 'vehicle speed V', unit='km/h', above=0.0,
+                               maximum=150.0)
+    amplitude_m: float = setting(
+        PAPER_AMPLITUDE, "amplitude: paper-track swings 0..A' (1 - cos), sinusoid +/-A "
+        '(ERRATA 5); the height of a bump', unit='m', minimum=0.0, maximum=2.0)
+    wavelength_m: float = setting(PAPER_WAVELENGTH, 'wavelength lambda (pitch); the length of '
+                                  'a bump', unit='m', minimum=0.01, maximum=1000.0)
+    road_class: str = setting('C', 'ISO 8608 road class of the iso8608 profile',
+                              choices=ROAD_CLASSES)
+    road_seed: int = setting(0, 'ISO 8608 random-phase seed (same seed, same road)',
+                             minimum=0, maximum=2**31 - 1)
+    road_length_m: float = setting(DEFAULT_LENGTH, 'ISO 8608 road length; periodic beyond',
+                                   unit='m', minimum=1.0, maximum=1.0e5)
+    csv_path: str = setting('', 'profile file of the csv profile: two columns, distance (m) '
+                            'and elevation (m), separated by commas, semicolons, tabs or '
+                            'spaces; optional header line')
+    sample_rate_hz: float = setting(1000.0, 'samples per second of simulation time',
+                                    unit='Hz', minimum=1.0, maximum=1.0e4)
+    duration_s: float = setting(6.0, 'run length; 0 = the whole pass of a bounded profile, '
+                                'endless otherwise', unit='s', minimum=0.0, maximum=86400.0)
+    wheel_positions_m: tuple[float, ...] = setting(
+        PAPER_WHEEL_POSITIONS_M, 'signed x of the road wheels ahead of the c.g., wheel 1 (the '
+        'front one) first, strictly decreasing; the composed graph and the CLI set them from '
+        'the vehicle preset', unit='m', min_length=1)
+
+    def __post_init__(self) -> None:
+        try:
+            super().__post_init__()
+        except SettingError:
+            raise
+        except SpecError as exc:     # the area's own error, so profile/sampling callers see it
+            raise SettingError(str(exc)) from None
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
-        return tuple(field.name for field in dataclasses.fields(cls))
+        return tuple(f.name for f in fields(cls))
 
     def profile_options(self) -> dict[str, Any]:
         """The options of ``make_profile`` that this profile takes from the settings."""
-        if self.profile in ('paper-track', 'sinusoid', 'bump'):
-            return {'amplitude': self.amplitude, 'wavelength': self.wavelength}
-        if self.profile == 'iso8608':
-            return {'road_class': self.iso_class, 'seed': self.seed, 'length': self.road_length}
-        if self.profile == 'csv':
-            return {'path': self.csv_path}
-        return {}
+        return {option: getattr(self, name)
+                for name, (profiles, option) in PROFILE_SETTINGS.items()
+                if self.profile in profiles}
+
+
+#: The numeric ranges of :class:`TerrainSettings` (a view of its specs, not a second table).
+LIMITS: dict[str, Limits] = {f.name: Limits.of(f) for f in fields(TerrainSettings)
+                             if f.kind in (int, float) and not f.sequence}
 
 
 @dataclass(frozen=True)
@@ -134,8 +183,7 @@ class TerrainRun:
                   'speed': f'{self.sampler.speed:.6g}',
                   'speed_kmh': f'{self.settings.speed_kmh:g}',
                   'sample_rate_hz': f'{self.sample_rate:g}',
-                  'samples': 'endless' if self.sample_count is None else str(self.sample_count),
-                  'model_preset': self.settings.model_preset}
+                  'samples': 'endless' if self.sample_count is None else str(self.sample_count)}
         for wheel, lag in enumerate(self.sampler.lags, start=1):
             values[f'lag_wheel_{wheel}'] = f'{lag:.6g}'
         return values
@@ -147,36 +195,10 @@ class TerrainRun:
                 'speed_kmh': f'{self.settings.speed_kmh:g}'}
 
 
-def _labeller(labels: Mapping[str, str] | None):
-    return lambda field: (labels or {}).get(field, field)
-
-
-def check_settings(settings: TerrainSettings, labels: Mapping[str, str] | None = None) -> None:
-    """Refuse a profile name, a range (``LIMITS``) or a road class out of its domain.
-
-    Errors name the field, or ``labels[field]`` when given (the CLI passes its option names,
-    so the user reads ``--speed-kmh``, the node's user ``speed_kmh``). iso_class is checked
-    whatever the profile, so a bad value is refused when it is set.
-    """
-    label = _labeller(labels)
-    if settings.profile not in PROFILE_NAMES:
-        raise SettingError(f'{label("profile")}: expected one of {", ".join(PROFILE_NAMES)}, '
-                           f'got {settings.profile!r}')
-    for field, limits in LIMITS.items():
-        limits.check(getattr(settings, field), label(field))
-    if str(settings.iso_class).strip().upper() not in ROAD_CLASSES:
-        raise SettingError(f'{label("iso_class")}: expected an ISO 8608 road class, one of '
-                           f'{" ".join(ROAD_CLASSES)}, got {settings.iso_class!r}')
-
-
-def plan_run(settings: TerrainSettings, labels: Mapping[str, str] | None = None) -> TerrainRun:
-    """Build and validate a run (reads the preset and, for 'csv', the file).
-
-    ``labels`` renames the fields in the errors (see :func:`check_settings`).
-    """
-    check_settings(settings, labels)
+def plan_run(settings: TerrainSettings) -> TerrainRun:
+    """Build a run of checked ``settings`` (reads the file of a 'csv' profile)."""
     profile = make_profile(settings.profile, **settings.profile_options())
-    positions = load_preset(settings.model_preset).vehicle.wheel_positions
-    sampler = WheelSampler(profile, positions, speed_from_kmh(settings.speed_kmh))
+    sampler = WheelSampler(profile, settings.wheel_positions_m,
+                           speed_from_kmh(settings.speed_kmh))
     count = sampler.sample_count(settings.duration_s, settings.sample_rate_hz)
     return TerrainRun(settings, profile, sampler, count)

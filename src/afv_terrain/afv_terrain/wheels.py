@@ -15,12 +15,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from afv_interfaces.errors import InputError, check_positive
+
 from .profiles.base import RoadProfile
 
 KMH_TO_MS = 1.0 / 3.6
 
 
-class SamplingError(ValueError):
+class SamplingError(InputError):
     """Bad speed, sample rate, duration or wheel positions."""
 
 
@@ -37,10 +39,7 @@ class WheelInputs:
 
 
 def _positive(value: float, field: str) -> float:
-    number = float(value)
-    if not math.isfinite(number) or number <= 0.0:
-        raise SamplingError(f'{field}: expected a finite number > 0, got {value!r}')
-    return number
+    return check_positive(value, field, error=SamplingError)
 
 
 def speed_from_kmh(speed_kmh: float) -> float:

@@ -17,13 +17,16 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from afv_dynamics import topics
 from afv_dynamics.model.params import load_preset
-from afv_dynamics.nodes.testing import executor_with, ros_context, spin_until
+from afv_interfaces import names
+from afv_interfaces.qos import CLOCK_QOS, SIMULATION_CHAIN, STATUS
+from afv_interfaces.specs import fields
+from afv_interfaces.testing import executor_with, ros_context, spin_until
 from afv_terrain.nodes import terrain_node
 from afv_terrain.nodes.terrain_node import TerrainNode
 from afv_terrain.pacing import THROTTLE_LIMITS
 from afv_terrain.profiles import make_profile
+from afv_terrain.run import TerrainSettings
 from afv_terrain.wheels import sample_wheel_inputs
 
 NAMES = [f'wheel_{i}' for i in range(1, 8)]
@@ -40,11 +43,11 @@ class Listener:
         self.node = rclpy.create_node('terrain_listener', context=ctx)
         self.wheels, self.clock, self.status = [], [], []
         self.received_ns = []           # system time at which each wheel input arrived
-        self.node.create_subscription(JointState, topics.WHEEL_INPUTS, self._on_wheels,
-                                      topics.SIMULATION_CHAIN)
-        self.node.create_subscription(Clock, topics.CLOCK, self.clock.append, topics.CLOCK_QOS)
-        self.node.create_subscription(DiagnosticArray, topics.TERRAIN_STATUS, self.status.append,
-                                      topics.STATUS)
+        self.node.create_subscription(JointState, names.WHEEL_INPUTS, self._on_wheels,
+                                      SIMULATION_CHAIN)
+        self.node.create_subscription(Clock, names.CLOCK, self.clock.append, CLOCK_QOS)
+        self.node.create_subscription(DiagnosticArray, names.TERRAIN_STATUS, self.status.append,
+                                      STATUS)
 
     def _on_wheels(self, message):
         self.received_ns.append(time.time_ns())
@@ -72,7 +75,7 @@ def test_fast_run_matches_the_core_batch():
             spin_until(ex, lambda: False, timeout=0.2)           # nothing more may arrive
     wheels = listener.wheels
     assert len(wheels) == 200
-    assert all(m.name == NAMES and m.header.frame_id == topics.FRAME_CHASSIS and not m.effort
+    assert all(m.name == NAMES and m.header.frame_id == names.FRAME_CHASSIS and not m.effort
                for m in wheels)
     stamps = np.array([nanoseconds(m.header.stamp) for m in wheels])
     np.testing.assert_allclose(stamps - stamps[0], np.arange(200) * 1e9 / rate, atol=1.0)
@@ -109,7 +112,7 @@ def test_bad_updates_are_rejected_and_streaming_goes_on():
         with executor_with(ctx, node, listener.node) as ex:
             assert spin_until(ex, lambda: len(listener.wheels) >= 10, timeout=10.0)
             for name, value, words in (('speed_kmh', -5.0, ''), ('profile', 'cobbles', 'cobbles'),
-                                       ('iso_class', 'Z', 'iso_class'),
+                                       ('road_class', 'Z', 'road_class'),
                                        ('mode', 'warp', 'mode'), ('speed_kmh', 0.0, 'speed')):
                 result, = node.set_parameters([Parameter(name, value=value)])
                 assert not result.successful and result.reason and words in result.reason
@@ -141,7 +144,9 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'terrain.yaml'
 
 def test_config_file_holds_the_declared_defaults():
     declared = {name: default for name, default, _, _ in terrain_node._PARAMETERS}
-    assert yaml.safe_load(CONFIG.read_text())['terrain_node']['ros__parameters'] == declared
+    declared.update((f.name, list(f.default) if f.sequence else f.default)
+                    for f in fields(TerrainSettings))
+    assert yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters'] == declared
 
 
 def test_main_runs_a_fast_pass_and_exits():

@@ -1,17 +1,20 @@
-"""The terrain node's parameter ranges are the core's table (afv_terrain.run.LIMITS): the node
-and plan_run (what the CLI validates with) accept and refuse the same values.
+"""The terrain node's parameter ranges are the run settings' specs (afv_terrain.run.LIMITS is
+their view): the node and TerrainSettings (what the CLI validates with) accept and refuse the
+same values.
 """
+import math
+
 import pytest
 from rclpy.parameter import Parameter
 
-from afv_dynamics.nodes.testing import ros_context
+from afv_interfaces.testing import ros_context
 from afv_terrain.nodes.terrain_node import TerrainNode
-from afv_terrain.run import LIMITS, SettingError, TerrainSettings, plan_run
+from afv_terrain.run import LIMITS, SettingError, TerrainSettings
 
 
 def _core_accepts(field, value) -> bool:
     try:
-        plan_run(TerrainSettings(**{field: value}))
+        TerrainSettings(**{field: value})
     except SettingError:
         return False
     return True
@@ -34,7 +37,10 @@ def test_descriptors_and_core_agree_on_every_limit():
                 ranges = (descriptor.integer_range if limits.integer
                           else descriptor.floating_point_range)
                 assert len(ranges) == 1, field
-                assert (ranges[0].from_value, ranges[0].to_value) == (limits.low, limits.high)
+                # rclpy ranges are inclusive: an open end is the next number above it
+                low = (math.nextafter(limits.low, math.inf) if limits.low_open
+                       and not limits.integer else limits.low)
+                assert (ranges[0].from_value, ranges[0].to_value) == (low, limits.high)
                 for value in _probes(limits):
                     value = int(value) if limits.integer else float(value)
                     result, = node.set_parameters([Parameter(field, value=value)])

@@ -1,10 +1,10 @@
 """Run planning (no ROS): settings -> sampler and sample count, refused settings."""
 import pytest
 
-from afv_dynamics.model.params import ParameterFileError
+from afv_interfaces.specs import SpecError, fields
 from afv_terrain.profiles import ProfileError
 from afv_terrain.profiles.base import ProfileFileError
-from afv_terrain.run import LIMITS, SettingError, TerrainSettings, check_settings, plan_run
+from afv_terrain.run import LIMITS, SettingError, TerrainSettings, plan_run
 from afv_terrain.wheels import SamplingError
 
 
@@ -21,7 +21,7 @@ def test_default_run_is_the_paper_case():
 
 def test_duration_zero():
     assert plan_run(TerrainSettings(profile='sinusoid', duration_s=0.0)).sample_count is None
-    bump = plan_run(TerrainSettings(profile='bump', wavelength=2.0, duration_s=0.0,
+    bump = plan_run(TerrainSettings(profile='bump', wavelength_m=2.0, duration_s=0.0,
                                     sample_rate_hz=100.0))
     assert bump.sample_count == int((2.0 + 5.2) / (40.0 / 3.6) * 100.0) + 1
 
@@ -29,10 +29,9 @@ def test_duration_zero():
 @pytest.mark.parametrize('changes, error, message', [
     ({'profile': 'cobbles'}, ProfileError, 'cobbles'),
     ({'speed_kmh': 0.0}, SamplingError, 'speed'),
-    ({'iso_class': 'Z'}, ProfileError, 'iso_class'),
+    ({'road_class': 'Z'}, ProfileError, 'road_class'),
     ({'profile': 'csv', 'csv_path': '/nonexistent/profile.csv'}, ProfileFileError,
      'cannot read'),
-    ({'model_preset': 'nope'}, ParameterFileError, 'preset'),
 ])
 def test_refused_settings(changes, error, message):
     """Each refusal is the area's own error (what the node and CLI catch), naming the field."""
@@ -40,28 +39,25 @@ def test_refused_settings(changes, error, message):
         plan_run(TerrainSettings(**changes))
 
 
-# --- the range table (LIMITS): one source for the node's descriptors and the core ----------
+# --- the ranges: the settings' specs, one source for the node's descriptors and the core ---
 
 
 @pytest.mark.parametrize('field, value, rule', [
-    ('speed_kmh', 1e6, '0 < speed <= 150 km/h, got 1e+06'),
-    ('speed_kmh', 0.0, '0 < speed <= 150 km/h, got 0'),
-    ('duration_s', -1.0, '0 <= duration <= 86400 s, got -1'),
-    ('duration_s', float('nan'), '0 <= duration <= 86400 s, got nan'),
-    ('sample_rate_hz', 0.0, '1 <= rate <= 10000 Hz, got 0'),
-    ('amplitude', -1.0, '0 <= amplitude <= 2 m, got -1'),
-    ('wavelength', 0.0, '0.01 <= wavelength <= 1000 m, got 0'),
-    ('seed', -1, '0 <= seed <= 2147483647, got -1'),
-    ('road_length', float('inf'), '1 <= road length <= 100000 m, got inf'),
+    ('speed_kmh', 1e6, 'a number > 0 and <= 150 (km/h), got 1000000.0'),
+    ('speed_kmh', 0.0, 'a number > 0 and <= 150 (km/h), got 0.0'),
+    ('duration_s', -1.0, 'a number >= 0 and <= 86400 (s), got -1.0'),
+    ('duration_s', float('nan'), 'a number >= 0 and <= 86400 (s), got nan'),
+    ('sample_rate_hz', 0.0, 'a number >= 1 and <= 10000 (Hz), got 0.0'),
+    ('amplitude_m', -1.0, 'a number >= 0 and <= 2 (m), got -1.0'),
+    ('wavelength_m', 0.0, 'a number >= 0.01 and <= 1000 (m), got 0.0'),
+    ('road_seed', -1, 'an integer >= 0 and <= 2.14748e+09, got -1'),
+    ('road_length_m', float('inf'), 'a number >= 1 and <= 100000 (m), got inf'),
 ])
-def test_out_of_range_settings_are_refused_naming_field_or_label(field, value, rule):
-    settings = TerrainSettings(**{field: value})
+def test_out_of_range_settings_are_refused_naming_the_field(field, value, rule):
     with pytest.raises(SettingError) as error:
-        plan_run(settings)
+        TerrainSettings(**{field: value})
     assert str(error.value) == f'{field}: expected {rule}'
-    with pytest.raises(SettingError) as error:
-        check_settings(settings, labels={field: '--the-option'})
-    assert str(error.value) == f'--the-option: expected {rule}'
+    assert isinstance(error.value, SpecError)           # what the CLI and the specs catch
 
 
 @pytest.mark.parametrize('field', sorted(LIMITS))
@@ -69,26 +65,42 @@ def test_every_limit_is_inclusive_where_it_says_so(field):
     """The edges: accepted unless the rule says '<' (an open end); just outside: refused."""
     limits = LIMITS[field]
     step = 1 if limits.integer else 1e-9 * max(1.0, abs(limits.high))
-    check_settings(TerrainSettings(**{field: limits.high}))
+    TerrainSettings(**{field: limits.high})
     with pytest.raises(SettingError):
-        check_settings(TerrainSettings(**{field: limits.high + step}))
+        TerrainSettings(**{field: limits.high + step})
     with pytest.raises(SettingError):
-        check_settings(TerrainSettings(**{field: limits.low - step}))
+        TerrainSettings(**{field: limits.low - step})
     if limits.low_open:
         with pytest.raises(SettingError):
-            check_settings(TerrainSettings(**{field: limits.low}))
+            TerrainSettings(**{field: limits.low})
     else:
-        check_settings(TerrainSettings(**{field: limits.low}))
+        TerrainSettings(**{field: limits.low})
+
+
+def test_limits_are_a_view_of_the_specs():
+    """LIMITS is not a second table: each entry is its field's spec range."""
+    numeric = {f.name: f for f in fields(TerrainSettings)
+               if f.kind in (int, float) and not f.sequence}
+    assert set(LIMITS) == set(numeric)
+    for name, limits in LIMITS.items():
+        spec = numeric[name].spec
+        low = spec.above if spec.above is not None else spec.minimum
+        assert (limits.low, limits.high, limits.low_open) == (low, spec.maximum,
+                                                              spec.above is not None)
 
 
 def test_wrong_types_are_refused():
-    with pytest.raises(SettingError, match="seed: expected an integer, .*got 1.5"):
-        check_settings(TerrainSettings(seed=1.5))
-    with pytest.raises(SettingError, match="speed_kmh: expected a number, .*got 'fast'"):
-        check_settings(TerrainSettings(speed_kmh='fast'))
-    with pytest.raises(SettingError, match='seed: expected an integer'):
-        check_settings(TerrainSettings(seed=True))
+    with pytest.raises(SettingError, match="road_seed: expected an integer.*got 1.5"):
+        TerrainSettings(road_seed=1.5)
+    with pytest.raises(SettingError, match="speed_kmh: expected a number.*got 'fast'"):
+        TerrainSettings(speed_kmh='fast')
+    with pytest.raises(SettingError, match='road_seed: expected an integer'):
+        TerrainSettings(road_seed=True)
 
 
-def test_the_defaults_are_inside_the_table():
-    check_settings(TerrainSettings())
+def test_the_defaults_are_the_paper_run():
+    """The paper's case (section 2.2): its track at 40 km/h, here 6 s at 1 kHz."""
+    settings = TerrainSettings()
+    assert (settings.profile, settings.speed_kmh, settings.amplitude_m,
+            settings.wavelength_m) == ('paper-track', 40.0, 0.15, 4.0)
+    assert (settings.duration_s, settings.sample_rate_hz) == (6.0, 1000.0)

@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
 
 from . import metrics
@@ -31,7 +32,7 @@ ABSORBED_POWER_ZPK = (np.array([0.0, -44.0]),
 NRMM_RIDE_LIMIT_POWER = 6.0  # W, NRMM ride-limiting average absorbed power
 
 
-def absorbed_power_response(freq_hz) -> np.ndarray:
+def absorbed_power_response(freq_hz: ArrayLike) -> np.ndarray:
     """H(j 2 pi f) per m/s^2 of input (the ft/s^2 conversion included), sqrt(W) s^2/m."""
     freq = np.asarray(freq_hz, dtype=float)
     omega = 2 * math.pi * np.atleast_1d(freq).ravel()
@@ -46,19 +47,20 @@ def absorbed_power_sos(fs: float) -> np.ndarray:
     return signal.zpk2sos(zeros, poles, gain / FOOT)
 
 
-def absorbed_power_vertical(accel, fs: float) -> float:
+def absorbed_power_vertical(accel: ArrayLike, fs: float) -> float:
     """Average vertical absorbed power (W) of a seat acceleration record (m/s^2), from rest."""
     x = metrics.as_signal(accel)
     output = signal.sosfilt(absorbed_power_sos(fs), x)
     return float(np.mean(output * output))
 
 
-def absorbed_power_coefficient(freq_hz) -> np.ndarray:
+def absorbed_power_coefficient(freq_hz: ArrayLike) -> np.ndarray:
     """K(f) = |H(j 2 pi f)|^2, W per (m/s^2)^2 r.m.s. of a sinusoid at f."""
     return np.abs(absorbed_power_response(freq_hz)) ** 2
 
 
-def absorbed_power_from_spectrum(freq_hz, amplitude_or_psd, kind: str = 'psd'):
+def absorbed_power_from_spectrum(freq_hz: ArrayLike, amplitude_or_psd: ArrayLike,
+                                 kind: str = 'psd') -> float | np.ndarray:
     """Vertical absorbed power (W) of a seat acceleration spectrum, exact analogue K(f).
 
     Parameters

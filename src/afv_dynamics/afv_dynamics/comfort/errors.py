@@ -1,7 +1,10 @@
-"""Errors raised by the comfort package (all subclass ``ValueError``)."""
+"""Errors raised by the comfort package (all :class:`~afv_interfaces.errors.InputError`)."""
 
 
-class ComfortError(ValueError):
+from afv_interfaces.errors import InputError
+
+
+class ComfortError(InputError):
     """Base class: an argument of a comfort function is outside its domain."""
 
 

@@ -8,7 +8,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
+
+from afv_interfaces import errors
 
 from .errors import SampleRateError, SignalError
 
@@ -18,7 +21,7 @@ VDV_RATIO_LIMIT = 1.75  # ISO 2631-1 Eq. (8)
 RUNNING_RMS_METHODS = ('exponential', 'linear')
 
 
-def as_signal(accel, name: str = 'accel') -> np.ndarray:
+def as_signal(accel: ArrayLike, name: str = 'accel') -> np.ndarray:
     """Return ``accel`` as a non-empty, finite, 1-D float array, else raise SignalError."""
     x = np.asarray(accel, dtype=float)
     if x.ndim != 1 or x.size == 0:
@@ -31,14 +34,11 @@ def as_signal(accel, name: str = 'accel') -> np.ndarray:
 
 def check_positive(value: float, name: str, unit: str) -> float:
     """Return ``value`` as float if finite and > 0, else raise the matching error."""
-    value = float(value)
-    if not math.isfinite(value) or value <= 0.0:
-        error = SampleRateError if name == 'fs' else SignalError
-        raise error(f'{name} = {value} {unit}; expected a finite value > 0')
-    return value
+    return errors.check_positive(value, name, unit=unit,
+                                 error=SampleRateError if name == 'fs' else SignalError)
 
 
-def rms(accel) -> float:
+def rms(accel: ArrayLike) -> float:
     """Root mean square, [ (1/T) integral a^2 dt ]^(1/2) (ISO 2631-1 Eq. 1 for a_w)."""
     x = as_signal(accel)
     return math.sqrt(float(np.mean(x * x)))
@@ -47,7 +47,7 @@ def rms(accel) -> float:
 weighted_rms = rms  # a_w: the r.m.s. of the weighted signal
 
 
-def vdv(weighted_accel, fs: float) -> float:
+def vdv(weighted_accel: ArrayLike, fs: float) -> float:
     """Vibration dose value [ integral a_w^4 dt ]^(1/4) in m/s^1.75 (ISO 2631-1 Eq. 5)."""
     x = as_signal(weighted_accel, 'weighted_accel')
     fs = check_positive(fs, 'fs', 'Hz')
@@ -55,12 +55,12 @@ def vdv(weighted_accel, fs: float) -> float:
     return float(np.sum(squared * squared) / fs) ** 0.25
 
 
-def peak(accel) -> float:
+def peak(accel: ArrayLike) -> float:
     """Largest absolute sample."""
     return float(np.max(np.abs(as_signal(accel))))
 
 
-def crest_factor(weighted_accel) -> float:
+def crest_factor(weighted_accel: ArrayLike) -> float:
     """Peak |a_w| over the r.m.s. a_w; NaN for an all-zero signal (ISO 2631-1 §6.2)."""
     value = rms(weighted_accel)
     return peak(weighted_accel) / value if value > 0.0 else math.nan
@@ -71,7 +71,7 @@ def exponential_decay(fs: float, tau: float) -> float:
     return math.exp(-1.0 / (check_positive(fs, 'fs', 'Hz') * check_positive(tau, 'tau', 's')))
 
 
-def running_rms(weighted_accel, fs: float, tau: float = DEFAULT_TAU,
+def running_rms(weighted_accel: ArrayLike, fs: float, tau: float = DEFAULT_TAU,
                 method: str = 'exponential') -> np.ndarray:
     """Running r.m.s. a_w(t0) at every sample (ISO 2631-1 §6.3.1), from rest.
 
@@ -111,7 +111,7 @@ def running_rms(weighted_accel, fs: float, tau: float = DEFAULT_TAU,
     return np.sqrt(np.maximum(mean_square, 0.0))
 
 
-def mtvv(weighted_accel, fs: float, tau: float = DEFAULT_TAU,
+def mtvv(weighted_accel: ArrayLike, fs: float, tau: float = DEFAULT_TAU,
          method: str = 'exponential') -> float:
     """Maximum transient vibration value: max of :func:`running_rms` (ISO 2631-1 Eq. 4)."""
     return float(np.max(running_rms(weighted_accel, fs, tau, method)))

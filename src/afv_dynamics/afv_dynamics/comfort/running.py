@@ -4,20 +4,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
 
 from . import metrics
-from .figures import ComfortFigures
 from .weighting import weighting_sos
 
 
 class RunningComfort:
     """Weighted r.m.s., VDV, exponential running r.m.s. and MTVV of a growing record.
 
-    Feeding a signal in blocks of any size gives the same figures as one
-    :func:`~.figures.comfort_figures` call on the whole record (``mtvv_method='exponential'``):
-    the weighting filter and the running-r.m.s. recursion carry their state between blocks,
-    and the record starts from rest. The work per block is a few vectorised passes.
+    The weighted part of :class:`~.figures.SignalFiguresAccumulator` (which adds the
+    unweighted figures and the absorbed power). Feeding a signal in blocks of any size gives
+    the same figures as one pass over the whole record: the weighting filter and the
+    running-r.m.s. recursion carry their state between blocks, and the record starts from
+    rest. The work per block is a few vectorised passes.
 
     Parameters
     ----------
@@ -46,10 +47,9 @@ class RunningComfort:
         self._sample_count = 0
         self._sum_square = 0.0
         self._sum_fourth = 0.0
-        self._sum_square_unweighted = 0.0
         self._peak = 0.0
 
-    def update(self, samples) -> np.ndarray:
+    def update(self, samples: ArrayLike) -> np.ndarray:
         """Add a block of acceleration samples (m/s^2, 1-D); return its weighted samples.
 
         An empty block changes nothing. A block that is not 1-D or holds non-finite
@@ -72,7 +72,6 @@ class RunningComfort:
         self._sample_count += x.size
         self._sum_square += float(np.sum(squared))
         self._sum_fourth += float(np.sum(squared * squared))
-        self._sum_square_unweighted += float(np.sum(x * x))
         self._peak = max(self._peak, float(np.max(np.abs(weighted))))
         return weighted
 
@@ -91,16 +90,29 @@ class RunningComfort:
         """Current exponential running r.m.s. a_w(t0), m/s^2."""
         return math.sqrt(max(self._running_mean_square, 0.0))
 
-    def figures(self) -> ComfortFigures:
-        """:class:`ComfortFigures` of everything seen so far (zeros, NaN crest, if empty)."""
+    @property
+    def weighted_rms(self) -> float:
+        """a_w of everything so far, m/s^2 (0 before any sample)."""
         count = self._sample_count
-        weighted_rms = math.sqrt(self._sum_square / count) if count else 0.0
-        return ComfortFigures(
-            weighted_rms=weighted_rms,
-            vdv=(self._sum_fourth / self.fs) ** 0.25,
-            mtvv=math.sqrt(max(self._maximum_running_mean_square, 0.0)),
-            crest_factor=self._peak / weighted_rms if weighted_rms > 0.0 else math.nan,
-            peak=self._peak,
-            rms=math.sqrt(self._sum_square_unweighted / count) if count else 0.0,
-            duration=self.duration,
-        )
+        return math.sqrt(self._sum_square / count) if count else 0.0
+
+    @property
+    def weighted_peak(self) -> float:
+        """Peak |a_w| so far, m/s^2."""
+        return self._peak
+
+    @property
+    def vdv(self) -> float:
+        """Vibration dose value so far (ISO 2631-1 Eq. 5), m/s^1.75."""
+        return (self._sum_fourth / self.fs) ** 0.25
+
+    @property
+    def mtvv(self) -> float:
+        """Maximum of the exponential running r.m.s. so far (ISO 2631-1 Eq. 4), m/s^2."""
+        return math.sqrt(max(self._maximum_running_mean_square, 0.0))
+
+    @property
+    def crest_factor(self) -> float:
+        """Peak |a_w| / a_w (ISO 2631-1 §6.2); NaN while a_w = 0."""
+        value = self.weighted_rms
+        return self._peak / value if value > 0.0 else math.nan

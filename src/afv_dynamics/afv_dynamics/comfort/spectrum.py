@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import SignalError
 from .weighting import weighting_response
@@ -9,8 +10,9 @@ from .weighting import weighting_response
 SPECTRUM_KINDS = ('psd', 'amplitude')
 
 
-def weighted_rms_from_spectrum(freq_hz, amplitude_or_psd, weighting: str | None = 'Wk',
-                               kind: str = 'psd'):
+def weighted_rms_from_spectrum(freq_hz: ArrayLike, amplitude_or_psd: ArrayLike,
+                               weighting: str | None = 'Wk',
+                               kind: str = 'psd') -> float | np.ndarray:
     """Weighted r.m.s. a_w from an acceleration spectrum, with the exact analogue |W(f)|.
 
     Parameters
@@ -40,7 +42,8 @@ def weighted_rms_from_spectrum(freq_hz, amplitude_or_psd, weighting: str | None 
     return float(result) if result.ndim == 0 else result
 
 
-def spectral_integral(freq_hz, amplitude_or_psd, gain, kind: str = 'psd'):
+def spectral_integral(freq_hz: ArrayLike, amplitude_or_psd: ArrayLike, gain: ArrayLike,
+                      kind: str = 'psd') -> float | np.ndarray:
     """Integral of ``gain(f)`` over an acceleration spectrum, checked.
 
     ``'psd'``: integral gain S_a df (trapezoidal rule on the grid; ``freq_hz`` strictly

@@ -21,6 +21,7 @@ import math
 from functools import lru_cache
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
 
 from .errors import SampleRateError, SignalError
@@ -86,7 +87,7 @@ def analog_zpk(name: str) -> Zpk:
     return zeros, poles, gain
 
 
-def weighting_response(name: str, freq_hz) -> np.ndarray:
+def weighting_response(name: str, freq_hz: ArrayLike) -> np.ndarray:
     """Exact analogue frequency response H(j 2 pi f) of a weighting.
 
     Parameters
@@ -167,7 +168,8 @@ def initial_state(name: str, fs: float) -> np.ndarray:
     return np.zeros((weighting_sos(name, fs).shape[0], 2))
 
 
-def apply_weighting(name: str, accel, fs: float, zi=None, axis: int = -1):
+def apply_weighting(name: str, accel: ArrayLike, fs: float, zi: ArrayLike | None = None,
+                    axis: int = -1) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Weight an acceleration signal, filtered from rest (ISO 8041-1 Table 8).
 
     Parameters

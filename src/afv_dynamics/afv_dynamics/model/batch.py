@@ -33,13 +33,11 @@ from the identical wheel stations).
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 from scipy.linalg.blas import dgemm as _dgemm
 
-if TYPE_CHECKING:   # annotation only: stepper.py may import this module (no cycle)
-    from afv_dynamics.model.stepper import FohDiscretisation
+from afv_dynamics.model.discretisation import FohDiscretisation
+from afv_interfaces.errors import InputError
 
 #: Block length r (steps per lifted block) and fill chunk (steps), chosen by measurement
 #: (bench/bench_stepper.py --tune; flat between r = 8 and 32, chunks 4096..16384): the
@@ -50,7 +48,7 @@ DEFAULT_CHUNK = 8192
 _SEQUENTIAL_BELOW = 16
 
 
-class BatchInputError(ValueError):
+class BatchInputError(InputError):
     """Inputs of the batch propagator with the wrong shape or non-finite values."""
 
 

@@ -37,6 +37,7 @@ by up to ~1e-6 relative.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from afv_dynamics.model.params import N_WHEELS
 from afv_dynamics.model.statespace import VehicleOccupantModel
@@ -54,7 +55,7 @@ DIRECT_BELOW = 64
 METHODS = ('auto', 'modal', 'direct')
 
 
-def _frequencies(freq_hz) -> np.ndarray:
+def _frequencies(freq_hz: ArrayLike) -> np.ndarray:
     freq = np.atleast_1d(np.asarray(freq_hz, dtype=float))
     if freq.ndim != 1 or not np.all(np.isfinite(freq)) or np.any(freq < 0):
         raise ValueError('freq_hz: expected a 1-D array of finite, non-negative frequencies '
@@ -82,7 +83,8 @@ class FrequencyResponse:
     tests and benchmarks) or 'direct'.
     """
 
-    def __init__(self, a, b_disp, b_vel, c, d_disp, d_vel, *, method: str = 'auto',
+    def __init__(self, a: ArrayLike, b_disp: ArrayLike, b_vel: ArrayLike, c: ArrayLike,
+                 d_disp: ArrayLike, d_vel: ArrayLike, *, method: str = 'auto',
                  max_condition: float = MAX_EIGENVECTOR_CONDITION,
                  tolerance: float = CHECK_TOLERANCE,
                  output_names: tuple[str, ...] | None = None) -> None:
@@ -183,7 +185,7 @@ class FrequencyResponse:
             h += s[:, None, None] * self.d_vel
         return h
 
-    def direct(self, freq_hz) -> np.ndarray:
+    def direct(self, freq_hz: ArrayLike) -> np.ndarray:
         """The same H by one LU solve per frequency, batched (reference and fallback)."""
         freq = _frequencies(freq_hz)
         n = self.a.shape[0]
@@ -197,7 +199,7 @@ class FrequencyResponse:
                                          + s[:, None, None] * self.d_vel)
         return out
 
-    def road(self, freq_hz, lags_s) -> np.ndarray:
+    def road(self, freq_hz: ArrayLike, lags_s: ArrayLike) -> np.ndarray:
         """H (F, n_out) to one road met by input i ``lags_s[i]`` later (full coherence)."""
         freq = _frequencies(freq_hz)
         lags = np.asarray(lags_s, dtype=float)

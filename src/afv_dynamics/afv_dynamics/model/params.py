@@ -21,6 +21,8 @@ from typing import Any
 
 import yaml
 
+from afv_interfaces.errors import InputError, check_positive
+
 N_WHEELS = 7
 PRESETS = ('paper', 'plausible')
 #: Upper limits of the seat suspension overrides (with_seat, the dynamics node's ranges).
@@ -48,7 +50,7 @@ SCHEMA: dict[str, Any] = {
 }
 
 
-class ParameterFileError(ValueError):
+class ParameterFileError(InputError):
     """A parameter file is missing a key or holds a value outside its domain."""
 
 
@@ -161,11 +163,7 @@ def _check_finite(value: Any, key: str, source: str) -> float:
 
 
 def _check_positive(value: Any, key: str, source: str) -> float:
-    value = _check_finite(value, key, source)
-    if value <= 0.0:
-        raise ParameterFileError(
-            f'{source}: {key}: expected a positive number, got {value!r}')
-    return value
+    return check_positive(value, key, error=ParameterFileError, source=source)
 
 
 def _check_override(value: Any, name: str, symbol: str, high: float, unit: str) -> float:
@@ -317,8 +315,10 @@ def preset_path(name: str) -> Path:
     return Path(str(resources.files('afv_dynamics.model') / 'presets' / f'{name}.yaml'))
 
 
-def load_preset(name_or_path: str | Path = 'plausible') -> ModelParams:
-    """Load a named preset (``paper``, ``plausible``) or a YAML file path."""
+def load_preset(name_or_path: str | Path = PRESETS[1]) -> ModelParams:
+    """Load a named preset (``paper``, ``plausible``: the default, as
+    ``afv_dynamics.settings.DEFAULT_PRESET``) or a YAML file path.
+    """
     text = str(name_or_path)
     if text in PRESETS:
         return load_params(preset_path(text))

@@ -8,7 +8,8 @@ u(t_k + s) = u_k + (u_{k+1} - u_k) s / h, and the state is advanced exactly:
 with [Phi, Gamma0, Gamma1] the first block row of expm([[A h, B h, 0], [0, 0, I],
 [0, 0, 0]]). This is exact for piecewise-linear inputs and unconditionally stable
 for a stable A whatever h (the ``paper`` preset has real poles near -1e4 1/s).
-It is the same discretisation as ``scipy.signal.lsim`` with ``interp=True``.
+It is the same discretisation as ``scipy.signal.lsim`` with ``interp=True``
+(:mod:`afv_dynamics.model.discretisation`).
 
 Two APIs: :class:`Stepper` advances one sample at a time with any dt (the dynamics
 node), :func:`simulate` runs a whole record (batch, with the blocked evaluation of
@@ -20,39 +21,10 @@ from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 from afv_dynamics.model.batch import propagate_fast
+from afv_dynamics.model.discretisation import FohDiscretisation, discretise_foh
 from afv_dynamics.model.statespace import N_INPUTS, VehicleOccupantModel
-
-
-@dataclass(frozen=True)
-class FohDiscretisation:
-    """Phi, Gamma0, Gamma1 of one step length ``dt`` (s)."""
-
-    dt: float
-    phi: np.ndarray
-    gamma0: np.ndarray
-    gamma1: np.ndarray
-
-    @property
-    def input_now(self) -> np.ndarray:
-        """Weight of u_k in x_{k+1} (Gamma0 - Gamma1)."""
-        return self.gamma0 - self.gamma1
-
-
-def discretise_foh(a: np.ndarray, b: np.ndarray, dt: float) -> FohDiscretisation:
-    """Exact FOH discretisation of (A, B) for step ``dt`` (s)."""
-    if not (np.isfinite(dt) and dt > 0.0):
-        raise ValueError(f'dt: expected a positive finite step in seconds, got {dt!r}')
-    n, m = b.shape
-    block = np.zeros((n + 2 * m, n + 2 * m))
-    block[:n, :n] = a * dt
-    block[:n, n:n + m] = b * dt
-    block[n:n + m, n + m:] = np.eye(m)
-    e = expm(block)
-    return FohDiscretisation(dt=float(dt), phi=e[:n, :n], gamma0=e[:n, n:n + m],
-                             gamma1=e[:n, n + m:])
 
 
 class Stepper:

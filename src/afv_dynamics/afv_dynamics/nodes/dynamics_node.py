@@ -1,4 +1,6 @@
-"""dynamics_node: steps the 28-state vehicle-occupant model on the terrain's wheel inputs.
+"""Node ``dynamics`` (executable dynamics_node): steps the 28-state vehicle-occupant model on
+the terrain's wheel inputs. Topic and service names are relative (afv_interfaces.names):
+below as they resolve in the default namespace.
 
 Subscribes  /terrain/wheel_inputs   sensor_msgs/JointState (wheel_1..7: position = road
                                     displacement m, velocity = road velocity m/s)
@@ -38,16 +40,12 @@ Housekeeping (the idle timer) runs on the steady clock, never on the ROS clock: 
 from __future__ import annotations
 
 import json
+import math
 import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -55,17 +53,14 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from afv_dynamics import topics
-from afv_dynamics.lag import DEFAULT_MAX_LAG_S, LagMonitor, LagSummary
-from afv_dynamics.model import DOF_NAMES, ModelParams, build_model, load_preset
-from afv_dynamics.model.params import (
-    SEAT_DAMPING_MAX,
-    SEAT_STIFFNESS_MAX,
-    SEAT_X_RULE,
-    ParameterFileError,
-)
-from afv_dynamics.nodes.messages import (
-    WheelInputError,
+from afv_dynamics.lag import LagMonitor, LagSummary
+from afv_dynamics.model import DOF_NAMES, build_model, load_preset
+from afv_dynamics.model.params import ParameterFileError
+from afv_dynamics.nodes.messages import WheelInputError, wheel_inputs_from_joint_state
+from afv_dynamics.settings import DynamicsNodeSettings, ModelSettings
+from afv_dynamics.stream import RideStream, RunCompleteness, StampError
+from afv_interfaces import names
+from afv_interfaces.messages import (
     diagnostic_array,
     diagnostic_status,
     diagnostic_values,
@@ -73,14 +68,15 @@ from afv_dynamics.nodes.messages import (
     ns_to_stamp,
     stamp_to_ns,
     vertical_imu,
-    wheel_inputs_from_joint_state,
 )
-from afv_dynamics.nodes.runner import run_node
-from afv_dynamics.stream import RideStream, RunCompleteness, StampError
+from afv_interfaces.qos import qos_for
+from afv_interfaces.ros_parameters import declare
+from afv_interfaces.runner import run_node
+from afv_interfaces.specs import fields
 
 BODIES = ('head', 'upper_torso', 'lower_torso', 'thigh_pelvis', 'chassis_bounce', 'chassis_pitch')
-MODEL_PARAMETERS = ('model_preset', 'input_mode', 'seat_x', 'seat_stiffness', 'seat_damping')
-RESET_SERVICE = '/dynamics/reset'
+MODEL_PARAMETERS = tuple(f.name for f in fields(ModelSettings))
+RESET_SERVICE = names.DYNAMICS_RESET
 IDLE_CHECK_PERIOD_S = 0.5
 LAG_STATUS = 'dynamics: real-time lag'
 STREAM_STATUS = 'dynamics: input stream'
@@ -105,18 +101,13 @@ def lag_reason(mode: str | None) -> str | None:
     return f'{mode} mode: the stamps are simulation time, not wall-clock times'
 
 
-def _double(description: str, low: float, high: float, **extra) -> ParameterDescriptor:
-    return ParameterDescriptor(description=description, floating_point_range=[
-        FloatingPointRange(from_value=low, to_value=high, step=0.0)], **extra)
-
-
 class DynamicsNode(Node):
     """Thin ROS wrapper around :class:`afv_dynamics.stream.RideStream`."""
 
     executable = 'dynamics_node'
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('dynamics', **kwargs)
+        super().__init__(names.NODE_DYNAMICS, **kwargs)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._after_parameters)
         self._declare_parameters()
@@ -126,6 +117,7 @@ class DynamicsNode(Node):
         self.lag = LagMonitor(self._p('max_lag_s'))
         self.lag.reset(NO_ANNOUNCEMENT)
         self._lag_warned = False
+        self._comfort_warned: str | None = None     # the disabled-comfort reason logged
         self._announced: tuple[int | None, str | None] | None = None
         self._last_input_wall = time.monotonic()
         self._samples_since_state = 0
@@ -133,23 +125,26 @@ class DynamicsNode(Node):
         rows = self.stream.model.output_index
         self._seat_row, self._head_row = rows('seat.acceleration'), rows('head.acceleration')
 
-        q = topics.SIMULATION_CHAIN
-        self._seat_msg = vertical_imu(0, topics.FRAME_SEAT, 0.0)
-        self._head_msg = vertical_imu(0, topics.FRAME_HEAD, 0.0)
-        self.seat_pub = self.create_publisher(Imu, topics.SEAT_IMU, q)
-        self.head_pub = self.create_publisher(Imu, topics.HEAD_IMU, q)
-        self.body_pub = self.create_publisher(JointState, topics.BODY_ACCELERATIONS, q)
-        self.state_pub = self.create_publisher(JointState, topics.STATE, q)
-        self.comfort_pub = self.create_publisher(DiagnosticArray, topics.COMFORT, topics.STATUS)
-        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS,
-                                              topics.STATUS)
+        # Names and QoS from the graph's table (afv_interfaces.names, .qos).
+        self._seat_msg = vertical_imu(0, names.FRAME_SEAT, 0.0)
+        self._head_msg = vertical_imu(0, names.FRAME_HEAD, 0.0)
+        self.seat_pub = self.create_publisher(Imu, names.SEAT_IMU, qos_for(names.SEAT_IMU))
+        self.head_pub = self.create_publisher(Imu, names.HEAD_IMU, qos_for(names.HEAD_IMU))
+        self.body_pub = self.create_publisher(JointState, names.BODY_ACCELERATIONS,
+                                              qos_for(names.BODY_ACCELERATIONS))
+        self.state_pub = self.create_publisher(JointState, names.STATE, qos_for(names.STATE))
+        self.comfort_pub = self.create_publisher(DiagnosticArray, names.COMFORT,
+                                                 qos_for(names.COMFORT))
+        self.diag_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS,
+                                              qos_for(names.DIAGNOSTICS))
         # The status subscription first: a terrain waiting for its wheel-input subscribers
         # then finds this one matched too, and its 'started' status (volatile) is not missed.
-        self.create_subscription(DiagnosticArray, topics.TERRAIN_STATUS, self._on_terrain_status,
-                                 topics.STATUS)
-        self.create_subscription(JointState, topics.WHEEL_INPUTS, self._on_wheel_inputs, q)
-        self.create_subscription(String, topics.SEAT_PARAMETERS, self._on_optimiser_result,
-                                 topics.LATCHED)
+        self.create_subscription(DiagnosticArray, names.TERRAIN_STATUS, self._on_terrain_status,
+                                 qos_for(names.TERRAIN_STATUS))
+        self.create_subscription(JointState, names.WHEEL_INPUTS, self._on_wheel_inputs,
+                                 qos_for(names.WHEEL_INPUTS))
+        self.create_subscription(String, names.SEAT_PARAMETERS, self._on_optimiser_result,
+                                 qos_for(names.SEAT_PARAMETERS))
         #: A 'started' status for a run that begins later: (first stamp, samples, mode).
         self._next_run: tuple[int, int | None, str | None] | None = None
         self.create_service(Trigger, RESET_SERVICE, self._on_reset)
@@ -160,60 +155,33 @@ class DynamicsNode(Node):
 
     # --- parameters ---------------------------------------------------------
     def _declare_parameters(self) -> None:
-        self.declare_parameter('model_preset', 'plausible', ParameterDescriptor(
-            description="model parameters: 'paper', 'plausible' or a YAML file path"))
-        self.declare_parameter('input_mode', 'full', ParameterDescriptor(
-            description="'full' (road displacement and velocity) or 'paper' (printed B)"))
-        self.declare_parameter('seat_x', float('nan'), ParameterDescriptor(
-            description='seat position Xp ahead of the chassis c.g. (m); NaN = preset value',
-            additional_constraints=SEAT_X_RULE))
-        self.declare_parameter('seat_stiffness', 0.0, _double(
-            'seat suspension Kp (N/m); 0 = preset value', 0.0, SEAT_STIFFNESS_MAX))
-        self.declare_parameter('seat_damping', 0.0, _double(
-            'seat suspension Cp (N s/m); 0 = preset value', 0.0, SEAT_DAMPING_MAX))
-        self.declare_parameter('gap_factor', 1.5, _double(
-            'a step longer than this many nominal periods is reported as a gap', 1.01, 1000.0))
-        self.declare_parameter('state_divisor', 10, ParameterDescriptor(
-            description='publish state and body accelerations every N samples',
-            integer_range=[IntegerRange(from_value=1, to_value=100000, step=1)]))
-        self.declare_parameter('comfort_period_s', 1.0, _double(
-            'period of the comfort and diagnostics messages (s of input time)', 0.01, 3600.0))
-        self.declare_parameter('idle_reset_s', 2.0, _double(
-            'wall time without input after which the next input starts a new run (0 = never)',
-            0.0, 3600.0))
-        self.declare_parameter('max_lag_s', DEFAULT_MAX_LAG_S, _double(
-            'real-time runs: /diagnostics warns when the output lags the wall clock by more '
-            'than this (s)', 1e-4, 3600.0))
-        self.declare_parameter('use_optimiser_result', False, ParameterDescriptor(
-            description='take seat_stiffness/seat_damping from /seat_optimiser/result'))
+        # Generated from the settings specs (afv_dynamics.settings): names, defaults, units
+        # and ranges are the ones the CLI's run options and RunSpec use.
+        declare(self, ModelSettings)
+        declare(self, DynamicsNodeSettings)
 
     def _p(self, name: str):
         return self.get_parameter(name).value
 
-    def _params_with(self, overrides: dict) -> ModelParams:
+    def _model_settings(self, overrides: dict) -> ModelSettings:
         values = {n: overrides.get(n, self._p(n)) for n in MODEL_PARAMETERS}
-        params = load_preset(values['model_preset'])
-        seat_x = values['seat_x']
-        return params.with_seat(
-            stiffness=values['seat_stiffness'] or None, damping=values['seat_damping'] or None,
-            x=None if seat_x is None or np.isnan(seat_x) else seat_x)
+        return ModelSettings(**{n: None if isinstance(v, float) and math.isnan(v) else v
+                                for n, v in values.items()})
 
     def _build_model(self):
-        return build_model(self._params_with({}), input_mode=self._p('input_mode'))
+        settings = self._model_settings({})
+        return build_model(settings.params(), input_mode=settings.input_mode)
 
     def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
         overrides = {p.name: p.value for p in params if p.name in MODEL_PARAMETERS}
         if not overrides:
             return SetParametersResult(successful=True)
-        if overrides.get('input_mode', 'full') not in ('full', 'paper'):
-            return SetParametersResult(successful=False, reason=(
-                f"input_mode: expected 'full' or 'paper', got {overrides['input_mode']!r}"))
         try:
-            if not self.has_parameter('seat_damping'):   # still declaring: check alone
-                if 'model_preset' in overrides:
-                    load_preset(overrides['model_preset'])
+            if not self.has_parameter(MODEL_PARAMETERS[-1]):   # still declaring: check alone
+                if 'preset' in overrides:
+                    load_preset(overrides['preset'])
                 return SetParametersResult(successful=True)
-            self._params_with(overrides)
+            self._model_settings(overrides).params()
         except (ParameterFileError, ValueError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
@@ -272,6 +240,12 @@ class DynamicsNode(Node):
     def lag_summary(self) -> LagSummary:
         return self.lag.summary()
 
+    def publish_final_status(self) -> None:
+        """/diagnostics and /dynamics/comfort of the run as it ended (the composed graph's
+        last word on a run; 'incomplete' when short of its announced count).
+        """
+        self._publish_status(final=True)
+
     def _on_reset(self, request, response):
         self._start_new_run()
         response.success = True
@@ -325,8 +299,10 @@ class DynamicsNode(Node):
                     f"/seat_optimiser/result: status {result.get('status')!r}, no seat "
                     'values taken')
                 return
-            updates = [Parameter(k, value=float(result[k]))
-                       for k in ('seat_stiffness', 'seat_damping') if k in result]
+            updates = [Parameter(name, value=float(result[k]))
+                       for k, name in (('seat_stiffness', 'seat_stiffness_n_per_m'),
+                                       ('seat_damping', 'seat_damping_n_s_per_m'))
+                       if k in result]
         except (ValueError, TypeError) as exc:
             self.get_logger().warning(f'/seat_optimiser/result: not usable JSON ({exc})')
             return
@@ -390,7 +366,7 @@ class DynamicsNode(Node):
             return [y[idx(f'{d}.{quantity}')] for d in dofs]
 
         for pub, dofs in ((self.body_pub, BODIES), (self.state_pub, DOF_NAMES)):
-            pub.publish(joint_state(stamp_ns, topics.FRAME_CHASSIS, dofs,
+            pub.publish(joint_state(stamp_ns, names.FRAME_CHASSIS, dofs,
                                     values(dofs, 'displacement'), values(dofs, 'velocity'),
                                     values(dofs, 'acceleration')))
 
@@ -400,12 +376,23 @@ class DynamicsNode(Node):
         ``final``: the run has ended; one short of its announced count is 'incomplete'
         (WARN, and its comfort figures say 'incomplete' and ``complete: false``).
         """
-        stamp_ns = self.stream.last_stamp_ns or self.get_clock().now().nanoseconds
+        stamp_ns = self.stream.last_stamp_ns   # 0 is a stamp (simulation time's first)
+        if stamp_ns is None:
+            stamp_ns = self.get_clock().now().nanoseconds
         counters = self.stream.counters
         run = self.stream.completeness()
+        comfort = self.stream.comfort()     # brings comfort_disabled_reason up to date
+        disabled = self.stream.comfort_disabled_reason
+        if disabled != self._comfort_warned:    # once per run and reason
+            self._comfort_warned = disabled
+            if disabled is not None:
+                self.get_logger().warning(f'live comfort figures disabled: {disabled}')
         incomplete = final and run.samples_seen > 0 and run.complete is False
-        level = DiagnosticStatus.WARN if counters.problems or incomplete else DiagnosticStatus.OK
+        level = (DiagnosticStatus.WARN if counters.problems or incomplete or disabled
+                 else DiagnosticStatus.OK)
         values = {**counters.as_dict(), **run.as_dict()}
+        if disabled:
+            values['comfort_disabled_reason'] = disabled
         if incomplete:      # the reset that follows counts this run: say so already
             values['incomplete_runs'] += 1
         if event:
@@ -416,11 +403,10 @@ class DynamicsNode(Node):
             message = 'run ended' if final else 'running'
         lag = self.lag.summary()
         self.diag_pub.publish(diagnostic_array(stamp_ns, [
-            diagnostic_status(STREAM_STATUS, 'dynamics_node', level, message, values),
-            diagnostic_status(LAG_STATUS, 'dynamics_node',
+            diagnostic_status(STREAM_STATUS, self.get_name(), level, message, values),
+            diagnostic_status(LAG_STATUS, self.get_name(),
                               DiagnosticStatus.WARN if lag.behind else DiagnosticStatus.OK,
                               lag.describe(), lag.as_dict())]))
-        comfort = self.stream.comfort()
         if comfort:
             if not final:
                 label, comfort_level = 'running', DiagnosticStatus.OK
@@ -428,7 +414,7 @@ class DynamicsNode(Node):
                 label, comfort_level = 'incomplete', DiagnosticStatus.WARN
             else:
                 label, comfort_level = 'final', DiagnosticStatus.OK
-            statuses = [diagnostic_status(f'dynamics: ISO 2631-1 Wk {where}', 'dynamics_node',
+            statuses = [diagnostic_status(f'dynamics: ISO 2631-1 Wk {where}', self.get_name(),
                                           comfort_level, label, {**figures, **run.as_dict()})
                         for where, figures in comfort.items()]
             self.comfort_pub.publish(diagnostic_array(stamp_ns, statuses))

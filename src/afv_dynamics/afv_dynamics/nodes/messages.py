@@ -1,30 +1,21 @@
-"""Conversions between ROS messages and the model core's arrays (unit-testable, no spinning)."""
+"""Wheel-input messages -> the model core's input array (unit-testable, no spinning).
+
+The builders and the stamp and diagnostics helpers every node shares are in
+:mod:`afv_interfaces.messages`.
+"""
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
-
 import numpy as np
-from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import JointState
 
-from afv_dynamics.topics import WHEEL_NAMES
+from afv_interfaces.errors import InputError
+from afv_interfaces.names import WHEEL_NAMES
 
 _WHEEL_INDEX = {name: i for i, name in enumerate(WHEEL_NAMES)}
 
 
-class WheelInputError(ValueError):
+class WheelInputError(InputError):
     """A wheel-input message that cannot drive the model."""
-
-
-def stamp_to_ns(stamp: Time) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
-def ns_to_stamp(ns: int) -> Time:
-    sec, nanosec = divmod(int(ns), 1_000_000_000)
-    return Time(sec=sec, nanosec=nanosec)
 
 
 def wheel_inputs_from_joint_state(msg: JointState) -> np.ndarray:
@@ -56,53 +47,3 @@ def wheel_inputs_from_joint_state(msg: JointState) -> np.ndarray:
         raise WheelInputError(f'wheel inputs: expected finite values, got positions '
                               f'{list(msg.position)} velocities {list(msg.velocity)}')
     return u
-
-
-def joint_state(stamp_ns: int, frame_id: str, names: Sequence[str], position: Sequence[float],
-                velocity: Sequence[float] = (), effort: Sequence[float] = ()) -> JointState:
-    msg = JointState()
-    msg.header.stamp = ns_to_stamp(stamp_ns)
-    msg.header.frame_id = frame_id
-    msg.name = list(names)
-    msg.position = [float(v) for v in position]
-    msg.velocity = [float(v) for v in velocity]
-    msg.effort = [float(v) for v in effort]
-    return msg
-
-
-def vertical_imu(stamp_ns: int, frame_id: str, accel_z: float) -> Imu:
-    """An Imu carrying only a vertical acceleration (orientation and rates unknown)."""
-    msg = Imu()
-    msg.header.stamp = ns_to_stamp(stamp_ns)
-    msg.header.frame_id = frame_id
-    msg.orientation_covariance[0] = -1.0        # REP 145: no orientation estimate
-    msg.angular_velocity_covariance[0] = -1.0   # no angular rate either
-    msg.linear_acceleration.z = float(accel_z)
-    return msg
-
-
-def diagnostic_array(stamp_ns: int, statuses: Sequence[DiagnosticStatus]) -> DiagnosticArray:
-    msg = DiagnosticArray()
-    msg.header.stamp = ns_to_stamp(stamp_ns)
-    msg.status = list(statuses)
-    return msg
-
-
-def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str,
-                      values: dict[str, object]) -> DiagnosticStatus:
-    def text(value: object) -> str:
-        # Diagnostics values are text: booleans as in YAML/JSON, None (unknown) as 'unknown'.
-        if isinstance(value, bool):
-            return 'true' if value else 'false'
-        if value is None:
-            return 'unknown'
-        if isinstance(value, float):
-            return repr(value) if math.isfinite(value) else 'nan'
-        return str(value)
-
-    return DiagnosticStatus(level=level, name=name, message=message, hardware_id=hardware_id,
-                            values=[KeyValue(key=k, value=text(v)) for k, v in values.items()])
-
-
-def diagnostic_values(status: DiagnosticStatus) -> dict[str, str]:
-    return {kv.key: kv.value for kv in status.values}

@@ -17,10 +17,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ruamel.yaml import YAML, YAMLError
 
 from afv_ride.bags.errors import BagError
+
+if TYPE_CHECKING:  # the readers check marks without loading the writer's type store
+    from afv_ride.bags.writer import BagWriter
 
 COMPLETENESS_KEY = 'completeness'
 COMPLETE = 'complete'
@@ -115,13 +119,13 @@ def require_complete(bag: str | Path, accept_partial: bool = False, *,
     return mark
 
 
-def mark_complete(writer, samples_written: int) -> None:
+def mark_complete(writer: BagWriter, samples_written: int) -> None:
     """Mark the open :class:`~afv_ride.bags.writer.BagWriter` as holding everything."""
     writer.set_custom_data('samples_written', str(int(samples_written)))
     writer.set_custom_data(COMPLETENESS_KEY, COMPLETE)
 
 
-def mark_interrupted(writer, samples_written: int, interrupted_by: str) -> None:
+def mark_interrupted(writer: BagWriter, samples_written: int, interrupted_by: str) -> None:
     """Mark the open writer as stopped early, with the messages it really holds."""
     writer.set_custom_data('samples_written', str(int(samples_written)))
     writer.set_custom_data('interrupted_by', str(interrupted_by))

@@ -1,8 +1,10 @@
 """Errors raised by the bag I/O core (all subclasses of ``ValueError``)."""
 from __future__ import annotations
 
+from afv_interfaces.errors import InputError
 
-class BagError(ValueError):
+
+class BagError(InputError):
     """A bag could not be written or read; the message names the bag (and topic)."""
 
 

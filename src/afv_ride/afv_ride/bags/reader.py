@@ -2,7 +2,10 @@
 
 ``read_messages`` yields the raw CDR bytes (what replay publishes straight
 through); ``read_series``/``read_imu_series`` turn one field into arrays;
-``bag_info`` summarises topics, types, counts and custom metadata.
+``iter_series_blocks`` yields the same values in blocks of a bounded size, message by
+message and chunk by chunk (memory independent of the bag's length: the end-of-run
+figures of a long ride); ``bag_info`` summarises topics, types, counts and custom metadata.
+Chunks may be compressed (zstd, lz4: rosbags decompresses them one at a time).
 
 Bags that ``ros2 bag record`` wrote are read the way rosbag2 reads them: every
 storage file the bag lists (a bag split with ``--max-bag-size`` has several), each
@@ -28,6 +31,7 @@ import contextlib
 import heapq
 import re
 import shlex
+import sys
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,6 +43,11 @@ from ruamel.yaml import YAML, YAMLError
 
 from afv_ride.bags.errors import BagError, BagNotFoundError, BagTopicError, BagTruncatedError
 from afv_ride.bags.writer import jazzy_typestore
+
+if sys.version_info >= (3, 14):     # rosbags decompresses zstd chunks with it
+    from compression.zstd import ZstdError
+else:
+    from backports.zstd import ZstdError
 
 IMU_TYPE = 'sensor_msgs/msg/Imu'
 MCAP_MAGIC = b'\x89MCAP0\r\n'
@@ -296,7 +305,8 @@ class BagReader:
                 got[conn.topic] += 1
                 yield conn, t_ns, raw
         except (AnyReaderError, ReaderError, EOFError, OSError, KeyError, ValueError,
-                IndexError) as exc:
+                IndexError, ZstdError, RuntimeError) as exc:
+            # ZstdError: a damaged zstd chunk; RuntimeError: lz4's, likewise
             raise BagTruncatedError(f'bag {self.path}: reading failed after '
                                     f'{sum(got.values())} messages: {exc}') from None
         lost = [f'{t}: {got[t]} of {expected[t]}' for t in sorted(topics) if got[t] != expected[t]]
@@ -320,7 +330,7 @@ class BagReader:
         for _, conn, t_ns, raw in heapq.merge(*streams, key=lambda item: item[2]):
             yield conn, int(t_ns), bytes(raw)
 
-    def deserialize(self, raw: bytes, msgtype: str):
+    def deserialize(self, raw: bytes, msgtype: str) -> object:
         return self._reader.deserialize(raw, msgtype)
 
 
@@ -382,6 +392,130 @@ def _field_getter(field_path: str):
     return get
 
 
+#: Messages per block of :func:`iter_series_blocks` (a block's arrays are 16 B per message).
+SERIES_BLOCK_MESSAGES = 8192
+#: CDR encapsulation headers of little-endian plain CDR (ROS 2's, and XCDR1 as Fast DDS sends)
+_CDR_LITTLE_ENDIAN = (b'\x00\x01', b'\x00\x03')
+#: ``sensor_msgs/msg/Imu`` in little-endian CDR: header.stamp sec i32 and nanosec u32 at
+#: bytes 4-12 (after the 4-byte encapsulation header); after the frame_id string the
+#: fixed part (quaternion, 3 x 9 covariances, 2 vectors: 37 float64, 8-aligned) ends the
+#: message, so linear_acceleration.z is the float64 80 bytes before the end.
+_IMU_FIXED_FIELDS = {'linear_acceleration.z': 80, 'linear_acceleration.y': 88,
+                     'linear_acceleration.x': 96}
+
+
+@dataclass(frozen=True)
+class SeriesBlock:
+    """Consecutive values of one topic's field: ``stamps_ns`` (int64) and ``values`` (float)."""
+
+    topic: str
+    stamps_ns: np.ndarray
+    values: np.ndarray
+
+
+class _SeriesDecoder:
+    """Turns a topic's raw messages into (stamps, values), a block at a time.
+
+    Imu accelerations by header stamp are read straight from the CDR bytes (fixed offsets,
+    one numpy view per block); anything else is deserialised message by message.
+    """
+
+    def __init__(self, reader: BagReader, topic: str, msgtype: str, field: str,
+                 stamp: str) -> None:
+        self.reader, self.topic, self.msgtype, self.field, self.stamp = (
+            reader, topic, msgtype, field, stamp)
+        self.getter = _field_getter(field)
+        self.fixed = (_IMU_FIXED_FIELDS.get(field) if msgtype == IMU_TYPE and stamp == 'header'
+                      else None)
+        self.decoded = 0
+
+    def decode(self, raws: list[bytes], receive_ns: list[int]) -> SeriesBlock:
+        if self.fixed is not None:
+            block = self._fixed(raws)
+            if block is not None:
+                self.decoded += len(raws)
+                return block
+        stamps = np.empty(len(raws), dtype=np.int64)
+        values = np.empty(len(raws), dtype=float)
+        for i, (raw, t_ns) in enumerate(zip(raws, receive_ns, strict=True)):
+            stamps[i], values[i] = self._one(raw, t_ns)
+            self.decoded += 1
+        return SeriesBlock(self.topic, stamps, values)
+
+    def _fixed(self, raws: list[bytes]) -> SeriesBlock | None:
+        size = len(raws[0])
+        if size < 4 + 12 + 296 or any(len(r) != size or r[:2] not in _CDR_LITTLE_ENDIAN
+                                      for r in raws):
+            return None         # mixed sizes, big-endian, malformed: the general path
+        table = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(len(raws), size)
+        sec = table[:, 4:8].copy().view('<i4').reshape(-1).astype(np.int64)
+        nanosec = table[:, 8:12].copy().view('<u4').reshape(-1).astype(np.int64)
+        at = size - self.fixed
+        values = table[:, at:at + 8].copy().view('<f8').reshape(-1).astype(float)
+        return SeriesBlock(self.topic, sec * 1_000_000_000 + nanosec, values)
+
+    def _one(self, raw: bytes, t_ns: int) -> tuple[int, float]:
+        path, topic = self.reader.path, self.topic
+        try:
+            msg = self.reader.deserialize(raw, self.msgtype)
+        except AnyReaderError as exc:
+            raise BagTruncatedError(f'bag {path}: topic {topic}: message {self.decoded} '
+                                    f'cannot be decoded: {exc}') from None
+        try:
+            value = self.getter(msg)
+        except (AttributeError, IndexError):
+            raise BagTopicError(f'bag {path}: topic {topic} ({self.msgtype}) has no '
+                                f'field {self.field!r}') from None
+        if self.stamp == 'receive':
+            return int(t_ns), float(value)
+        header = getattr(msg, 'header', None)
+        if header is None:
+            raise BagTopicError(f'bag {path}: topic {topic} ({self.msgtype}) has no '
+                                "header; use stamp='receive'")
+        return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec, float(value)
+
+
+def iter_series_blocks(bag: str | Path, topics: Iterable[str], field: str, *,
+                       msgtype: str | None = None, stamp: str = 'header',
+                       block_messages: int = SERIES_BLOCK_MESSAGES) -> Iterator[SeriesBlock]:
+    """``field`` of each of ``topics``, in blocks of at most ``block_messages`` messages.
+
+    One pass over the bag, message by message (rosbags reads one chunk at a time), so the
+    memory used does not depend on the bag's length. Each topic's blocks come in the bag's
+    order (receive time) and hold every one of its messages, or the iteration ends in
+    :class:`BagTruncatedError`; blocks of different topics interleave. ``stamp`` and
+    ``msgtype`` as for :func:`read_series`; the stamps are integer nanoseconds.
+    """
+    if stamp not in ('header', 'receive'):
+        raise BagError(f"stamp must be 'header' or 'receive', got {stamp!r}")
+    if block_messages < 1:
+        raise BagError(f'block_messages must be >= 1, got {block_messages}')
+    path = Path(bag)
+    wanted = list(dict.fromkeys(topics))
+    _field_getter(field)        # a malformed field is refused before reading
+    with open_bag(path) as reader:
+        connections = reader.select(wanted)
+        decoders: dict[str, _SeriesDecoder] = {}
+        for topic in wanted:
+            types = {c.msgtype for c in connections if c.topic == topic}
+            if msgtype is not None and types != {msgtype}:
+                raise BagTopicError(f'bag {path}: topic {topic} carries '
+                                    f'{", ".join(sorted(types))}, expected {msgtype}')
+            decoders[topic] = _SeriesDecoder(reader, topic, next(iter(types)), field, stamp)
+        raws: dict[str, list[bytes]] = {t: [] for t in wanted}
+        receive: dict[str, list[int]] = {t: [] for t in wanted}
+        for conn, t_ns, raw in reader.messages(connections):
+            pending = raws[conn.topic]
+            pending.append(raw)
+            receive[conn.topic].append(t_ns)
+            if len(pending) >= block_messages:
+                yield decoders[conn.topic].decode(pending, receive[conn.topic])
+                raws[conn.topic], receive[conn.topic] = [], []
+        for topic in wanted:
+            if raws[topic]:
+                yield decoders[topic].decode(raws[topic], receive[topic])
+
+
 def read_series(bag: str | Path, topic: str, field: str, *, msgtype: str | None = None,
                 stamp: str = 'header', stamps_ns: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """``(t_s, values)`` of ``field`` (dotted, e.g. ``linear_acceleration.z`` or ``position[2]``).
@@ -392,42 +526,16 @@ def read_series(bag: str | Path, topic: str, field: str, *, msgtype: str | None 
     The values are in the bag's order (receive time); every message of the topic is in
     them, or :class:`BagTruncatedError` is raised.
     """
-    if stamp not in ('header', 'receive'):
-        raise BagError(f"stamp must be 'header' or 'receive', got {stamp!r}")
-    path = Path(bag)
-    getter = _field_getter(field)
-    times: list[float | int] = []
-    values: list[float] = []
-    with open_bag(path) as reader:
-        connections = reader.select([topic])
-        types = {c.msgtype for c in connections}
-        if msgtype is not None and types != {msgtype}:
-            raise BagTopicError(f'bag {path}: topic {topic} carries {", ".join(sorted(types))}, '
-                                f'expected {msgtype}')
-        for conn, t_ns, raw in reader.messages(connections):
-            try:
-                msg = reader.deserialize(raw, conn.msgtype)
-            except AnyReaderError as exc:
-                raise BagTruncatedError(f'bag {path}: topic {topic}: message {len(values)} '
-                                        f'cannot be decoded: {exc}') from None
-            try:
-                value = getter(msg)
-            except (AttributeError, IndexError):
-                raise BagTopicError(f'bag {path}: topic {topic} ({conn.msgtype}) has no '
-                                    f'field {field!r}') from None
-            if stamp == 'header':
-                header = getattr(msg, 'header', None)
-                if header is None:
-                    raise BagTopicError(f'bag {path}: topic {topic} ({conn.msgtype}) has no '
-                                        "header; use stamp='receive'")
-                sec, nanosec = header.stamp.sec, header.stamp.nanosec
-                times.append(sec * 1_000_000_000 + nanosec if stamps_ns
-                             else sec + nanosec * 1e-9)
-            else:
-                times.append(t_ns if stamps_ns else t_ns * 1e-9)
-            values.append(float(value))
-    return (np.asarray(times, dtype=np.int64 if stamps_ns else float),
-            np.asarray(values, dtype=float))
+    blocks = list(iter_series_blocks(bag, [topic], field, msgtype=msgtype, stamp=stamp))
+    stamps = (np.concatenate([b.stamps_ns for b in blocks]) if blocks
+              else np.zeros(0, dtype=np.int64))
+    values = np.concatenate([b.values for b in blocks]) if blocks else np.zeros(0)
+    if stamps_ns:
+        return stamps, values
+    if stamp == 'header':       # sec + nanosec * 1e-9, as the message holds them
+        second = 1_000_000_000
+        return (stamps // second).astype(float) + (stamps % second) * 1e-9, values
+    return stamps * 1e-9, values
 
 
 def read_imu_series(bag: str | Path, topic: str) -> tuple[np.ndarray, np.ndarray]:

@@ -1,10 +1,11 @@
 """Repair a bag whose writer was killed (no ``metadata.yaml`` and/or no MCAP summary/footer).
 
 The damaged ``.mcap`` is read with the mcap library's *streaming* reader, record
-by record, up to the last complete chunk (a chunk is only yielded once it has
-been read whole, so a half-written chunk at the end is where reading stops).
-The messages, their channels, schemas and QoS metadata are written into a new,
-complete bag (MCAP with summary, ``metadata.yaml``). Nothing is thrown away
+by record (zstd or lz4 chunks decompressed), up to the last complete chunk (a chunk
+is only yielded once it has been read whole, so a half-written chunk at the end is
+where reading stops). The messages, their channels, schemas and QoS metadata are
+written into a new, complete bag (MCAP with summary, ``metadata.yaml``), its chunks
+compressed as the damaged file's were (zstd or none). Nothing is thrown away
 silently: the original file is kept next to it as ``<name>.mcap.incomplete``
 and :class:`RecoveryReport` says how many bytes at the end could not be used.
 The custom data comes from the side file :class:`BagWriter` keeps while open.
@@ -20,9 +21,10 @@ from mcap.exceptions import EndOfFile, McapError
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 from rosbags.rosbag2.metadata import parse_qos  # type: ignore[attr-defined]
+from zstandard import ZstdError  # the mcap library's zstd decoder
 
 from afv_ride.bags.errors import BagError, BagNotFoundError
-from afv_ride.bags.writer import CUSTOM_DATA_SIDE_FILE, BagWriter
+from afv_ride.bags.writer import CHUNK_COMPRESSIONS, CUSTOM_DATA_SIDE_FILE, BagWriter
 
 INCOMPLETE_SUFFIX = '.incomplete'
 MCAP_MAGIC = b'\x89MCAP0\r\n'
@@ -106,6 +108,24 @@ def _complete_end(f, size: int) -> int:
         f.seek(end)
 
 
+def _chunk_compression(f, end: int) -> str:
+    """The compression of the first chunk before byte ``end`` (``'none'`` if no chunk is
+    compressed or there is none): the repaired bag keeps the writer's choice.
+    """
+    pos = 8
+    while pos + 9 <= end:
+        f.seek(pos)
+        head = f.read(9 + 32)
+        opcode, length = head[0], int.from_bytes(head[1:9], 'little')
+        if opcode == 0x06 and len(head) == 41:
+            # chunk: start, end, uncompressed size u64, crc u32, compression (u32 + text)
+            name_length = int.from_bytes(head[9 + 28:9 + 32], 'little')
+            name = f.read(min(name_length, 16)).decode('ascii', 'replace')
+            return name if name in CHUNK_COMPRESSIONS else 'none'
+        pos += 9 + length
+    return 'none'
+
+
 class _Limited:
     """A read-only view of a binary file that ends at byte ``limit``."""
 
@@ -127,6 +147,7 @@ def recover_bag(bag: str | Path) -> RecoveryReport:
     (:mod:`afv_ride.bags.reindex`).
     """
     path = Path(bag)
+    # Deferred: reindex imports this module (it reuses RecoveryReport and recover_bag).
     from afv_ride.bags.reindex import is_split_bag, recover_split
     if is_split_bag(path):
         return recover_split(path)
@@ -158,8 +179,9 @@ def recover_bag(bag: str | Path) -> RecoveryReport:
     bytes_total = mcap.stat().st_size
     with mcap.open('rb') as f:
         used = _complete_end(f, bytes_total)
+        compression = _chunk_compression(f, used)
         f.seek(0)
-        writer = BagWriter(staging, custom_data=custom)
+        writer = BagWriter(staging, custom_data=custom, compression=compression)
         try:
             reader = StreamReader(_Limited(f, used), emit_chunks=True,
                                   record_size_limit=max(bytes_total, 1))
@@ -191,7 +213,7 @@ def recover_bag(bag: str | Path) -> RecoveryReport:
                         chunks += 1
             except EndOfFile:
                 pass  # end of the complete records; the rest is reported as bytes_lost
-            except McapError as exc:
+            except (McapError, ZstdError, RuntimeError) as exc:   # RuntimeError: lz4's
                 raise BagError(f'bag {path}: {mcap.name} is damaged before its end: '
                                f'{exc}') from None
         finally:

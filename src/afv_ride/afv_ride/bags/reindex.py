@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import json
 import shutil
+from collections.abc import Callable
 from dataclasses import dataclass
 from io import StringIO
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
@@ -26,6 +28,9 @@ from ruamel.yaml import YAML, YAMLError
 from afv_ride.bags.errors import BagError
 from afv_ride.bags.reader import _mcap_intact, storage_files
 from afv_ride.bags.writer import CUSTOM_DATA_SIDE_FILE
+
+if TYPE_CHECKING:  # afv_ride.bags.recover imports this module (split bags are sent here)
+    from afv_ride.bags.recover import RecoveryReport
 
 METADATA_VERSION = 9
 INCOMPLETE_SUFFIX = '.incomplete'
@@ -195,7 +200,7 @@ class SplitRecovery:
     bytes_used: int
 
 
-def recover_split_bag(path: Path, repair_one) -> SplitRecovery:
+def recover_split_bag(path: Path, repair_one: Callable[[Path], RecoveryReport]) -> SplitRecovery:
     """Repair the damaged files of the split bag ``path`` and write its ``metadata.yaml``.
 
     ``repair_one(directory)`` repairs a bag directory holding one damaged ``.mcap`` (the
@@ -263,8 +268,9 @@ def _complete(path: Path) -> bool:
     return listed == sorted(f.name for f in files) and all(_mcap_intact(f) for f in files)
 
 
-def recover_split(path: Path):
+def recover_split(path: Path) -> RecoveryReport:
     """:func:`afv_ride.bags.recover.recover_bag` for a split bag: a RecoveryReport."""
+    # Deferred: recover imports this module to dispatch split bags here.
     from afv_ride.bags.recover import RecoveryReport, recover_bag
     files = tuple(f for f in storage_files(path) if f.suffix == '.mcap')
     if _complete(path):

@@ -212,7 +212,8 @@ def write_rosbag2_bag(path: str | Path, topics: Sequence[Rosbag2Topic],
                       ros_distro: str = 'jazzy', custom_data: Mapping[str, str] | None = None,
                       write_metadata: bool = True, name: str | None = None,
                       channel_qos_version: int | None = None, killed: bool = False,
-                      metadata_at_last_split: bool = False) -> Rosbag2Bag:
+                      metadata_at_last_split: bool = False,
+                      compression: str = 'none') -> Rosbag2Bag:
     """Write a bag directory at ``path`` as ``ros2 bag record`` (MCAP storage) would.
 
     ``messages`` are ``(topic, receive time ns, CDR bytes[, send time ns])`` in arrival
@@ -224,7 +225,9 @@ def write_rosbag2_bag(path: str | Path, topics: Sequence[Rosbag2Topic],
     ``killed``: the recorder was killed while writing the last file, which then ends in the
     middle of a chunk, and there is no metadata.yaml, unless ``metadata_at_last_split``: a
     stale one that lists only the files closed before the last (an index taken at the last
-    split). ``name`` is the file stem (default: the directory name).
+    split). ``name`` is the file stem (default: the directory name). ``compression``:
+    ``'zstd'`` compresses the chunks as the plugin's ``zstd_fast``/``zstd_small`` presets do
+    (metadata.yaml still says ``compression_mode: ""``: storage-level compression).
     """
     if version not in METADATA_VERSIONS:
         raise ValueError(f'metadata version must be one of {METADATA_VERSIONS}, got {version}')
@@ -242,8 +245,9 @@ def write_rosbag2_bag(path: str | Path, topics: Sequence[Rosbag2Topic],
         index = len(files)
         file = path / f'{stem}_{index}.mcap'
         stream = file.open('wb')
-        writer = Writer(stream, chunk_size=chunk_size_bytes, compression=CompressionType.NONE,
-                        enable_crcs=False)
+        writer = Writer(stream, chunk_size=chunk_size_bytes,
+                        compression=CompressionType.ZSTD if compression == 'zstd'
+                        else CompressionType.NONE, enable_crcs=False)
         writer.start(profile='ros2', library='rosbag2 (imitated by afv_ride.bags.testing)')
         schema_ids: dict[str, int] = {}
         channel_ids: dict[str, int] = {}
@@ -432,15 +436,23 @@ def mcap_records(data: bytes) -> Iterator[tuple[int, bytes]]:
 
 
 def messages_in_whole_chunks(data: bytes) -> int:
-    """Message records inside the whole, uncompressed chunks of an MCAP file's bytes."""
+    """Message records inside the whole chunks (uncompressed or zstd) of an MCAP file's bytes."""
     count = 0
     for opcode, body in mcap_records(data):
         if opcode != MCAP_CHUNK:
             continue
-        # start, end, uncompressed size u64, crc u32, then the compression name (u32 + text)
+        # start, end, uncompressed size u64, crc u32, the compression name (u32 + text),
+        # then the records' size u64 and the records
         name_length = int.from_bytes(body[28:32], 'little')
-        assert name_length == 0, 'expected uncompressed chunks'
-        size = struct.unpack_from('<Q', body, 32)[0]
-        inner = MCAP_MAGIC + body[40:40 + size]
-        count += sum(1 for op, _ in mcap_records(inner) if op == MCAP_MESSAGE)
+        name = body[32:32 + name_length].decode()
+        at = 32 + name_length
+        size = struct.unpack_from('<Q', body, at)[0]
+        records = body[at + 8:at + 8 + size]
+        if name == 'zstd':      # zstandard: not the decoder rosbags uses
+            import zstandard
+            records = zstandard.ZstdDecompressor().decompress(
+                records, max_output_size=struct.unpack_from('<Q', body, 16)[0])
+        else:
+            assert name == '', f'chunk compression {name!r} is not counted here'
+        count += sum(1 for op, _ in mcap_records(MCAP_MAGIC + records) if op == MCAP_MESSAGE)
     return count

@@ -4,6 +4,14 @@
 rclpy raw subscriptions deliver (or that ``Typestore.serialize_cdr`` makes) by
 topic name and message type, e.g. ``'sensor_msgs/msg/Imu'``.
 
+Chunks are compressed with zstd by default (``compression='zstd'``; ``'none'`` writes
+them as they are): the MCAP storage's own chunk compression, as rosbag2's MCAP presets
+``zstd_fast``/``zstd_small`` do it, so ``metadata.yaml`` says ``compression_mode: ''`` and
+``compression_format: ''`` (those name rosbag2's file/message compression, not used here)
+and every MCAP reader (rosbags, the mcap library, Foxglove) reads the file. rosbags
+compresses at zstd's default level 3; a chunk is closed at ``chunk_size_bytes`` of
+*uncompressed* records, so what a kill can lose stays the same with or without it.
+
 Kill safety: rosbags buffers its MCAP file, keeps the schema and channel records
 in the open chunk, closes a chunk only every 1 MiB and writes the summary and
 ``metadata.yaml`` at close, so a writer killed early leaves an empty file. This
@@ -31,6 +39,7 @@ is false.
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Mapping, Sequence
 from io import BytesIO
 from pathlib import Path
@@ -38,10 +47,11 @@ from types import TracebackType
 
 import numpy as np
 from rosbags.interfaces import Connection, Qos
-from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.store import Typestore
 
+from afv_ride.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
 from afv_ride.bags.errors import BagError, BagExistsError, BagTopicError
 
 #: Name of the file (inside the bag directory) that holds the custom data while writing.
@@ -49,7 +59,19 @@ CUSTOM_DATA_SIDE_FILE = 'custom_data.partial.json'
 
 DEFAULT_CHUNK_SIZE_BYTES = 64 * 1024
 
+if sys.version_info >= (3, 14):     # the zstd rosbags itself uses
+    from compression import zstd
+else:
+    from backports import zstd
+
 _TYPESTORE: Typestore | None = None
+#: zstd frames with a content checksum (xxhash64, 4 bytes a chunk): rosbags writes no chunk
+#: CRC, so without it a damaged compressed chunk could decompress into altered messages
+_ZSTD_OPTIONS = {zstd.CompressionParameter.checksum_flag: 1}
+
+
+def _zstd_with_checksum(data: bytes) -> bytes:
+    return zstd.compress(data, options=_ZSTD_OPTIONS)
 
 
 def jazzy_typestore() -> Typestore:
@@ -66,17 +88,24 @@ class BagWriter:
     Args:
         path: bag directory to create; must not exist.
         custom_data: string key/value pairs stored in ``metadata.yaml`` ``custom_data``.
-        chunk_size_bytes: an MCAP chunk is closed and flushed once it holds this many bytes.
+        chunk_size_bytes: an MCAP chunk is closed and flushed once it holds this many bytes
+            (uncompressed).
+        compression: ``'zstd'`` (default) or ``'none'``: how each chunk is stored.
         typestore: where message definitions come from (default: ROS 2 Jazzy).
     """
 
     def __init__(self, path: str | Path, *, custom_data: Mapping[str, str] | None = None,
                  chunk_size_bytes: int = DEFAULT_CHUNK_SIZE_BYTES,
+                 compression: str = DEFAULT_CHUNK_COMPRESSION,
                  typestore: Typestore | None = None) -> None:
         self.path = Path(path)
         if chunk_size_bytes < 1:
             raise BagError(f'bag {self.path}: chunk_size_bytes must be >= 1, '
                            f'got {chunk_size_bytes}')
+        if compression not in CHUNK_COMPRESSIONS:
+            raise BagError(f'bag {self.path}: compression {compression!r} is unknown; expected '
+                           f'one of {", ".join(CHUNK_COMPRESSIONS)}')
+        self.compression = compression
         if self.path.exists():
             raise BagExistsError(f'bag {self.path} exists already; refusing to overwrite it '
                                  '(choose another output path or remove it)')
@@ -89,11 +118,16 @@ class BagWriter:
         try:
             self._writer: Writer | None = Writer(self.path, version=9,
                                                  storage_plugin=StoragePlugin.MCAP)
+            if compression == 'zstd':
+                # STORAGE: the MCAP storage compresses each chunk (rosbags: zstd level 3)
+                self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
             self._writer.open()
         except WriterError as exc:
             raise BagExistsError(f'bag {self.path}: {exc}') from None
         storage = self._writer.storage
         self.small_chunks = all(hasattr(storage, name) for name in ('bio', 'chunk', 'close_chunk'))
+        if compression == 'zstd' and hasattr(storage, 'compressor'):
+            storage.compressor = _zstd_with_checksum
         for key, value in (custom_data or {}).items():
             self.set_custom_data(key, value)
         self._write_side_file()

@@ -5,4 +5,11 @@ import json
 
 from afv_ride.campaigns.spec import campaign_json_schema
 
-print(json.dumps(campaign_json_schema(), indent=2))
+
+def main() -> None:
+    print(json.dumps(campaign_json_schema(), indent=2))
+
+
+# Only when run: importing the module (a walk of the package's modules does) prints nothing.
+if __name__ == '__main__':
+    main()

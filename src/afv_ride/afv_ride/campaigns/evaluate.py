@@ -6,9 +6,13 @@ Figures of a case, at its speed:
   :func:`afv_ride.ride_limits.random_road_figures`): ISO 2631-1 Wk a_w, unweighted
   r.m.s., average vertical absorbed power. No record exists, so no VDV and no peak (null);
 * half-round obstacle (a time-domain run from rest, :func:`afv_ride.ride_limits.
-  obstacle_record`): a_w, VDV (Wk-weighted) and absorbed power of the seat acceleration over
-  the whole run (front wheel at the obstacle at t = 0 until ``settle_s`` after the last
-  wheel left it), and the peak |a| low-passed as the limit criterion takes it (m/s^2 and g).
+  obstacle_record`): the :class:`afv_dynamics.comfort.SignalFigures` of the seat
+  acceleration over the whole run (front wheel at the obstacle at t = 0 until ``settle_s``
+  after the last wheel left it): a_w, r.m.s., VDV, absorbed power, peak |a| (unfiltered);
+  and the peak |a| low-passed as the limit criterion takes it (``lowpass_peak_m_s2``, and
+  in g).
+
+The figure columns have the keys (and meanings) of :class:`~afv_dynamics.comfort.SignalFigures`.
 
 Where limits are asked, the ride-limiting speed of the case's vehicle and terrain (the same
 for every speed of the grid; computed once per process and vehicle-terrain pair, cached).
@@ -21,7 +25,7 @@ import math
 import numpy as np
 import pyarrow as pa
 
-from afv_dynamics.comfort import absorbed_power_vertical, apply_weighting, rms, vdv
+from afv_dynamics.comfort import signal_figures
 from afv_ride.ride_limits import (
     INCH,
     STANDARD_GRAVITY,
@@ -45,13 +49,15 @@ SCHEMA = pa.schema([
     ('speed_kmh', pa.float64()), ('method', pa.string()),
     ('weighted_rms_m_s2', pa.float64()), ('rms_m_s2', pa.float64()),
     ('absorbed_power_w', pa.float64()), ('vdv_m_s1_75', pa.float64()),
-    ('peak_m_s2', pa.float64()), ('peak_g', pa.float64()),
+    ('peak_m_s2', pa.float64()), ('lowpass_peak_m_s2', pa.float64()),
+    ('lowpass_peak_g', pa.float64()),
     ('limit_criterion', pa.string()), ('limit_outcome', pa.string()),
     ('ride_limiting_speed_kmh', pa.float64()), ('value_at_limit', pa.float64()),
 ])
 #: The computed columns (what must not depend on the executor).
 FIGURE_COLUMNS = ('weighted_rms_m_s2', 'rms_m_s2', 'absorbed_power_w', 'vdv_m_s1_75',
-                  'peak_m_s2', 'peak_g', 'limit_outcome', 'ride_limiting_speed_kmh',
+                  'peak_m_s2', 'lowpass_peak_m_s2', 'lowpass_peak_g', 'limit_outcome',
+                  'ride_limiting_speed_kmh',
                   'value_at_limit')
 
 
@@ -79,13 +85,13 @@ def case_row(case: SweepCase, index: int) -> dict:
     else:
         record = obstacle_record(case.vehicle.displacement_system(), case.obstacle_height_m,
                                  speed_from_kmh(case.speed_kmh), case.peak_filter, case.run)
-        weighted = apply_weighting('Wk', record.acceleration, record.rate_hz)
+        figures = signal_figures(record.acceleration, record.rate_hz, 'Wk')
         row.update(obstacle_height_m=case.obstacle_height_m, method='time-domain',
-                   weighted_rms_m_s2=rms(weighted), rms_m_s2=rms(record.acceleration),
-                   absorbed_power_w=absorbed_power_vertical(record.acceleration,
-                                                            record.rate_hz),
-                   vdv_m_s1_75=vdv(weighted, record.rate_hz), peak_m_s2=record.peak_m_s2,
-                   peak_g=record.peak_m_s2 / STANDARD_GRAVITY)
+                   weighted_rms_m_s2=figures.weighted_rms_m_s2, rms_m_s2=figures.rms_m_s2,
+                   absorbed_power_w=figures.absorbed_power_w,
+                   vdv_m_s1_75=figures.vdv_m_s1_75, peak_m_s2=figures.peak_m_s2,
+                   lowpass_peak_m_s2=record.peak_m_s2,
+                   lowpass_peak_g=record.peak_m_s2 / STANDARD_GRAVITY)
     if case.limit is not None:
         result = cached_limit(case.limit)
         row.update(limit_criterion=result.criterion.text, limit_outcome=result.outcome,

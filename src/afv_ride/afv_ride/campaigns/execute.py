@@ -16,12 +16,16 @@ import sys
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from threadpoolctl import threadpool_limits
 
 from .evaluate import run_batch
 from .spec import Campaign, CampaignError, SweepCase
 from .store import ResultStore
+
+if TYPE_CHECKING:  # dask.distributed is imported where a client is made (~1 s)
+    from distributed import Client
 
 SERIAL, LOCAL = 'serial', 'local'
 
@@ -54,7 +58,7 @@ def check_scheduler(address: str) -> str:
 
 
 def run_campaign(campaign: Campaign, out: str, executor: str = LOCAL, workers: int | None = None,
-                 progress: bool | None = None, client=None,
+                 progress: bool | None = None, client: Client | None = None,
                  connect_timeout_s: float = 10.0) -> SweepOutcome:
     """Run what is missing from ``out``; write ``results.parquet``; the outcome.
 
@@ -110,10 +114,11 @@ def _store(results: Iterator[tuple[list, list[dict]]], store: ResultStore, bar) 
 
 
 def make_client(executor: str, workers: int | None, timings: dict,
-                connect_timeout_s: float = 10.0):
+                connect_timeout_s: float = 10.0) -> Client:
     """A Dask client: a LocalCluster on 127.0.0.1, or the scheduler at ``executor``."""
     import logging
 
+    # Deferred: dask.distributed takes ~1 s to import; --serial runs never need it.
     from distributed import Client
 
     t0 = time.perf_counter()
@@ -160,7 +165,7 @@ def _run_dask(batches, store: ResultStore, bar, executor: str, workers: int | No
 
 
 def _submit(client, batches, store: ResultStore, bar, timings: dict) -> int:
-    from distributed import as_completed
+    from distributed import as_completed  # deferred, as in _client
 
     t0 = time.perf_counter()
     # pure=False: each batch is its own task, even if two were equal.

@@ -51,6 +51,7 @@ def plot_mobility_map(table: pa.Table, path: str, title: str, lowest_kmh: float,
     curves = limit_curves(table)
     if not curves:
         return False
+    # Deferred: matplotlib takes ~0.3 s to import and only a PNG needs it.
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt

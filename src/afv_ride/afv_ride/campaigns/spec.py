@@ -21,7 +21,18 @@ from dataclasses import dataclass, fields, is_dataclass
 from pathlib import Path
 from typing import Any
 
-from afv_interfaces.specs import Settings, SpecError, from_mapping, setting, unknown_keys_message
+import yaml
+
+from afv_dynamics.settings import ModelSettings
+from afv_interfaces.specs import (
+    Settings,
+    SpecError,
+    field,
+    from_mapping,
+    json_schema,
+    setting,
+    unknown_keys_message,
+)
 from afv_ride.ride_limits import (
     Criterion,
     ObstacleCase,
@@ -36,6 +47,7 @@ from afv_ride.ride_limits import (
 )
 from afv_ride.ride_limits.random_road import DEFAULT_POINTS
 from afv_terrain.profiles.iso8608 import ROAD_CLASSES
+from afv_terrain.run import TerrainSettings
 
 #: Part of every case key: bump it when what a case computes changes (old parts then no
 #: longer count as done).
@@ -53,8 +65,8 @@ class Axes(Settings):
     """The grid: every combination of these values is one case."""
 
     speed_kmh: tuple[float, ...] = setting(
-        (40.0,), 'speeds of the figures', unit='km/h', above=0.0, maximum=150.0, min_length=1,
-        unique=True)
+        (field(TerrainSettings, 'speed_kmh').default,), 'speeds of the figures', unit='km/h',
+        above=0.0, maximum=150.0, min_length=1, unique=True)
     road_class: tuple[str, ...] = setting(
         (), 'ISO 8608 road classes (geometric mean)', choices=ROAD_CLASSES, unique=True)
     rms_elevation_m: tuple[float, ...] = setting(
@@ -63,10 +75,11 @@ class Axes(Settings):
     obstacle_height_m: tuple[float, ...] = setting(
         (), 'half-round obstacle heights', unit='m', above=0.0, maximum=2.0, unique=True)
     preset: tuple[str, ...] = setting(
-        ('plausible',), 'model presets (paper, plausible or a YAML file, relative to the '
-        'campaign file)', min_length=1, unique=True)
+        (field(ModelSettings, 'preset').default,), 'model presets (paper, plausible or a YAML '
+        'file, relative to the campaign file)', min_length=1, unique=True)
     input_mode: tuple[str, ...] = setting(
-        ('full',), 'input modes', choices=('full', 'paper'), min_length=1, unique=True)
+        (field(ModelSettings, 'input_mode').default,), 'input modes',
+        choices=field(ModelSettings, 'input_mode').spec.choices, min_length=1, unique=True)
     seat_stiffness: tuple[float, ...] = setting(
         (), "seat suspension stiffnesses Kp (empty: the preset's)", unit='N/m', above=0.0,
         unique=True)
@@ -275,7 +288,6 @@ def load_campaign(path: str | Path, batch_size: int | None = None) -> Campaign:
         raise CampaignError(f'{path}: no such campaign file') from None
     except (OSError, UnicodeDecodeError) as exc:
         raise CampaignError(f'{path}: cannot read the campaign file ({exc})') from None
-    import yaml
     try:
         document = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -348,7 +360,6 @@ def _nulls(values: Any) -> Any:
 
 def campaign_json_schema() -> dict:
     """JSON Schema of the campaign file (docs/schemas/campaign.schema.json)."""
-    from afv_interfaces.specs import json_schema
 
     def section(cls, title):
         schema = json_schema(cls, title)

@@ -7,9 +7,13 @@ import sys
 from typing import Any
 
 from afv_dynamics.jsonable import jsonable
+from afv_interfaces.errors import AfvRideError
+
+#: What each subcommand's ``register(sub)`` is given: ``ArgumentParser.add_subparsers()``.
+Subparsers = argparse._SubParsersAction
 
 
-class CliError(Exception):
+class CliError(AfvRideError):
     """A user-facing error: printed without a traceback, exit status 2."""
 
 
@@ -19,10 +23,10 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
 
 
 def add_preset_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('--preset', default='plausible', metavar='paper|plausible|FILE',
-                        help="model parameters: 'paper' (Tables 1 and 3 as printed), "
-                             "'plausible' (Table 3 suspension stiffness and damping swapped, "
-                             "ERRATA 8; default) or a YAML parameter file")
+    """``--preset``, the model's preset setting (afv_dynamics.settings.ModelSettings)."""
+    from afv_dynamics.settings import ModelSettings
+    from afv_interfaces.specs import add_options
+    add_options(parser, ModelSettings, names=('preset',))
 
 
 def emit_json(payload: Any) -> None:

@@ -16,13 +16,13 @@ import argparse
 import math
 import sys
 
-from afv_ride.cli.common import add_json_flag, emit_json, print_table
+from afv_ride.cli.common import Subparsers, add_json_flag, emit_json, print_table
 
 #: Exit status of --strict when the alignment is not confident (2: an error, nothing compared).
 EXIT_NOT_CONFIDENT = 3
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
     parser = sub.add_parser(
         'compare', help='compare two seat-acceleration signals (simulation vs DAQ, run vs run)',
         description='Compare A with B (bags: sensor_msgs/Imu linear_acceleration.z with header '
@@ -40,11 +40,11 @@ def register(sub) -> None:
     parser.add_argument('--topic-b', metavar='T', help="Imu topic in B (default: auto)")
     parser.add_argument('--no-align', action='store_true',
                         help='do not estimate or apply a cross-correlation lag (stamps only)')
-    parser.add_argument('--max-lag', type=float, metavar='S',
+    parser.add_argument('--max-lag-s', type=float, metavar='S',
                         help='largest |lag| searched, s (default: every lag the records allow)')
-    parser.add_argument('--rate', type=float, metavar='HZ',
+    parser.add_argument('--sample-rate-hz', type=float, metavar='HZ',
                         help='common sample rate (default: the lower of the two rates)')
-    parser.add_argument('--text-rate', type=float, metavar='HZ',
+    parser.add_argument('--text-rate-hz', type=float, metavar='HZ',
                         help='sample rate of one-column text files whose header gives none')
     parser.add_argument('--stamps', choices=('auto', 'absolute', 'start'), default='auto',
                         help="'absolute': stamps as recorded, one clock; 'start': line up the "
@@ -55,11 +55,11 @@ def register(sub) -> None:
     parser.add_argument('--strict', action='store_true',
                         help=f'exit {EXIT_NOT_CONFIDENT} when the alignment is not confident '
                              '(the figures are still printed)')
-    parser.add_argument('--highpass-b', type=float, metavar='HZ',
+    parser.add_argument('--highpass-b-hz', type=float, metavar='HZ',
                         help="pass B through a causal Butterworth high-pass first: the roll-off "
                              "of A's piezo sensor (its phase lead otherwise biases the lag)")
     parser.add_argument('--highpass-order', type=int, default=1, metavar='N',
-                        help='order of --highpass-b (default 1)')
+                        help='order of --highpass-b-hz (default 1)')
     parser.add_argument('--weighting', default='Wk', help='ISO 2631-1 weighting (default Wk)')
     parser.add_argument('--accept-partial', action='store_true',
                         help='compare a bag marked as partial (an interrupted import) anyway; '
@@ -97,11 +97,12 @@ def _print_text(result) -> None:
               f'{result.highpass_b_hz:g} Hz')
     print(f'common grid: {result.sample_count} samples at {result.rate_hz:g} Hz, '
           f'{result.start_s:.4f}..{result.end_s:.4f} s\n')
-    names = [('r.m.s. (m/s^2)', 'rms'), ('peak (m/s^2)', 'peak'), ('crest factor', 'crest_factor'),
-             (f'{result.weighting} a_w (m/s^2)', 'weighted_rms'),
-             (f'{result.weighting} peak (m/s^2)', 'weighted_peak'),
-             (f'{result.weighting} crest factor', 'weighted_crest_factor'),
-             ('VDV (m/s^1.75)', 'vdv'), ('MTVV (m/s^2)', 'mtvv')]
+    names = [('r.m.s. (m/s^2)', 'rms_m_s2'), ('peak (m/s^2)', 'peak_m_s2'),
+             (f'{result.weighting} a_w (m/s^2)', 'weighted_rms_m_s2'),
+             (f'{result.weighting} peak (m/s^2)', 'weighted_peak_m_s2'),
+             (f'{result.weighting} crest factor', 'crest_factor'),
+             ('VDV (m/s^1.75)', 'vdv_m_s1_75'), ('MTVV (m/s^2)', 'mtvv_m_s2'),
+             ('absorbed power (W)', 'absorbed_power_w')]
     rows = []
     for label, key in names:
         value_a, value_b = getattr(result.figures_a, key), getattr(result.figures_b, key)
@@ -126,9 +127,10 @@ def run(args: argparse.Namespace) -> int:
         print(f'afv-ride compare: warning: {mark.describe()}; compared as it is '
               '(--accept-partial)', file=sys.stderr)
     result = compare_sources(args.a, args.b, topic_a=args.topic_a, topic_b=args.topic_b,
-                             text_rate_hz=args.text_rate, align=not args.no_align,
-                             max_lag_s=args.max_lag, rate_hz=args.rate, stamps=args.stamps,
-                             weighting=args.weighting, highpass_b_hz=args.highpass_b,
+                             text_rate_hz=args.text_rate_hz, align=not args.no_align,
+                             max_lag_s=args.max_lag_s, rate_hz=args.sample_rate_hz,
+                             stamps=args.stamps,
+                             weighting=args.weighting, highpass_b_hz=args.highpass_b_hz,
                              highpass_b_order=args.highpass_order)
     if args.png:
         save_comparison_png(result, args.png)

@@ -1,7 +1,7 @@
 """`afv-ride daq`: import seat-accelerometer recordings into bags, replay them, repair bags.
 
-    afv-ride daq import FILE --out BAG [--rate HZ] [--time-column] [--value-column N] ...
-    afv-ride daq replay BAG [--rate R] [--fast] [--start-offset S] [--loop] [--restamp]
+    afv-ride daq import FILE --out BAG [--sample-rate-hz HZ] [--time-column] [--value-column N] ...
+    afv-ride daq replay BAG [--playback-rate R] [--fast] [--start-offset-s S] [--loop] [--restamp]
                             [--topics T ...] [--skip-unknown-types]
     afv-ride daq recover BAG       (a bag whose writer was killed, or a split bag without
                                     metadata.yaml: re-indexed; an intact one is left alone)
@@ -18,10 +18,11 @@ import argparse
 import sys
 import warnings
 
-from afv_ride.cli.common import CliError, add_json_flag, emit_json
+from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json
+from afv_ride.daq.options import UNITS, ImportOptions
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
     parser = sub.add_parser('daq', help='import DAQ recordings into bags and replay them',
                             description='Seat-accelerometer recordings (paper section 3.2): '
                                         'import ASCII/CSV files into rosbag2 MCAP bags, replay '
@@ -32,7 +33,7 @@ def register(sub) -> None:
     imp = daq_sub.add_parser('import', help='ASCII/CSV accelerometer file -> bag (sensor_msgs/Imu)')
     imp.add_argument('file', metavar='FILE', help='ASCII/CSV recording')
     imp.add_argument('--out', required=True, metavar='BAG', help='output bag directory (new)')
-    imp.add_argument('--rate', type=float, metavar='HZ',
+    imp.add_argument('--sample-rate-hz', type=float, metavar='HZ',
                      help='sample rate [Hz] of a file without a time column (paper: 100000)')
     imp.add_argument('--time-column', action='store_true',
                      help='the first column is time [s]; the acceleration is the last column '
@@ -43,47 +44,53 @@ def register(sub) -> None:
                           'import says so on stderr and in the bag (time_column: detected)')
     imp.add_argument('--value-column', type=int, metavar='N',
                      help='0-based column of the acceleration. Without it: a one-column file '
-                          'is the acceleration (give --rate); with --time-column, or a first '
-                          'column detected as time, the last column is; any other file of '
+                          'is the acceleration (give --sample-rate-hz); with --time-column, or '
+                          'a first column detected as time, the last column is; any other file of '
                           'several columns needs --time-column and/or --value-column (refused '
-                          'otherwise). With --value-column and --rate the first column is not '
-                          'read as time')
-    imp.add_argument('--units', default='m/s2', choices=['m/s2', 'g', 'V'],
-                     help='units of the acceleration column (default m/s2)')
+                          'otherwise). With --value-column and --sample-rate-hz the first column '
+                          'is not read as time')
+    imp.add_argument('--units', default=ImportOptions.units, choices=UNITS,
+                     help=f'units of the acceleration column (default {ImportOptions.units})')
     imp.add_argument('--sensitivity-mv-per-g', type=float, metavar='X',
                      help='sensor sensitivity for --units V [mV/g]')
     imp.add_argument('--full-scale', type=float, metavar='X',
                      help='sensor range in the units of the file (e.g. 50 with --units g): a '
                           'larger |value| is refused with its line. Without it, values beyond '
                           'any accelerometer (2e6 m/s^2, about 200000 g) are refused')
-    imp.add_argument('--cutoff-hz', type=float, default=100.0,
-                     help='zero-phase Butterworth low-pass cut-off [Hz] (default 100, as the '
-                          'paper)')
-    imp.add_argument('--order', type=int, default=4, help='Butterworth order (default 4)')
-    imp.add_argument('--publish-rate-hz', type=float, default=1000.0,
-                     help='rate of the Imu messages in the bag [Hz] (default 1000)')
+    imp.add_argument('--cutoff-hz', type=float, default=ImportOptions.cutoff_hz, metavar='HZ',
+                     help='zero-phase Butterworth low-pass cut-off [Hz] (default '
+                          f'{ImportOptions.cutoff_hz:g}; the paper: 100)')
+    imp.add_argument('--order', type=int, default=ImportOptions.order,
+                     help=f'Butterworth order (default {ImportOptions.order})')
+    imp.add_argument('--publish-rate-hz', type=float, default=ImportOptions.publish_rate_hz,
+                     metavar='HZ', help='rate of the Imu messages in the bag [Hz] (default '
+                                        f'{ImportOptions.publish_rate_hz:g})')
     imp.add_argument('--keep-offset', action='store_true',
                      help='do not subtract the mean of the record')
-    imp.add_argument('--sensor', default='', help='sensor description (stored in the bag)')
-    imp.add_argument('--location', default='crew seat (under the seat, stud mounted)',
-                     help='mounting location (stored in the bag)')
+    imp.add_argument('--sensor', default=ImportOptions.sensor,
+                     help='sensor description (stored in the bag)')
+    imp.add_argument('--location', default=ImportOptions.location,
+                     help='mounting location (stored in the bag; default '
+                          f'{ImportOptions.location!r})')
     imp.add_argument('--start-time-ns', type=int, metavar='NS',
                      help='recording start, ns since the epoch (default: file modification time)')
-    imp.add_argument('--jitter-tolerance', type=float, default=0.01,
-                     help='allowed relative deviation of a time step (default 0.01)')
-    imp.add_argument('--clip-run-length', type=int, default=10,
+    imp.add_argument('--jitter-tolerance', type=float, default=ImportOptions.jitter_tolerance,
+                     help='allowed relative deviation of a time step (default '
+                          f'{ImportOptions.jitter_tolerance:g})')
+    imp.add_argument('--clip-run-length', type=int, default=ImportOptions.clip_run_length,
                      help='identical samples at the maximum or at the minimum that count as '
-                          'clipping (default 10)')
+                          f'clipping (default {ImportOptions.clip_run_length})')
     imp.add_argument('--no-progress', action='store_true', help='no progress bar on stderr')
     add_json_flag(imp)
     imp.set_defaults(func=run_import)
 
     rep = daq_sub.add_parser('replay', help='play a recording bag into the ROS graph')
     rep.add_argument('bag', metavar='BAG')
-    rep.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
+    rep.add_argument('--playback-rate', type=float, default=1.0,
+                     help='playback speed, x real time (default 1)')
     rep.add_argument('--fast', action='store_true',
                      help='as fast as possible on simulation time (publishes /clock)')
-    rep.add_argument('--start-offset', type=float, default=0.0, metavar='S',
+    rep.add_argument('--start-offset-s', type=float, default=0.0, metavar='S',
                      help='skip the first S seconds (at most the bag\'s duration, first to '
                           'last message)')
     rep.add_argument('--loop', action='store_true',
@@ -114,6 +121,21 @@ def register(sub) -> None:
     rec.set_defaults(func=run_recover)
 
 
+def import_options(args: argparse.Namespace) -> ImportOptions:
+    """The options of ``daq import``; an option left out keeps the dataclass's default."""
+    default = ImportOptions
+    return ImportOptions(
+        sample_rate_hz=args.sample_rate_hz,
+        time_column=True if args.time_column else default.time_column,
+        value_column=args.value_column, units=args.units,
+        sensitivity_mv_per_g=args.sensitivity_mv_per_g, full_scale=args.full_scale,
+        cutoff_hz=args.cutoff_hz, order=args.order, publish_rate_hz=args.publish_rate_hz,
+        remove_offset=False if args.keep_offset else default.remove_offset,
+        sensor=args.sensor, location=args.location, recording_start_ns=args.start_time_ns,
+        jitter_tolerance=args.jitter_tolerance, clip_run_length=args.clip_run_length,
+        progress=False if args.no_progress else default.progress)
+
+
 def run_import(args: argparse.Namespace) -> int:
     """Import; SIGINT/SIGTERM stop it between two messages (afv_ride.daq.stopping).
 
@@ -123,22 +145,8 @@ def run_import(args: argparse.Namespace) -> int:
     printed too), exit status 130 for SIGINT and SIGTERM alike (one convention for every
     afv-ride command that a signal stopped).
     """
-    from afv_ride.daq import (
-        DaqWarning,
-        ImportInterrupted,
-        ImportOptions,
-        StopSignals,
-        import_recording,
-    )
-    options = ImportOptions(
-        sample_rate_hz=args.rate, time_column=True if args.time_column else None,
-        value_column=args.value_column,
-        units=args.units, sensitivity_mv_per_g=args.sensitivity_mv_per_g,
-        cutoff_hz=args.cutoff_hz, order=args.order, publish_rate_hz=args.publish_rate_hz,
-        remove_offset=not args.keep_offset, sensor=args.sensor, location=args.location,
-        recording_start_ns=args.start_time_ns, jitter_tolerance=args.jitter_tolerance,
-        clip_run_length=args.clip_run_length, progress=False if args.no_progress else None,
-        full_scale=args.full_scale)
+    from afv_ride.daq import DaqWarning, ImportInterrupted, StopSignals, import_recording
+    options = import_options(args)
     interrupted = None
     with warnings.catch_warnings(), StopSignals() as signals:
         warnings.simplefilter('ignore', DaqWarning)     # reported below, once
@@ -148,7 +156,7 @@ def run_import(args: argparse.Namespace) -> int:
             interrupted, report = exc, exc.report
     if report is not None and report.time_column_note:
         print(f'afv-ride daq import: {report.time_column_note} (detected; --value-column N '
-              '--rate HZ reads the file otherwise)', file=sys.stderr)
+              '--sample-rate-hz HZ reads the file otherwise)', file=sys.stderr)
     for text in report.warnings if report is not None else ():
         print(f'afv-ride daq import: warning: {text}', file=sys.stderr)
     if interrupted is not None:
@@ -173,7 +181,7 @@ REPLAY_NODE_NAME = 'daq_replay'
 
 def _check_replay_bag(args: argparse.Namespace):
     """What can be refused before ROS starts: a missing, unreadable or empty bag, a
-    ``--start-offset`` past its last message, a ``--topics`` name not in it, a message type
+    ``--start-offset-s`` past its last message, a ``--topics`` name not in it, a message type
     not installed (without ``--skip-unknown-types``). Raises (one line, exit 2); returns
     ``(info, topics to play, skipped (topic, type))``.
     """
@@ -186,7 +194,7 @@ def _check_replay_bag(args: argparse.Namespace):
               '(--accept-partial)', file=sys.stderr)
     if not info.message_count:
         raise CliError(f'bag {args.bag} has no messages')
-    refusal = start_offset_error(args.bag, args.start_offset, info, option='--start-offset')
+    refusal = start_offset_error(args.bag, args.start_offset_s, info, option='--start-offset-s')
     if refusal is not None:          # the node's own check, worded for this command
         raise CliError(str(refusal))
     selected, skipped = select_topics(args.bag, info, list(args.topics or []),
@@ -250,10 +258,10 @@ def run_replay(args: argparse.Namespace) -> int:
     anywhere else in ``afv-ride`` (status 130, no traceback). Errors: one line, exit 2;
     with ``--json`` the result document (with its ``error``) is printed first.
     """
-    if not 0.01 <= args.rate <= 1000.0:
-        raise CliError(f'--rate must be in [0.01, 1000], got {args.rate:g}')
-    if args.start_offset < 0.0:
-        raise CliError(f'--start-offset must be >= 0 s, got {args.start_offset:g}')
+    if not 0.01 <= args.playback_rate <= 1000.0:
+        raise CliError(f'--playback-rate must be in [0.01, 1000], got {args.playback_rate:g}')
+    if args.start_offset_s < 0.0:
+        raise CliError(f'--start-offset-s must be >= 0 s, got {args.start_offset_s:g}')
     with _StopSignals() as signals:
         info, selected, skipped = _check_replay_bag(args)
         result = _replay(args, info, selected, signals)
@@ -269,7 +277,7 @@ def run_replay(args: argparse.Namespace) -> int:
 
 def _replay(args: argparse.Namespace, info, selected: list[str], signals: _StopSignals
             ) -> dict:
-    from afv_dynamics.nodes.runner import localhost_only
+    from afv_interfaces.runner import localhost_only
     localhost_only()        # DDS on the loopback, whatever the caller's environment
     import rclpy
     from rclpy.executors import ExternalShutdownException
@@ -283,7 +291,7 @@ def _replay(args: argparse.Namespace, info, selected: list[str], signals: _StopS
         count = sum(info.topics[t].message_count for t in selected)
         print(f'replaying {args.bag}: {count} messages, {info.duration_s:.6g} s, '
               f'on {", ".join(selected)}'
-              + (' (fast, publishing /clock)' if args.fast else f' at {args.rate:g}x'),
+              + (' (fast, publishing /clock)' if args.fast else f' at {args.playback_rate:g}x'),
               file=sys.stderr)
     node = None
     log_level = None
@@ -293,9 +301,10 @@ def _replay(args: argparse.Namespace, info, selected: list[str], signals: _StopS
         log_level = get_logger_level(REPLAY_NODE_NAME)
         set_logger_level(REPLAY_NODE_NAME, LoggingSeverity.FATAL)
         node = DaqReplayNode(parameter_overrides=[
-            Parameter('bag_path', value=str(args.bag)), Parameter('rate', value=float(args.rate)),
+            Parameter('bag_path', value=str(args.bag)),
+            Parameter('playback_rate', value=float(args.playback_rate)),
             Parameter('fast', value=bool(args.fast)),
-            Parameter('start_offset_s', value=float(args.start_offset)),
+            Parameter('start_offset_s', value=float(args.start_offset_s)),
             Parameter('loop', value=bool(args.loop)),
             Parameter('restamp', value=bool(args.restamp)),
             Parameter('wait_for_subscribers', value=int(args.wait_for_subscribers)),

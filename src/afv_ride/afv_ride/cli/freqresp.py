@@ -1,14 +1,16 @@
 """``afv-ride freqresp``: transfer functions from a wheel's road input to a dof."""
 from __future__ import annotations
 
+import argparse
+
 import numpy as np
 
-from afv_ride.cli.common import CliError, add_json_flag, add_preset_option, emit_json
+from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json
 
 QUANTITIES = ('displacement', 'velocity', 'acceleration')
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
     parser = sub.add_parser(
         'freqresp', help='frequency response (Bode) from road input at a wheel to a dof',
         description='Transfer functions of the 14-dof model: 7 wheel inputs x 14 dof (98 in '
@@ -17,18 +19,18 @@ def register(sub) -> None:
                     '--input/--output for several pairs (the paper\'s Figs 6-7: '
                     '--output head --input wheel_1 --input wheel_3 --input wheel_5 '
                     '--input wheel_7).')
-    add_preset_option(parser)
+    from afv_dynamics.settings import ModelSettings
+    from afv_interfaces.specs import add_options
+    add_options(parser, ModelSettings, names=('preset', 'input_mode'))     # as simulate's
     parser.add_argument('--input', action='append', default=None, metavar='wheel_N',
                         help='road input at this wheel (wheel_1 .. wheel_7; repeatable)')
     parser.add_argument('--output', action='append', default=None, metavar='DOF[.quantity]',
                         help='dof (head, upper_torso, lower_torso, thigh_pelvis, seat, '
                              'chassis_bounce, chassis_pitch, wheel_1..7, floor, seat_travel), '
                              'optionally .displacement (default), .velocity or .acceleration')
-    parser.add_argument('--fmin', type=float, default=0.1, help='lowest frequency (Hz)')
-    parser.add_argument('--fmax', type=float, default=100.0, help='highest frequency (Hz)')
+    parser.add_argument('--fmin-hz', type=float, default=0.1, help='lowest frequency (Hz)')
+    parser.add_argument('--fmax-hz', type=float, default=100.0, help='highest frequency (Hz)')
     parser.add_argument('--points', type=int, default=400, help='log-spaced frequencies')
-    parser.add_argument('--input-mode', default='full', choices=('full', 'paper'),
-                        help="'paper': the printed B (no track-pad damper forcing, ERRATA 2)")
     parser.add_argument('--png', help='save a Bode plot of the chosen pairs to this PNG')
     add_json_flag(parser)
     parser.set_defaults(func=run)
@@ -38,7 +40,7 @@ def _output_name(text: str) -> str:
     return text if text.rsplit('.', 1)[-1] in QUANTITIES else f'{text}.displacement'
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from afv_dynamics.model import build_model, load_preset
     from afv_dynamics.model.freqresp import magnitude_db, phase_deg, wheel_frequency_response
 
@@ -49,15 +51,15 @@ def run(args) -> int:
         if name not in {f'wheel_{i}' for i in range(1, 8)}:
             raise CliError(f'--input: expected wheel_1 .. wheel_7, got {name!r}')
         wheels.append(int(name.split('_')[1]) - 1)
-    if not (0 < args.fmin < args.fmax) or args.points < 2:
-        raise CliError(f'frequency grid: expected 0 < --fmin < --fmax and --points >= 2, got '
-                       f'{args.fmin}, {args.fmax}, {args.points}')
+    if not (0 < args.fmin_hz < args.fmax_hz) or args.points < 2:
+        raise CliError(f'frequency grid: expected 0 < --fmin-hz < --fmax-hz and --points >= 2, '
+                       f'got {args.fmin_hz}, {args.fmax_hz}, {args.points}')
     model = build_model(load_preset(args.preset), input_mode=args.input_mode)
     try:
         model.output_indices(outputs)
     except KeyError as exc:
         raise CliError(f'--output: {exc.args[0]}') from None
-    freq = np.geomspace(args.fmin, args.fmax, args.points)
+    freq = np.geomspace(args.fmin_hz, args.fmax_hz, args.points)
     h = wheel_frequency_response(model, freq, outputs)
     pairs = []
     for oi, out in enumerate(outputs):

@@ -1,15 +1,20 @@
 """The ``--live`` options of ``afv-ride ride``: serve the running graph to Foxglove."""
 from __future__ import annotations
 
+import argparse
 import sys
+from typing import TYPE_CHECKING
 
 from afv_ride.cli.common import CliError
+
+if TYPE_CHECKING:  # the live view's server is imported only for --live
+    from afv_ride.live import LiveServer
 
 #: The layout to open in the Foxglove app (README "Live view").
 LAYOUT = 'docs/foxglove/afv_ride_layout.json'
 
 
-def add_live_options(parser) -> None:
+def add_live_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group('live view (Foxglove WebSocket, README "Live view")')
     group.add_argument('--live', action='store_true',
                        help='serve every topic of the graph while it runs to the Foxglove app '
@@ -24,7 +29,7 @@ def add_live_options(parser) -> None:
                        help='start the ride only once a viewer has subscribed to a topic')
 
 
-def start_live(args):
+def start_live(args: argparse.Namespace) -> LiveServer | None:
     """The started :class:`afv_ride.live.LiveServer` of ``--live`` (None without it); says
     where it listens on stderr (stdout stays the run's output).
     """

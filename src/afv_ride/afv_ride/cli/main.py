@@ -8,7 +8,7 @@ that ``afv-ride --help`` stays fast.
 SIGINT and SIGTERM end a command with status 130 and no traceback, at any moment and
 however many arrive: the first one raises ``KeyboardInterrupt`` once (where a command has
 not taken the signals itself, as the ride graph and the DAQ import and replay do), later
-ones are ignored while the command unwinds (:mod:`afv_dynamics.executables`).
+ones are ignored while the command unwinds (:mod:`afv_interfaces.executables`).
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import argparse
 import importlib
 import sys
 
-from afv_dynamics.executables import stop_signals
+from afv_interfaces.executables import stop_signals
 
 #: Exit status of a command stopped by SIGINT or SIGTERM.
 INTERRUPTED = 130
@@ -50,16 +50,18 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(argv: list[str] | None) -> int:
-    from afv_ride.cli.common import CliError  # numpy: loaded under the stop signals
+    from afv_interfaces.errors import AfvRideError
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (CliError, ValueError, OSError) as exc:
+    # AfvRideError: the project's own (CliError, GraphError, every InputError); ValueError
+    # and OSError stay for what the libraries raise on a user's input (YAML, numbers, files).
+    except (AfvRideError, ValueError, OSError) as exc:
         print(f'afv-ride {args.command}: error: {exc}', file=sys.stderr)
         return 2
 
 
 if __name__ == '__main__':
-    from afv_dynamics.executables import entry
+    from afv_interfaces.executables import entry
     sys.exit(entry('afv_ride.cli.main', interrupted=INTERRUPTED))

@@ -1,7 +1,9 @@
 """``afv-ride modes``: natural frequencies, damping ratios and dominant dof."""
 from __future__ import annotations
 
-from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
+import argparse
+
+from afv_ride.cli.common import Subparsers, add_json_flag, emit_json, print_table
 
 #: Table 4 labels of the paper -> our dof names (natural frequency "of each mass").
 TABLE4_DOF = {'mh': 'head', 'mut': 'upper_torso', 'mlt': 'lower_torso', 'mth': 'thigh_pelvis',
@@ -12,7 +14,7 @@ PAPER_TABLE4_HZ = {'mh': 3.9955, 'mut': 2.8060, 'mlt': 2.1361, 'mth': 2.2460, 'm
 CHASSIS_REFERENCE_HZ = 1.2449   # Balamurugan (2000), the paper's validation reference
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
     parser = sub.add_parser(
         'modes', help='modal analysis beside the paper\'s Table 4',
         description='Eigen-analysis of the 28-state model: every mode\'s natural frequency, '
@@ -20,10 +22,11 @@ def register(sub) -> None:
                     'kinetic energy), printed beside the paper\'s Table 4 and the 1.2449 Hz '
                     'chassis reference. Table 4 is not reproducible (ERRATA 9); nothing is '
                     'tuned to it.')
-    add_preset_option(parser)
+    from afv_dynamics.settings import ModelSettings
+    from afv_interfaces.specs import add_options
+    add_options(parser, ModelSettings, names=('preset', 'seat_x_m'))     # as simulate's
     parser.add_argument('--undamped', action='store_true',
                         help='list the undamped modes (K v = w² M v) instead of those of A')
-    parser.add_argument('--seat-x', type=float, help='seat position Xp ahead of the c.g. (m)')
     add_json_flag(parser)
     parser.set_defaults(func=run)
 
@@ -35,11 +38,11 @@ def _paper_value(dof: str) -> float | None:
     return None
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from afv_dynamics.model import build_model, load_preset
     from afv_dynamics.model.modal import damped_modes, undamped_modes
 
-    params = load_preset(args.preset).with_seat(x=args.seat_x)
+    params = load_preset(args.preset).with_seat(x=args.seat_x_m, labels={'seat_x': '--seat-x-m'})
     model = build_model(params)
     modes = undamped_modes(model) if args.undamped else damped_modes(model)
     listing = [{**m.to_dict(), 'paper_table4_hz': _paper_value(m.dominant_dof)} for m in modes]

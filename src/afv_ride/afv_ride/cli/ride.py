@@ -1,31 +1,36 @@
 """``afv-ride ride``: the live ride graph (terrain -> dynamics -> recorder) in one process."""
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
 import uuid
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from afv_ride.cli.common import CliError, add_json_flag, add_preset_option, emit_json, print_table
+from afv_ride.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
+from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json, print_table
 from afv_ride.cli.live import add_live_options, start_live
+from afv_ride.namespace import check_namespace
 from afv_ride.runs import (
     FIGURE_HEADER,
     add_run_options,
     check_output_file,
     figure_rows,
-    plot_run,
-    run_figures,
     spec_from_args,
 )
+
+if TYPE_CHECKING:  # the graph (rclpy) is imported when the ride runs
+    from afv_ride.graph import GraphRun
 
 DEFAULT_BAG_DIR = Path('bags') / 'runs'
 #: Exit status of a run that ended short of its announced samples (figures of the part seen).
 EXIT_INCOMPLETE = 1
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
     parser = sub.add_parser(
         'ride', help='run the live ROS 2 ride graph and record it to a bag (the main job)',
         description='Compose the terrain, dynamics and recorder nodes in one process and '
@@ -34,11 +39,14 @@ def register(sub) -> None:
                     'and body accelerations, the recorder writes every topic to a rosbag2 '
                     'MCAP bag. Prints the seat and head comfort figures and saves a PNG of '
                     'seat and head acceleration vs time. DDS stays on the loopback.')
-    add_preset_option(parser)
-    add_run_options(parser)
+    add_run_options(parser)      # --preset and the model options too
     parser.add_argument('--record', metavar='bags/NAME',
                         help='bag directory to write (default bags/runs/ride_<UTC time>)')
     parser.add_argument('--no-record', action='store_true', help='do not write a bag')
+    parser.add_argument('--bag-compression', choices=CHUNK_COMPRESSIONS,
+                        default=DEFAULT_CHUNK_COMPRESSION,
+                        help='how the bag\'s MCAP chunks are stored: zstd (default, about 9x '
+                             'smaller; rosbags, the mcap library and Foxglove read it) or none')
     parser.add_argument('--realtime', action='store_true',
                         help='pace the terrain on the wall clock (default: as fast as '
                              'possible on simulation time, /clock from the terrain node)')
@@ -46,7 +54,7 @@ def register(sub) -> None:
                         help='replay this seat-accelerometer recording (afv-ride daq import) '
                              'live beside the simulation (implies --realtime) and compare the '
                              'two seat accelerations at the end (A = recording, B = model)')
-    parser.add_argument('--sensor-highpass', type=float, metavar='HZ',
+    parser.add_argument('--sensor-highpass-hz', type=float, metavar='HZ',
                         help='with --compare-with: pass the model through the recording '
                              "sensor's high-pass first (a piezo accelerometer's, e.g. 0.5 Hz), so "
                              'that its phase lead does not bias the lag and gain')
@@ -56,6 +64,11 @@ def register(sub) -> None:
     parser.add_argument('--executor', default='events', choices=('events', 'single'),
                         help="rclpy executor of the composed graph: 'events' (EventsExecutor, "
                              "default, fastest) or 'single' (SingleThreadedExecutor)")
+    parser.add_argument('--namespace', metavar='NS',
+                        help='run every node of the graph under this ROS namespace (e.g. '
+                             '/vehicle_1: topics /vehicle_1/terrain/wheel_inputs, ..., also '
+                             '/vehicle_1/clock and /vehicle_1/diagnostics), so that several '
+                             'graphs share one ROS domain without seeing each other')
     parser.add_argument('--verbose', action='store_true', help="show the nodes' INFO logs")
     parser.add_argument('--png', help='plot file (default: ride.png inside the bag directory)')
     add_live_options(parser)
@@ -67,22 +80,23 @@ def check_daq_bag(path: str, accept_partial: bool = False) -> None:
     """Refuse, before the graph starts, a bag that is not a seat-accelerometer recording
     (or, unless ``accept_partial``, one marked as partial: an interrupted import).
     """
-    from afv_dynamics import names
+    from afv_interfaces import names
     from afv_ride.bags import bag_info, require_complete
     info = bag_info(path)
     mark = require_complete(path, accept_partial=accept_partial)
     if mark is not None and not mark.complete:
         print(f'afv-ride ride: warning: {mark.describe()}; compared as it is '
               '(--accept-partial)', file=sys.stderr)
-    imu = info.topics.get(names.DAQ_IMU)
+    daq_imu = names.absolute(names.DAQ_IMU)      # as the bag records it
+    imu = info.topics.get(daq_imu)
     if imu is None or imu.msgtype != 'sensor_msgs/msg/Imu':
-        raise CliError(f'--compare-with: bag {path} has no sensor_msgs/Imu on {names.DAQ_IMU}; '
+        raise CliError(f'--compare-with: bag {path} has no sensor_msgs/Imu on {daq_imu}; '
                        "import a recording with 'afv-ride daq import'")
-    others = sorted(set(info.topics) - {names.DAQ_IMU, names.DAQ_STATUS})
+    others = sorted(set(info.topics) - {daq_imu, names.absolute(names.DAQ_STATUS)})
     if others:
         raise CliError(f'--compare-with: bag {path} also carries {", ".join(others)}; replaying '
                        'them would feed the live graph twice (a DAQ recording has only '
-                       f'{names.DAQ_IMU})')
+                       f'{daq_imu})')
 
 
 def _bag_path(args) -> Path | None:
@@ -101,26 +115,28 @@ def _bag_path(args) -> Path | None:
     return bag
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # Everything is checked before rclpy is imported and any node or bag exists.
     spec = spec_from_args(args)
     bag = _bag_path(args)
     if args.compare_with and bag is None:
         raise CliError('--compare-with records both streams: it cannot be used with --no-record')
-    if args.sensor_highpass is not None:
+    if args.sensor_highpass_hz is not None:
         if not args.compare_with:
-            raise CliError('--sensor-highpass applies to the comparison: give --compare-with too')
+            raise CliError('--sensor-highpass-hz applies to the comparison: give '
+                           '--compare-with too')
         nyquist = 0.5 * spec.sample_rate_hz
-        if not (math.isfinite(args.sensor_highpass) and 0.0 < args.sensor_highpass < nyquist):
-            raise CliError(f'--sensor-highpass: expected 0 < cutoff < {nyquist:g} Hz (half the '
-                           f'--rate), got {args.sensor_highpass:g}')
+        if not (math.isfinite(args.sensor_highpass_hz) and 0.0 < args.sensor_highpass_hz < nyquist):
+            raise CliError(f'--sensor-highpass-hz: expected 0 < cutoff < {nyquist:g} Hz (half the '
+                           f'--sample-rate-hz), got {args.sensor_highpass_hz:g}')
     check_output_file(args.png, '--png')
+    namespace = check_namespace(args.namespace, '--namespace')
     if args.compare_with:
         check_daq_bag(args.compare_with, args.accept_partial)
     # run_id: bags of this run (recorded here or by other recorders given the same metadata)
     # share one clock, which `afv-ride compare --stamps auto` then trusts.
     metadata = json.dumps({'command': 'afv-ride ride', 'run_id': uuid.uuid4().hex,
-                           **spec.describe()})
+                           'namespace': namespace, **spec.describe()})
 
     live = start_live(args)     # a port that cannot be served: refused before the graph
     from afv_ride.graph import GraphError, run_graph
@@ -131,7 +147,8 @@ def run(args) -> int:
                            executor=args.executor, replay_bag=args.compare_with,
                            log_level='info' if args.verbose else 'warn',
                            replay_accept_partial=args.accept_partial,
-                           live=live, live_wait=args.live_wait)
+                           live=live, live_wait=args.live_wait, namespace=namespace,
+                           recorder_parameters={'chunk_compression': args.bag_compression})
     except GraphError as exc:
         raise CliError(str(exc)) from None
     finally:
@@ -144,27 +161,26 @@ def run(args) -> int:
         return 130
     comparison = None
     if args.compare_with and not result.incomplete:
-        from afv_dynamics import names
+        from afv_interfaces import names
         from afv_ride.compare import compare_sources
         # The two streams start at different wall times (the replay when the recorder
         # subscribes, the terrain after its start delay): line up their first samples,
         # then the cross-correlation lag is that of the content.
-        comparison = compare_sources(bag, bag, topic_a=names.DAQ_IMU, topic_b=names.SEAT_IMU,
-                                     stamps='start', highpass_b_hz=args.sensor_highpass
+        comparison = compare_sources(bag, bag, topic_a=names.absolute(names.DAQ_IMU, namespace),
+                                     topic_b=names.absolute(names.SEAT_IMU, namespace),
+                                     stamps='start', highpass_b_hz=args.sensor_highpass_hz
                                      ).to_dict(include_spectra=False)
-    series = {}
-    for where in ('seat', 'head'):
-        stamps, values = result.collector.series(where)
-        series[f'{where}.acceleration'] = values
-    figures, png = {}, None
-    if len(stamps) > 1:         # an incomplete run may have too little to show
-        time_s = (stamps - stamps[0]) * 1e-9
-        figures = run_figures(time_s, series, spec.sample_rate_hz)
+    # The bag is read back block by block (figures accumulated, the plot from a min/max
+    # envelope per pixel): memory does not grow with the ride's duration.
+    from afv_ride.end_of_run import plot_ride, summarise_ride
+    summary = summarise_ride(result.collector, spec.sample_rate_hz)
+    figures, png = summary.figures, None
+    if figures:                 # an incomplete run may have too little to show
         png = args.png or (str(bag / 'ride.png') if bag is not None else None)
     if png:
-        plot_run(png, time_s, series, f'{spec.profile} at {spec.speed_kmh:g} km/h, preset '
-                 f'{spec.preset} (live graph)'
-                 + ('' if result.complete else ' INCOMPLETE'))
+        plot_ride(png, summary.plot_series, f'{spec.profile} at {spec.speed_kmh:g} km/h, '
+                  f'preset {spec.preset} (live graph)'
+                  + ('' if result.complete else ' INCOMPLETE'))
     payload = {'run': spec.describe(), **figures, 'bag': result.bag_path, 'png': png,
                'samples': result.samples, 'real_time_factor': result.real_time_factor,
                'wall_s': result.wall_s, 'stream': result.counters,
@@ -211,13 +227,13 @@ def run(args) -> int:
     return status
 
 
-def outcome_fields(result) -> dict:
+def outcome_fields(result: GraphRun) -> dict:
     """JSON keys that say whether the run is complete and how it kept real time."""
     return {'complete': result.complete, 'incomplete_reason': result.incomplete,
             'completeness': result.completeness, 'real_time_lag': result.lag}
 
 
-def incomplete_message(result) -> str:
+def incomplete_message(result: GraphRun) -> str:
     return (f'afv-ride ride: run incomplete ({result.incomplete}); the figures are of the '
             f'{result.samples} samples received, not of the whole run (exit status '
             f'{EXIT_INCOMPLETE})')

@@ -3,29 +3,39 @@
 Random terrain (``--road-class``, ``--rms-elevation-m``): the speed at which the seat's
 average vertical absorbed power (default 6 W) or its ISO 2631-1 Wk-weighted r.m.s. a_w
 reaches the limit, computed in the frequency domain (exact for a stationary Gaussian road
-and the linear model). Discrete obstacle (``--obstacle-height``): the speed at which the
+and the linear model). Discrete obstacle (``--obstacle-height-m``): the speed at which the
 low-passed peak seat acceleration over a half-round reaches 2.5 g, by time-domain runs.
 Both scan a speed grid and bisect the first crossing to 0.1 km/h
 (:mod:`afv_ride.ride_limits`).
 """
 from __future__ import annotations
 
-from typing import Any
+import argparse
+from typing import TYPE_CHECKING, Any
 
-from afv_ride.cli.common import CliError, add_json_flag, add_preset_option, emit_json, print_table
-from afv_ride.runs import OPTION_NAMES, check_output_file
+from afv_dynamics.settings import ModelSettings
+from afv_interfaces.specs import add_options
+from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json, print_table
+from afv_ride.runs import OPTION_NAMES, check_output_file, settings_from_args
 
-#: Option names of the case fields, for the errors.
+if TYPE_CHECKING:  # the ride-limit core is imported when the subcommand runs
+    from afv_ride.ride_limits import ObstacleCase, RandomRoadCase
+
+#: Option names of the case fields, for the errors (VehicleSpec's seat fields are named as
+#: ModelParams.with_seat names them).
 LABELS = {**OPTION_NAMES, 'lowest_kmh': '--lowest-kmh', 'highest_kmh': '--highest-kmh',
           'step_kmh': '--step-kmh', 'points': '--points',
-          'height_m': '--obstacle-height', 'rms_elevation_m': '--rms-elevation-m',
+          'seat_stiffness': OPTION_NAMES['seat_stiffness_n_per_m'],
+          'seat_damping': OPTION_NAMES['seat_damping_n_s_per_m'],
+          'seat_x': OPTION_NAMES['seat_x_m'],
+          'height_m': '--obstacle-height-m', 'rms_elevation_m': '--rms-elevation-m',
           'criterion': '--criterion', 'cutoff_hz': '--lowpass-hz', 'order': '--lowpass-order'}
 DEFAULT_ROAD_CLASS = 'D'
 OBSTACLE_ONLY = (('lowpass_hz', '--lowpass-hz'), ('lowpass_order', '--lowpass-order'),
                  ('lowpass', '--lowpass'))
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
     parser = sub.add_parser(
         'ride-limit', help="ride-limiting speed: NRMM's 6 W absorbed power on random terrain, "
                            '2.5 g peak over a half-round obstacle',
@@ -33,30 +43,29 @@ def register(sub) -> None:
                     '(--road-class A-H at the class geometric mean, or --rms-elevation-m over '
                     'the ISO 8608 band 0.011-2.83 cycles/m): absorbed power (default 6 W) or '
                     'ISO 2631-1 Wk-weighted r.m.s. a_w, in the frequency domain. Half-round '
-                    'obstacle (--obstacle-height): peak seat acceleration low-passed at 30 Hz '
+                    'obstacle (--obstacle-height-m): peak seat acceleration low-passed at 30 Hz '
                     '(default 2.5 g), by time-domain runs. The speed grid is scanned, then '
                     'the first crossing bisected to 0.1 km/h; the criterion need not grow '
                     'with speed.')
-    add_preset_option(parser)
+    add_options(parser, ModelSettings)      # --preset, --input-mode, --seat-*: as simulate
     terrain = parser.add_mutually_exclusive_group()
     terrain.add_argument('--road-class', metavar='A-H',
                          help=f'ISO 8608 road class (default {DEFAULT_ROAD_CLASS})')
     terrain.add_argument('--rms-elevation-m', type=float, metavar='R',
                          help='road r.m.s. elevation over the ISO 8608 band (m; w = 2)')
-    terrain.add_argument('--obstacle-height', type=float, metavar='H',
+    terrain.add_argument('--obstacle-height-m', type=float, metavar='H',
                          help='half-round obstacle of height (= radius) H (m)')
     parser.add_argument('--criterion', metavar='NAME[:LIMIT]',
                         help='absorbed-power[:W] (default on random terrain, 6 W), aw[:m/s2] '
                              '(default 0.8), peak-g[:g] (obstacle, default 2.5 g)')
-    parser.add_argument('--lowest-kmh', type=float, default=5.0, help='lowest speed (km/h)')
-    parser.add_argument('--highest-kmh', type=float, default=80.0,
+    # The scan's defaults are SpeedScan's own (one source).
+    from afv_ride.ride_limits import SpeedScan
+    parser.add_argument('--lowest-kmh', type=float, default=SpeedScan.lowest_kmh,
+                        help='lowest speed (km/h)')
+    parser.add_argument('--highest-kmh', type=float, default=SpeedScan.highest_kmh,
                         help='highest speed of the scan (km/h)')
-    parser.add_argument('--step-kmh', type=float, default=5.0, help='scan step (km/h)')
-    parser.add_argument('--input-mode', default='full', choices=('full', 'paper'),
-                        help="'paper': the printed B (no track-pad damper forcing, ERRATA 2)")
-    parser.add_argument('--seat-x', type=float, help='seat position Xp ahead of the c.g. (m)')
-    parser.add_argument('--seat-stiffness', type=float, help='seat suspension Kp (N/m)')
-    parser.add_argument('--seat-damping', type=float, help='seat suspension Cp (N s/m)')
+    parser.add_argument('--step-kmh', type=float, default=SpeedScan.step_kmh,
+                        help='scan step (km/h)')
     parser.add_argument('--points', type=int,
                         help='random terrain: spatial frequencies of the integration grid '
                              '(default 2000)')
@@ -72,7 +81,7 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def build_case(args):
+def build_case(args: argparse.Namespace) -> RandomRoadCase | ObstacleCase:
     """The case the options describe, validated (errors name the options)."""
     from afv_ride.ride_limits import (
         ObstacleCase,
@@ -86,25 +95,25 @@ def build_case(args):
     from afv_ride.ride_limits.random_road import DEFAULT_POINTS
     from afv_terrain.profiles.iso8608 import ROAD_CLASSES
 
-    vehicle = VehicleSpec(preset=args.preset, input_mode=args.input_mode,
-                          seat_stiffness=args.seat_stiffness, seat_damping=args.seat_damping,
-                          seat_x=args.seat_x)
+    model = settings_from_args(ModelSettings, args)
+    vehicle = VehicleSpec(preset=model.preset, input_mode=model.input_mode,
+                          seat_stiffness=model.seat_stiffness_n_per_m,
+                          seat_damping=model.seat_damping_n_s_per_m, seat_x=model.seat_x_m)
     scan = SpeedScan(args.lowest_kmh, args.highest_kmh, args.step_kmh)
-    if args.obstacle_height is not None:
+    if args.obstacle_height_m is not None:
         if args.points is not None:
             raise CliError('--points: applies to random terrain (--road-class, '
-                           '--rms-elevation-m), not to --obstacle-height')
+                           '--rms-elevation-m), not to --obstacle-height-m')
         criterion = parse_criterion(args.criterion or 'peak-g')
-        peak_filter = PeakFilter(
-            cutoff_hz=30.0 if args.lowpass_hz is None else args.lowpass_hz,
-            order=4 if args.lowpass_order is None else args.lowpass_order,
-            zero_phase=args.lowpass != 'causal')
-        case = ObstacleCase(vehicle=vehicle, height_m=args.obstacle_height,
+        given = {'cutoff_hz': args.lowpass_hz, 'order': args.lowpass_order}
+        peak_filter = PeakFilter(**{k: v for k, v in given.items() if v is not None},
+                                 zero_phase=args.lowpass != 'causal')
+        case = ObstacleCase(vehicle=vehicle, height_m=args.obstacle_height_m,
                             criterion=criterion, scan=scan, peak_filter=peak_filter)
         return case.validate(LABELS)
     for attribute, option in OBSTACLE_ONLY:
         if getattr(args, attribute) is not None:
-            raise CliError(f'{option}: applies to --obstacle-height, not to random terrain')
+            raise CliError(f'{option}: applies to --obstacle-height-m, not to random terrain')
     if args.rms_elevation_m is not None:
         road = RandomRoad.from_rms(args.rms_elevation_m, label='--rms-elevation-m')
     else:
@@ -119,7 +128,7 @@ def build_case(args):
     return case.validate(LABELS)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from afv_ride.ride_limits import ride_limit
 
     case = build_case(args)
@@ -171,8 +180,8 @@ def print_text(payload: dict[str, Any]) -> None:
     scan = payload['scan']
     limit = criterion['limit']
     if case['terrain'] == 'obstacle':
-        header = ['speed km/h', f'peak {unit}', 'peak m/s²', 'unfiltered m/s²', 'limit']
-        columns = [scan['value'], scan['peak_m_s2'], scan['unfiltered_peak_m_s2']]
+        header = ['speed km/h', f'peak {unit}', 'low-passed m/s²', 'unfiltered m/s²', 'limit']
+        columns = [scan['value'], scan['lowpass_peak_m_s2'], scan['peak_m_s2']]
         formats = ['{:.3f}', '{:.3f}', '{:.3f}']
     else:
         header = ['speed km/h', 'absorbed power W', 'a_w m/s²', 'r.m.s. m/s²', 'limit']

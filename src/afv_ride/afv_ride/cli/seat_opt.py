@@ -29,6 +29,14 @@ static sag (m_occupant + m_seat) g / Kp of the seat suspension, imposed as the l
 Kp >= (m_occupant + m_seat) g / limit; ``--travel-limit-m`` bounds the dynamic seat-to-floor
 stroke. The cushion sag m_occupant g / Kth is reported, not limited.
 
+``ride-limit`` (:mod:`afv_ride.ride_limits.seat_design`; its settings are
+:class:`~afv_ride.ride_limits.seat_settings.RideLimitRequest`, outside the node's
+``REQUEST_TYPES``, since afv_seat_opt may not import the ride-limit code): the seat
+suspension Kp, Cp that maximise the ride-limiting speed on a random road (``--road-class``
+or ``--rms-elevation-m``, one or the other; ``--criterion``) under the same two limits, the
+travel taken at the riding speed; it reports both seats' speeds, ``reached`` flags and limit
+values.
+
 On a terminal (stdout and stderr both TTYs, no ``--json``) a progress bar on stderr shows
 the evaluations, the stage, the generations and the best objective so far.
 """
@@ -39,10 +47,12 @@ import inspect
 import math
 import sys
 import time
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TextIO
 
-from afv_interfaces.specs import add_options, from_options
-from afv_ride.cli.common import add_json_flag, emit_json, print_table
+from afv_interfaces.specs import add_options, fields, from_options
+from afv_ride.cli.common import Subparsers, add_json_flag, emit_json, print_table
+from afv_ride.ride_limits.seat_settings import AFV_RIDE_REQUEST_TYPES, RideLimitRequest
 from afv_seat_opt.settings import REQUEST_TYPES
 
 DESCRIPTION = (
@@ -50,12 +60,14 @@ DESCRIPTION = (
     'invariant-ga: eqs 18-23 by pymoo GA on log10 F + least-squares polish, beside\n'
     '  the paper point (ERRATA 10).\n'
     'comfort: Kp, Cp (and Kth, Cth) minimising the Wk-weighted r.m.s. of the 14-dof\n'
-    '  model under a seat-travel limit and a static-sag limit.\n\n'
+    '  model under a seat-travel limit and a static-sag limit.\n'
+    'ride-limit: Kp, Cp maximising the ride-limiting speed (NRMM 6 W absorbed power)\n'
+    '  on an ISO 8608 random road, under the same travel and static-sag limits.\n\n'
     'Ks, Cs of the result (N/m, N s/m):\n'
     '  invariant methods: the 2-dof Ks, Cs of the paper = the CUSHION\n'
     '    (thigh/pelvis-to-seat, ERRATA 11), also cushion_stiffness, cushion_damping;\n'
-    '  comfort: the optimised SEAT SUSPENSION Kp, Cp (= seat_stiffness, seat_damping,\n'
-    '    Kp, Cp); the cushion is under cushion_stiffness, cushion_damping.\n\n'
+    '  comfort, ride-limit: the optimised SEAT SUSPENSION Kp, Cp (= seat_stiffness,\n'
+    '    seat_damping, Kp, Cp); the cushion is under cushion_stiffness, cushion_damping.\n\n'
     "Run 'afv-ride seat-opt METHOD --help' for the options of one method.")
 
 PNG_HELP = {
@@ -63,28 +75,41 @@ PNG_HELP = {
                '(Figs 8(a) and 9); a PSD on iso8608. With --pareto the same FILE gets a '
                'second panel below: the front, a_w vs travel, with the nominal seat, the '
                'chosen optimum and the travel limit marked',
+    'ride-limit': 'the criterion against speed for the nominal and the optimised seat, with '
+                  'the limit and both ride-limiting speeds',
 }
+#: Options of ride-limit that name the road: one or the other (as afv-ride ride-limit).
+RIDE_LIMIT_ROAD_OPTIONS = ('road_class', 'rms_elevation_m')
 PNG_DEFAULT_HELP = ('before/after plot of the 2-dof seat acceleration, nominal vs optimised '
                     '(Figs 8(a) and 9)')
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
     p = sub.add_parser(
         'seat-opt', help='optimise the seat suspension (paper methods 1 and 2, comfort)',
         formatter_class=argparse.RawDescriptionHelpFormatter, description=DESCRIPTION)
     methods = p.add_subparsers(dest='method', metavar='METHOD', title='methods')
     methods.required = True
-    for method, cls in REQUEST_TYPES.items():
+    for method, cls in {**REQUEST_TYPES, **AFV_RIDE_REQUEST_TYPES}.items():
         m = methods.add_parser(method, help=cls.summary,
                                description=inspect.cleandoc(cls.__doc__ or ''),
                                formatter_class=argparse.RawDescriptionHelpFormatter)
-        add_options(m, cls)
+        if method in AFV_RIDE_REQUEST_TYPES:
+            add_options(m.add_mutually_exclusive_group(), cls, names=RIDE_LIMIT_ROAD_OPTIONS)
+            # argparse sees a conflict only for values that are not the default object, and
+            # '--road-class C' parses to the interned 'C' itself: None marks "not given"
+            # (ride_limit_request then keeps the settings' own default).
+            m.set_defaults(**dict.fromkeys(RIDE_LIMIT_ROAD_OPTIONS))
+            add_options(m, cls, skip=RIDE_LIMIT_ROAD_OPTIONS)
+        else:
+            add_options(m, cls)
         m.add_argument('--png', metavar='FILE', help=PNG_HELP.get(method, PNG_DEFAULT_HELP))
         add_json_flag(m)
         m.set_defaults(func=run, request_type=cls)
 
 
-def progress_bar_wanted(args, stdout=None, stderr=None) -> bool:
+def progress_bar_wanted(args: argparse.Namespace, stdout: TextIO | None = None,
+                        stderr: TextIO | None = None) -> bool:
     """A progress bar only for a person at a terminal: stdout and stderr TTYs, no --json."""
     streams = (sys.stdout if stdout is None else stdout, sys.stderr if stderr is None else stderr)
     return not args.json and all(getattr(s, 'isatty', lambda: False)() for s in streams)
@@ -95,7 +120,8 @@ class ProgressBar:
     ``interval_s`` of ``clock``, and at the end).
     """
 
-    def __init__(self, method: str, stream, interval_s: float = 0.1, clock=time.monotonic):
+    def __init__(self, method: str, stream: TextIO, interval_s: float = 0.1,
+                 clock: Callable[[], float] = time.monotonic) -> None:
         from tqdm import tqdm
         self._bar = tqdm(desc=f'seat-opt {method}', unit=' evaluations', file=stream,
                          leave=False, dynamic_ncols=True)
@@ -121,7 +147,9 @@ class ProgressBar:
         self._bar.close()
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
+    if args.request_type.method in AFV_RIDE_REQUEST_TYPES:
+        return run_ride_limit(args)
     from afv_seat_opt.progress import Monitor
     from afv_seat_opt.requests import run_request
     request = from_options(args.request_type, args)
@@ -144,6 +172,12 @@ def run(args) -> int:
     return 0
 
 
+#: Figures of a before/after block (SignalFigures keys) and their column titles.
+_BEFORE_AFTER_COLUMNS = (('peak_m_s2', 'peak'), ('rms_m_s2', 'r.m.s.'),
+                         ('weighted_rms_m_s2', 'Wk r.m.s.'), ('vdv_m_s1_75', 'VDV'),
+                         ('absorbed_power_w', 'abs. power W'))
+
+
 def _print_before_after(result: dict, plot_line: bool = True) -> None:
     block = result['before_after']
     preset = ('preset: not used (track applied directly)' if block.get('base') == 'track'
@@ -152,12 +186,13 @@ def _print_before_after(result: dict, plot_line: bool = True) -> None:
              f"{block['model']}" + (f", base {block['base']}" if block.get('base') else ''))
     print(f"before/after ({block['quantity']}, m/s^2): {where}")
     gain = block['improvement_percent']
-    rows = [[label] + [f'{fig[k]:.4g}' for k in ('peak', 'rms', 'weighted_rms')]
+    columns = [(key, title) for key, title in _BEFORE_AFTER_COLUMNS if key in gain]
+    rows = [[label] + [f'{fig[k]:.4g}' for k, _ in columns]
             for label, fig in zip(block['labels'], (block['nominal'], block['optimised']),
                                   strict=True)]
     rows.append(['improvement %'] + [('-' if gain[k] is None else f'{gain[k]:.1f}')
-                                     for k in ('peak', 'rms', 'weighted_rms')])
-    print_table(rows, ['', 'peak', 'r.m.s.', 'Wk r.m.s.'])
+                                     for k, _ in columns])
+    print_table(rows, [''] + [title for _, title in columns])
     if plot_line and result.get('png'):
         print(f"plot: {result['png']}")
 
@@ -180,9 +215,9 @@ def _print(result: dict) -> None:
             r = comp[name]
             rows.append([name] + [f'{r[k]:.6g}' for k in ('ms', 'mt', 'Cs', 'Ks', 'Kt')]
                         + [f"{r['objective']:.3e}",
-                           f"{r['response']['seat']['peak']:.3f}",
-                           f"{r['response']['seat']['weighted_rms']:.3f}",
-                           f"{r['response']['occupant']['weighted_rms']:.3f}"])
+                           f"{r['response']['seat']['peak_m_s2']:.3f}",
+                           f"{r['response']['seat']['weighted_rms_m_s2']:.3f}",
+                           f"{r['response']['occupant']['weighted_rms_m_s2']:.3f}"])
         print_table(rows, ['point', 'ms', 'mt', 'Cs', 'Ks', 'Kt', 'F', 'seat peak',
                            'seat a_w', 'occupant a_w'])
         print(f"{result['algorithm']} seed {result['seed']}: {result['n_generations']} "
@@ -250,7 +285,7 @@ def _print_comfort(result: dict) -> None:
               + '. Relax --travel-limit-m/--static-sag-limit-m or widen the bounds.')
     nom = result['nominal']
     rows = [['nominal', f"{nom['seat_stiffness']:.0f}", f"{nom['seat_damping']:.0f}",
-             f"{nom['figures']['weighted_rms']:.4f}", f"{nom['figures']['travel']:.4f}",
+             f"{nom['figures']['weighted_rms_m_s2']:.4f}", f"{nom['figures']['travel']:.4f}",
              f"{nom['static_sag_m']['seat_suspension']:.4f}"],
             ['optimum' + ('' if result['feasible'] else ' (INFEASIBLE)'),
              f"{result['Kp']:.0f}", f"{result['Cp']:.0f}",
@@ -277,7 +312,7 @@ def _print_comfort(result: dict) -> None:
         print(f"Pareto front (NSGA-II, a_w against travel, sorted by travel, "
               f"{len(result['pareto'])} points):")
         rows = [[str(n)] + [f'{p[v]:.0f}' for v in variables]
-                + [f"{p['weighted_rms']:.4f}", f"{p['travel']:.4f}",
+                + [f"{p['weighted_rms_m_s2']:.4f}", f"{p['travel']:.4f}",
                    'yes' if p['travel'] <= result['travel_limit_m'] else 'no']
                 for n, p in enumerate(result['pareto'], 1)]
         units = {v: 'N/m' if v.endswith('stiffness') else 'N s/m' for v in variables}
@@ -286,3 +321,130 @@ def _print_comfort(result: dict) -> None:
     if result.get('png'):
         print(f"plot: {result['png']}"
               + (' (before/after above, Pareto front below)' if result.get('pareto') else ''))
+
+
+# -- ride-limit (its core is afv_ride.ride_limits.seat_design) ------------------------------
+
+def ride_limit_request(args: argparse.Namespace) -> RideLimitRequest:
+    """The settings of ``seat-opt ride-limit``'s options (a road option not given keeps the
+    settings' default).
+    """
+    values = argparse.Namespace(**{name: value for name, value in vars(args).items()
+                                   if not (name in RIDE_LIMIT_ROAD_OPTIONS and value is None)})
+    return from_options(args.request_type, values)
+
+
+def run_ride_limit(args: argparse.Namespace) -> int:
+    """``seat-opt ride-limit``: errors name the options (``--criterion``, ``--highest-kmh``)."""
+    from afv_ride.ride_limits.seat_design import RideLimitSeatProblem, optimise_ride_limit
+    from afv_ride.runs import check_output_file
+    from afv_seat_opt.progress import Monitor
+    request = ride_limit_request(args)
+    labels = {f.name: f.option for f in fields(args.request_type)}
+    problem = RideLimitSeatProblem(request, labels)
+    check_output_file(args.png, '--png')
+    bar = ProgressBar(request.method, sys.stderr) if progress_bar_wanted(args) else None
+    monitor = Monitor(bar)
+    try:
+        result = optimise_ride_limit(problem, monitor=monitor)
+        monitor.finish(result['objective'])
+    finally:
+        if bar is not None:
+            bar.close()
+    result['png'] = args.png
+    if args.png:
+        _plot_ride_limit(args.png, result)
+    if args.json:
+        emit_json(result)
+        return 0
+    _print_ride_limit(result)
+    return 0
+
+
+def _speed_text(seat: dict) -> str:
+    if seat['reached']:
+        return f"{seat['ride_limiting_speed_kmh']:.1f}"
+    return ('> ' if seat['outcome'] == 'not_reached' else '< ') + f"{seat['riding_speed_kmh']:g}"
+
+
+def _print_ride_limit(result: dict) -> None:
+    from afv_ride.cli.ride_limit import terrain_text
+    criterion = result['criterion']
+    sag_limit = result['static_sag_limit_m']
+    print(f"ride-limit: maximise the ride-limiting speed ({criterion['text']}, "
+          f"{criterion['quantity']}) on {terrain_text(result['road'])}; preset "
+          f"{result['preset']}; travel limit {result['travel_limit_m']:g} m ({result['travel']}), "
+          'static sag limit ' + (f'{sag_limit:g} m' if sag_limit else 'off'))
+    if not result['feasible']:
+        c = result['constraints']
+        print(f"WARNING: no feasible seat within the bounds: the optimum below breaks the "
+              f"travel limit ({c['travel_m']:.4g} m > {c['travel_limit_m']:.4g} m at "
+              f"{c['travel_speed_kmh']:.1f} km/h). Relax --travel-limit-m or widen the bounds.")
+    unit = criterion['unit']
+    rows = []
+    for label, seat in (('nominal', result['nominal']), ('optimum', result['optimum'])):
+        c = seat['constraints']
+        rows.append([label + ('' if seat['feasible'] else ' (INFEASIBLE)'),
+                     f"{seat['seat_stiffness']:.0f}", f"{seat['seat_damping']:.0f}",
+                     _speed_text(seat), 'yes' if seat['reached'] else 'no',
+                     f"{seat['absorbed_power_w']:.4g}", f"{c['travel_m']:.4f}",
+                     f"{c['static_sag_m']:.4f}"])
+    print_table(rows, ['seat suspension', 'Ks = Kp N/m', 'Cs = Cp N s/m',
+                       'ride-limiting speed km/h', 'reached', 'absorbed power W', 'travel m',
+                       'static sag m'])
+    print(f"absorbed power, travel: at the riding speed (the ride-limiting speed; the top of "
+          f"the scan, {result['scan_settings']['highest_kmh']:g} km/h, when not reached)")
+    for label in ('nominal', 'optimum'):
+        seat = result[label]
+        if not seat['reached']:
+            print(f"{label}: {seat['reason']}")
+    info = result['bounds_info']
+    if info['seat_stiffness_lower_bound'] is not None and info['static_sag_min_seat_stiffness']:
+        print(f"Kp lower bound in force: {info['seat_stiffness_lower_bound']} (Kp >= "
+              f"{info['static_sag_min_seat_stiffness']:.0f} N/m from the static sag limit)")
+    print(f"optimum on a bound (within {100 * result['active_bounds_tolerance']:g} % of the "
+          f"log10 width of the box): {_on_bounds(result)}")
+    line = (f"ride-limiting speed ({criterion['text']} {unit}): "
+            f"{_speed_text(result['nominal'])} -> {_speed_text(result['optimum'])} km/h")
+    if result['improvement_kmh'] is not None:
+        line += (f" ({result['improvement_kmh']:+.1f} km/h, "
+                 f"{result['improvement_percent']:+.1f} %)")
+    else:
+        line += (' (a limit outside the scan has no speed to compare; seats that do not reach '
+                 'it are ranked by their margin to it)')
+    print(line)
+    if result.get('png'):
+        print(f"plot: {result['png']}")
+
+
+def _plot_ride_limit(path: str, result: dict) -> None:
+    """PNG: the criterion against speed for both seats, the limit and the limiting speeds."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    from afv_ride.cli.ride_limit import terrain_text
+    criterion = result['criterion']
+    fig, ax = plt.subplots(figsize=(8, 4.8))
+    for label, colour in (('nominal', 'tab:blue'), ('optimum', 'tab:green')):
+        seat = result[label]
+        ax.plot(seat['scan']['speed_kmh'], seat['scan']['value'], 'o-', lw=1.2, ms=3,
+                color=colour, label=f"{label}: Kp {seat['seat_stiffness']:.0f} N/m, Cp "
+                                    f"{seat['seat_damping']:.0f} N s/m")
+        if seat['reached']:
+            ax.axvline(seat['ride_limiting_speed_kmh'], color=colour, lw=1.0, ls=':',
+                       label=f"{label}: {seat['ride_limiting_speed_kmh']:.1f} km/h")
+    ax.axhline(criterion['limit'], color='tab:red', lw=1.0, ls='--',
+               label=f"limit {criterion['limit']:g} {criterion['unit']}")
+    ax.set_xlabel('speed (km/h)')
+    ax.set_ylabel(f"{criterion['quantity']} ({criterion['unit']})")
+    ax.set_title(f"seat for the ride limit: {terrain_text(result['road']).split(',')[0]}, "
+                 f"preset {result['preset']}", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    # the crossings matter, not how far above the limit the fastest speeds go
+    top = max(max(result[label]['scan']['value']) for label in ('nominal', 'optimum'))
+    ax.set_ylim(0, min(top * 1.05, 4 * criterion['limit']))
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,7 +1,9 @@
 """``afv-ride simulate``: offline batch run of the model core on a road."""
 from __future__ import annotations
 
-from afv_ride.cli.common import add_json_flag, add_preset_option, emit_json, print_table
+import argparse
+
+from afv_ride.cli.common import Subparsers, add_json_flag, emit_json, print_table
 from afv_ride.runs import (
     FIGURE_HEADER,
     add_run_options,
@@ -14,20 +16,19 @@ from afv_ride.runs import (
 )
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
     parser = sub.add_parser(
         'simulate', help='offline batch run of the 14-dof model on a road (no ROS)',
         description='Simulate the vehicle-occupant model on a road profile with the exact '
                     '(matrix-exponential, first-order-hold) batch stepper and report the seat '
                     'and head vertical acceleration: peak, r.m.s. and ISO 2631-1 Wk figures.')
-    add_preset_option(parser)
-    add_run_options(parser)
+    add_run_options(parser)      # --preset and the model options too
     parser.add_argument('--png', help='save seat and head acceleration vs time to this PNG')
     add_json_flag(parser)
     parser.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     spec = spec_from_args(args, batch=True)
     check_output_file(args.png, '--png')
     inputs, result = run_offline(spec)

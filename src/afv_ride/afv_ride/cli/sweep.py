@@ -9,13 +9,14 @@ Parquet table (a row per case) and a mobility map PNG in ``--out``. Cases alread
 """
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
-from afv_ride.cli.common import CliError, add_json_flag, emit_json
+from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json
 
 
-def register(sub) -> None:
+def register(sub: Subparsers) -> None:
     parser = sub.add_parser(
         'sweep', help='run a campaign (grid of cases: figures and ride-limiting speeds) on '
                       'a local Dask cluster, a Dask scheduler or serially; resumable',
@@ -34,7 +35,7 @@ def register(sub) -> None:
     where.add_argument('--scheduler', metavar='tcp://HOST:PORT',
                        help='send the cases to this running Dask scheduler (same package '
                             'versions on its workers; plain TCP, no authentication: tunnel it)')
-    parser.add_argument('--connect-timeout', type=float, default=10.0, metavar='S',
+    parser.add_argument('--connect-timeout-s', type=float, default=10.0, metavar='S',
                         help='--scheduler: how long to try to reach it (s, default 10)')
     parser.add_argument('--workers', type=int, metavar='N',
                         help='local cluster: worker processes (default: one per core)')
@@ -48,7 +49,7 @@ def register(sub) -> None:
     parser.set_defaults(func=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from afv_ride.campaigns import LOCAL, MAP, SERIAL, load_campaign, run_campaign
     from afv_ride.campaigns.execute import check_scheduler
     from afv_ride.campaigns.mobility_map import plot_mobility_map
@@ -63,8 +64,9 @@ def run(args) -> int:
         raise CliError(f'--batch-size: expected an integer >= 1, got {args.batch_size}')
     if args.scheduler:
         check_scheduler(args.scheduler)
-    if not args.connect_timeout > 0:
-        raise CliError(f'--connect-timeout: expected a time > 0 s, got {args.connect_timeout:g}')
+    if not args.connect_timeout_s > 0:
+        raise CliError(f'--connect-timeout-s: expected a time > 0 s, got '
+                       f'{args.connect_timeout_s:g}')
     campaign = load_campaign(args.campaign, batch_size=args.batch_size)
     out = Path(args.out) if args.out else Path(Path(args.campaign).stem + '.sweep')
     png = args.png or str(out / MAP)
@@ -74,7 +76,7 @@ def run(args) -> int:
     try:
         outcome = run_campaign(campaign, str(out), executor, args.workers,
                                progress=False if args.no_progress or args.json else None,
-                               connect_timeout_s=args.connect_timeout)
+                               connect_timeout_s=args.connect_timeout_s)
     except KeyboardInterrupt:
         print(f'afv-ride sweep: interrupted; the finished batches are kept in {out / "parts"}: '
               'run the same command again to resume', file=sys.stderr)

@@ -6,8 +6,8 @@
 * :func:`shared_clock`: stamps are one clock only when the sources say so (one bag or file,
   one graph run); otherwise the first samples are lined up and the content aligns.
 * :func:`estimate_lag` (cross-correlation of the whole records, parabolic sub-sample peak,
-  peak correlation and ratio to the next-best peak), :func:`signal_figures` (r.m.s., peak,
-  crest factor, ISO 2631-1 a_w, VDV, MTVV), :func:`save_comparison_png`.
+  peak correlation and ratio to the next-best peak), :func:`save_comparison_png`.
+* The figures of each signal are :class:`afv_dynamics.comfort.SignalFigures`.
 """
 from afv_ride.compare.alignment import (
     MIN_PEAK_CORRELATION,
@@ -24,7 +24,6 @@ from afv_ride.compare.comparison import (
     shared_clock,
 )
 from afv_ride.compare.errors import CompareError, SignalSourceError
-from afv_ride.compare.figures import SignalFigures, signal_figures
 from afv_ride.compare.plot import save_comparison_png
 from afv_ride.compare.result import ComparisonResult, PowerSpectra, SignalSummary
 from afv_ride.compare.sensor import apply_highpass
@@ -44,9 +43,8 @@ from afv_ride.compare.sources import (
 __all__ = [
     'DAQ_SEAT_TOPIC', 'MAX_ACCELERATION_M_S2', 'MIN_PEAK_CORRELATION', 'MIN_PEAK_RATIO',
     'RUN_ID_KEY', 'SIMULATION_SEAT_TOPIC', 'STAMP_MODES', 'AccelerationSignal', 'CompareError',
-    'ComparisonResult', 'LagEstimate', 'PowerSpectra', 'SignalFigures', 'SignalSourceError',
+    'ComparisonResult', 'LagEstimate', 'PowerSpectra', 'SignalSourceError',
     'SignalSummary', 'apply_highpass', 'bag_clock', 'compare_signals', 'compare_sources',
     'estimate_lag', 'is_bag', 'load_signal', 'parabolic_offset', 'pick_imu_topic',
     'read_bag_signal', 'read_text_signal', 'save_comparison_png', 'shared_clock',
-    'signal_figures',
 ]

@@ -58,8 +58,8 @@ class LagEstimate:
     def _doubt(self, max_lag_s: float | None) -> str | None:
         if self.at_search_limit:
             limit = f' (+/-{max_lag_s:g} s)' if max_lag_s is not None else ''
-            return (f'the correlation peak lies on the --max-lag limit{limit}: the true lag '
-                    'may be outside; widen --max-lag')
+            return (f'the correlation peak lies on the --max-lag-s limit{limit}: the true lag '
+                    'may be outside; widen --max-lag-s')
         if not self.peak_correlation >= MIN_PEAK_CORRELATION:
             return (f'peak correlation {self.peak_correlation:.4f} is below '
                     f'{MIN_PEAK_CORRELATION:g}: A and B hardly correlate at any lag searched '
@@ -69,7 +69,7 @@ class LagEstimate:
                      else f' at lag {self.next_peak_lag_s * 1e3:+.1f} ms')
             return (f'the next-best correlation peak{where} is {1 / self.peak_ratio:.2f} of '
                     f'the best (ratio {self.peak_ratio:.3g} < {MIN_PEAK_RATIO:g}): the '
-                    'alignment is ambiguous (a periodic signal?); give --max-lag or --stamps')
+                    'alignment is ambiguous (a periodic signal?); give --max-lag-s or --stamps')
         return None
 
 
@@ -139,7 +139,7 @@ def estimate_lag(a: np.ndarray, b: np.ndarray, rate: float, max_lag_s: float | N
     window = np.flatnonzero(searched)
     if window.size == 0:
         raise CompareError(f'lag estimate: no lag within +/-{max_lag_s:g} s leaves '
-                           f'{MIN_OVERLAP_SAMPLES} samples in common; widen --max-lag')
+                           f'{MIN_OVERLAP_SAMPLES} samples in common; widen --max-lag-s')
     index = int(window[np.argmax(correlation[window])])
     offset = 0.0
     if window[0] < index < window[-1]:

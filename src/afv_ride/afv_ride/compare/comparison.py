@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 from scipy import signal
 
+from afv_dynamics.comfort import signal_figures
 from afv_ride.compare.alignment import LagEstimate, estimate_lag
 from afv_ride.compare.errors import CompareError
-from afv_ride.compare.figures import signal_figures
 from afv_ride.compare.resampling import UniformSeries, common_grid
 from afv_ride.compare.result import ComparisonResult, PowerSpectra, SignalSummary
 from afv_ride.compare.sensor import apply_highpass
@@ -190,8 +190,8 @@ def compare_signals(a: AccelerationSignal, b: AccelerationSignal, *, align: bool
     accel_a, accel_b = series_a(grid, shift), series_b(grid)
     figures_a = signal_figures(accel_a, rate, weighting)
     figures_b = signal_figures(accel_b, rate, weighting)
-    ratio = (figures_a.weighted_rms / figures_b.weighted_rms if figures_b.weighted_rms > 0.0
-             else math.nan)
+    ratio = (figures_a.weighted_rms_m_s2 / figures_b.weighted_rms_m_s2
+             if figures_b.weighted_rms_m_s2 > 0.0 else math.nan)
     return ComparisonResult(
         a=_summary(a), b=summary_b, figures_a=figures_a, figures_b=figures_b, rate_hz=rate,
         start_s=float(grid[0]), end_s=float(grid[-1]), stamp_alignment=mode,

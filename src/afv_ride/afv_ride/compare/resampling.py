@@ -72,5 +72,5 @@ def common_grid(start: float, end: float, rate: float, label: str = '') -> np.nd
     if count < 16:
         raise CompareError(f'{label}overlap {start:.6g}..{end:.6g} s holds {max(count, 0)} samples '
                            f'at {rate:g} Hz; expected >= 16 (do the time stamps overlap? '
-                           'try --max-lag or check the sources)')
+                           'try --max-lag-s or check the sources)')
     return start + np.arange(count) / rate

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from afv_ride.compare.figures import SignalFigures
+from afv_dynamics.comfort import SignalFigures
 
 
 @dataclass(frozen=True)

@@ -12,12 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
-from afv_dynamics import names
+from afv_interfaces import names
+from afv_ride.bags import bag_info, read_imu_series
 from afv_ride.compare.errors import SignalSourceError
 
 #: Seat Imu topics of the graph.
-SIMULATION_SEAT_TOPIC = names.SEAT_IMU
-DAQ_SEAT_TOPIC = names.DAQ_IMU
+SIMULATION_SEAT_TOPIC = names.absolute(names.SEAT_IMU)   # as bags record it
+DAQ_SEAT_TOPIC = names.absolute(names.DAQ_IMU)
 IMU_TYPE = 'sensor_msgs/msg/Imu'
 
 #: Header keys (lower case, spaces/dashes as underscores) read as the sample rate in Hz.
@@ -84,7 +85,6 @@ def is_bag(path: str | Path) -> bool:
 
 def pick_imu_topic(bag: str | Path) -> str:
     """The seat Imu topic of ``bag``: the only Imu topic, else the graph's seat topic."""
-    from afv_ride.bags import bag_info
     topics = bag_info(bag).topics
     imu = sorted(t for t, s in topics.items() if s.msgtype == IMU_TYPE)
     if len(imu) == 1:
@@ -114,7 +114,6 @@ def bag_clock(bag: str | Path, custom_data: dict[str, str]) -> str:
 
 def read_bag_signal(bag: str | Path, topic: str | None = None) -> AccelerationSignal:
     """``linear_acceleration.z`` of ``topic`` (default: :func:`pick_imu_topic`), header stamps."""
-    from afv_ride.bags import bag_info, read_imu_series
     topic = topic or pick_imu_topic(bag)
     time, accel = read_imu_series(bag, topic)
     if time.size < 2:
@@ -194,7 +193,8 @@ def read_text_signal(path: str | Path, sample_rate: float | None = None) -> Acce
                 break
     if sample_rate is None or not math.isfinite(sample_rate) or sample_rate <= 0.0:
         raise SignalSourceError(f'{path}: one column of accelerations and no sample rate; expected '
-                                'a header line such as "sample_rate_hz: 100000" or --rate HZ')
+                                'a header line such as "sample_rate_hz: 100000" or '
+                                '--text-rate-hz HZ')
     start = 0.0
     for key in START_KEYS:
         if key in metadata and _first_number(metadata[key]) is not None:

@@ -84,8 +84,8 @@ from pathlib import Path
 import numpy as np
 
 from afv_ride.daq.errors import DaqFileError, DaqWarning
+from afv_ride.daq.options import DEFAULT_BLOCK_LINES
 
-DEFAULT_BLOCK_LINES = 100_000
 QUOTE_LIMIT = 80            # characters of a line or value quoted in a message
 #: bytes of text per chunk of the fast parser (a chunk ends at a line end)
 FAST_BLOCK_BYTES = 1 << 20
@@ -661,7 +661,7 @@ def header_time_name(layout: FileLayout) -> str | None:
                            f'{quote(name)}, time in {unit}; the time column must be in seconds: '
                            'convert it, or give the acceleration column and the sample rate '
                            '(value_column and sample_rate_hz; afv-ride daq import --value-column '
-                           'N --rate HZ)')
+                           'N --sample-rate-hz HZ)')
     return None
 
 

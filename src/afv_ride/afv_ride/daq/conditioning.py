@@ -35,6 +35,7 @@ import numpy as np
 from scipy import signal
 
 from afv_ride.daq.errors import DaqError
+from afv_ride.daq.options import ImportOptions
 
 MAX_RATIO_DENOMINATOR = 10_000
 
@@ -44,9 +45,10 @@ class Conditioning:
     """Parameters of the conditioning chain."""
 
     sample_rate_hz: float
-    cutoff_hz: float = 100.0
-    order: int = 4
-    publish_rate_hz: float = 1000.0
+    # the import's defaults, written once (afv_ride.daq.options)
+    cutoff_hz: float = ImportOptions.cutoff_hz
+    order: int = ImportOptions.order
+    publish_rate_hz: float = ImportOptions.publish_rate_hz
     offset: float = 0.0            # subtracted first (m/s^2)
 
     def __post_init__(self) -> None:

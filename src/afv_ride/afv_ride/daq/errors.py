@@ -13,15 +13,24 @@ import (a ``KeyboardInterrupt``, so an uncaught one ends a script as Ctrl-C does
 """
 from __future__ import annotations
 
+import os
+from typing import TYPE_CHECKING
 
-class DaqError(ValueError):
+from afv_interfaces.errors import InputError
+from afv_ride.daq.stopping import signal_name
+
+if TYPE_CHECKING:  # the importer raises these errors (a cycle)
+    from afv_ride.daq.importer import ImportReport
+
+
+class DaqError(InputError):
     """An import option or a recording is not usable."""
 
 
 class DaqFileError(DaqError):
     """A problem at a place in a recording file."""
 
-    def __init__(self, path, line: int | None, problem: str) -> None:
+    def __init__(self, path: str | os.PathLike[str], line: int | None, problem: str) -> None:
         self.path, self.line, self.problem = str(path), line, problem
         where = f'{self.path}, line {line}' if line is not None else self.path
         super().__init__(f'{where}: {problem}')
@@ -30,7 +39,7 @@ class DaqFileError(DaqError):
 class DaqWarning(UserWarning):
     """Something suspicious in a recording that does not stop the import."""
 
-    def __init__(self, path, line: int | None, problem: str) -> None:
+    def __init__(self, path: str | os.PathLike[str], line: int | None, problem: str) -> None:
         self.path, self.line, self.problem = str(path), line, problem
         where = f'{self.path}, line {line}' if line is not None else self.path
         super().__init__(f'{where}: {problem}')
@@ -44,8 +53,8 @@ class ImportInterrupted(KeyboardInterrupt):
     when the signal came before the bag was created (nothing written).
     """
 
-    def __init__(self, source, signal_number: int, report=None) -> None:
-        from afv_ride.daq.stopping import signal_name
+    def __init__(self, source: str | os.PathLike[str], signal_number: int,
+                 report: ImportReport | None = None) -> None:
         self.source, self.signal_number, self.report = str(source), int(signal_number), report
         self.signal_name = signal_name(signal_number)
         if report is None:

@@ -44,7 +44,6 @@ from pathlib import Path
 
 import numpy as np
 
-from afv_dynamics import names
 from afv_ride.bags.completeness import (
     COMPLETE,
     COMPLETENESS_KEY,
@@ -59,11 +58,9 @@ from afv_ride.daq import ascii_file
 from afv_ride.daq.conditioning import Conditioning, condition_blocks, output_length
 from afv_ride.daq.errors import DaqError, DaqFileError, DaqWarning, ImportInterrupted
 from afv_ride.daq.imu_records import ImuRecords
+from afv_ride.daq.options import DAQ_IMU_TOPIC, SEAT_FRAME, ImportOptions  # noqa: F401 - ours too
 from afv_ride.daq.stopping import StopSignals, signal_name
 from afv_ride.daq.units import STANDARD_GRAVITY, normalise_units, scale_to_si
-
-DAQ_IMU_TOPIC = names.DAQ_IMU
-SEAT_FRAME = names.FRAME_SEAT
 
 #: plausible sample rates of a seat-vibration DAQ (outside: error)
 MIN_SAMPLE_RATE_HZ = 10.0
@@ -79,30 +76,6 @@ CONDITION_WORKERS = max(1, min(2, os.cpu_count() or 1))
 #: MCAP chunk of the import's bag: fewer chunk closes than the recorder's 64 KiB (a killed
 #: import is 'unfinished' whatever it loses; this is at most ~1500 messages of it)
 CHUNK_BYTES = 512 * 1024
-
-
-@dataclass
-class ImportOptions:
-    sample_rate_hz: float | None = None       # one-column files: required
-    time_column: bool | None = None           # column 0 is time [s]; None: detect it
-    value_column: int | None = None           # 0-based acceleration column (default: last)
-    units: str = 'm/s2'                       # 'm/s2', 'g' or 'V'
-    sensitivity_mv_per_g: float | None = None # for units 'V'
-    full_scale: float | None = None           # declared sensor range, file units: beyond = error
-    cutoff_hz: float = 100.0
-    order: int = 4
-    publish_rate_hz: float = 1000.0
-    remove_offset: bool = True                # subtract the mean of the whole record
-    sensor: str = ''
-    location: str = 'crew seat (under the seat, stud mounted)'
-    recording_start_ns: int | None = None     # default: the file's modification time
-    jitter_tolerance: float = 0.01            # relative, for time-column files
-    clip_run_length: int = 10
-    topic: str = DAQ_IMU_TOPIC
-    frame_id: str = SEAT_FRAME
-    block_lines: int = ascii_file.DEFAULT_BLOCK_LINES
-    block_samples: int = 1 << 18              # conditioning block (bounds the working memory)
-    progress: bool | None = None              # None: when stderr is a TTY
 
 
 @dataclass

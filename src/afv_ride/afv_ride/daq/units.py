@@ -6,10 +6,10 @@ import math
 import numpy as np
 
 from afv_ride.daq.errors import DaqError
+from afv_ride.daq.options import UNITS
 
 STANDARD_GRAVITY = 9.80665   # m/s^2 per g (CGPM 1901, exact)
 
-UNITS = ('m/s2', 'g', 'V')
 _ALIASES = {'m/s2': 'm/s2', 'm/s^2': 'm/s2', 'mps2': 'm/s2', 'g': 'g', 'v': 'V', 'V': 'V',
             'volt': 'V', 'volts': 'V'}
 

@@ -1,8 +1,8 @@
 """DAQ replay: plays a recording bag (e.g. from ``afv-ride daq import``) into the graph.
 
-Timing: the bag's record (log) times, at ``rate`` x real time on a steady timer;
+Timing: the bag's record (log) times, at ``playback_rate`` x real time on a steady timer;
 or, with ``fast``, as fast as possible on simulation time: the node then publishes
-``/clock`` (``topics.CLOCK_QOS``) with the bag time of each message and is the
+``/clock`` (``CLOCK_QOS``) with the bag time of each message and is the
 graph's clock owner (run the other nodes with ``use_sim_time``; this node itself
 must not). ``start_offset_s`` skips the first seconds, ``loop`` starts again at the
 end. Messages go out in batches on a 2 ms timer, so publish times jitter by a tick;
@@ -11,11 +11,11 @@ the sample times travel in the stamps.
 Without ``restamp`` the serialized messages go out unchanged
 (``Publisher.publish(bytes)``). With it each message that has a header is
 deserialized, its ``header.stamp`` re-based to the graph's clock and serialized
-again, keeping the recording's sample spacing exactly (divided by ``rate``):
+again, keeping the recording's sample spacing exactly (divided by ``playback_rate``):
 
-* real time: ``stamp = T0 + (t_bag - t_first) / rate``, where ``T0`` is the node
+* real time: ``stamp = T0 + (t_bag - t_first) / playback_rate``, where ``T0`` is the node
   clock's ``now()`` when the first message goes out and ``t_first`` the bag time of
-  that message (after ``start_offset_s``). A change of ``rate`` while playing
+  that message (after ``start_offset_s``). A change of ``playback_rate`` while playing
   re-anchors at the current play position, so stamps stay continuous and increasing.
 * ``fast``: ``stamp`` = the ``/clock`` value published for that message.
 
@@ -24,7 +24,7 @@ Loop: pass ``k`` (0, 1, ...) is shifted by ``k * (span + period)`` of bag time,
 the played messages (``span / (count - 1)``; 1 s for a single message). So
 ``/clock`` and restamped stamps keep increasing across the seam, the first message
 of a pass following the last of the previous one by one period (divided by
-``rate``), and real-time pacing continues the same way. Without ``restamp`` the
+``playback_rate``), and real-time pacing continues the same way. Without ``restamp`` the
 messages' own (recorded) stamps repeat on every pass; ``/clock`` still moves
 forward monotonically.
 
@@ -42,7 +42,11 @@ count is checked against the bag's count for those topics (less the messages bef
 normal end of file. A ``start_offset_s`` beyond the bag's last message is refused at
 start (:class:`StartOffsetError`: the executable prints one line and exits 2).
 
-Status: ``diagnostic_msgs/DiagnosticArray`` on ``topics.DAQ_STATUS`` (progress,
+The timing (anchor, rate changes, loop shifts, catch-up, start offset) is a pure scheduler,
+:class:`afv_ride.daq.replay_schedule.ReplaySchedule`; this node reads the bag, asks it at
+each tick which messages go out and with which stamps, and publishes them.
+
+Status: ``diagnostic_msgs/DiagnosticArray`` on ``names.DAQ_STATUS`` (progress,
 end of file; ERROR with the reason for a missing, truncated or corrupt bag, a
 short read, an uninstalled message type, or a graph topic recorded with another
 message type than the graph's, e.g. ``/daq/seat/imu`` not ``sensor_msgs/msg/Imu``).
@@ -53,9 +57,10 @@ from __future__ import annotations
 
 import re
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
+from pathlib import Path
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
@@ -70,7 +75,9 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from afv_dynamics import topics
+from afv_interfaces import names
+from afv_interfaces.messages import diagnostic_array, diagnostic_status
+from afv_interfaces.qos import SIMULATION_CHAIN, qos_for
 from afv_ride.bags import (
     BagError,
     BagInfo,
@@ -80,37 +87,26 @@ from afv_ride.bags import (
     read_messages,
     require_complete,
 )
+from afv_ride.daq.replay_schedule import (  # noqa: F401 - FAST_BATCH: the node's batch
+    FAST_BATCH,
+    Release,
+    ReplaySchedule,
+)
 from afv_ride.nodes.recorder_node import message_class
 
 TICK_S = 0.002              # steady timer period
-FAST_BATCH = 200            # messages per tick in fast mode
-REALTIME_MAX_PER_TICK = 5000
-SINGLE_MESSAGE_PERIOD_NS = 1_000_000_000   # loop period of a one-message bag
 
 #: Message type of each graph topic (docs/ARCHITECTURE.md); a bag that records one of
 #: these topics with another type is refused instead of being published.
-GRAPH_TOPIC_TYPES = {
-    topics.DAQ_IMU: 'sensor_msgs/msg/Imu',
-    topics.SEAT_IMU: 'sensor_msgs/msg/Imu',
-    topics.HEAD_IMU: 'sensor_msgs/msg/Imu',
-    topics.WHEEL_INPUTS: 'sensor_msgs/msg/JointState',
-    topics.BODY_ACCELERATIONS: 'sensor_msgs/msg/JointState',
-    topics.STATE: 'sensor_msgs/msg/JointState',
-    topics.TERRAIN_STATUS: 'diagnostic_msgs/msg/DiagnosticArray',
-    topics.COMFORT: 'diagnostic_msgs/msg/DiagnosticArray',
-    topics.DYNAMICS_DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
-    topics.DAQ_STATUS: 'diagnostic_msgs/msg/DiagnosticArray',
-    topics.SEAT_PARAMETERS: 'std_msgs/msg/String',
-    topics.CLOCK: 'rosgraph_msgs/msg/Clock',
-}
+GRAPH_TOPIC_TYPES = {spec.absolute: spec.type for spec in names.TOPICS}
 
 
 class StartOffsetError(BagError):
     """``start_offset_s`` is beyond the bag's last message: nothing would be played."""
 
 
-def start_offset_error(bag, offset_s: float, info: BagInfo, option: str = 'start_offset_s'
-                       ) -> StartOffsetError | None:
+def start_offset_error(bag: str | Path, offset_s: float, info: BagInfo,
+                       option: str = 'start_offset_s') -> StartOffsetError | None:
     """The refusal of an ``offset_s`` past the last message of ``bag`` (None if it is inside).
 
     The offset counts from the bag's first message; at the span exactly, the last message
@@ -126,7 +122,7 @@ def start_offset_error(bag, offset_s: float, info: BagInfo, option: str = 'start
     return None
 
 
-def topic_list(value) -> list[str]:
+def topic_list(value: str | Sequence[str] | None) -> list[str]:
     """``topics`` as given: a string array, or one string of names split by commas/spaces."""
     if value is None:
         return []
@@ -146,7 +142,7 @@ def unknown_types(info: BagInfo, selected: list[str]) -> list[tuple[str, str]]:
     return unknown
 
 
-def select_topics(bag, info: BagInfo, wanted: list[str], skip_unknown: bool,
+def select_topics(bag: str | Path, info: BagInfo, wanted: list[str], skip_unknown: bool,
                   options: tuple[str, str] = ('topics', 'skip_unknown_types:=true')
                   ) -> tuple[list[str], list[tuple[str, str]]]:
     """The topics to play and those skipped for an uninstalled type; refusals as BagError.
@@ -178,9 +174,9 @@ def publisher_qos(offered: tuple) -> QoSProfile:
     A latched topic (/rosout, a map) stays latched for late subscribers; a transient
     local publisher also serves volatile subscriptions.
     """
-    qos = QoSProfile(history=topics.SIMULATION_CHAIN.history, depth=topics.SIMULATION_CHAIN.depth,
-                     reliability=topics.SIMULATION_CHAIN.reliability,
-                     durability=topics.SIMULATION_CHAIN.durability)
+    qos = QoSProfile(history=SIMULATION_CHAIN.history, depth=SIMULATION_CHAIN.depth,
+                     reliability=SIMULATION_CHAIN.reliability,
+                     durability=SIMULATION_CHAIN.durability)
     if offered and all(getattr(q.durability, 'name', '') == 'TRANSIENT_LOCAL' for q in offered):
         qos.durability = DurabilityPolicy.TRANSIENT_LOCAL
     return qos
@@ -190,12 +186,12 @@ class DaqReplayNode(Node):
     executable = 'daq_replay_node'
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('daq_replay', **kwargs)
+        super().__init__(names.NODE_DAQ_REPLAY, **kwargs)
         self.add_on_set_parameters_callback(self._validate)
         self.declare_parameter('bag_path', '', ParameterDescriptor(
             description='Bag directory to play', read_only=True))
-        self.declare_parameter('rate', 1.0, ParameterDescriptor(
-            description='Playback speed factor (1 = original timing); ignored with fast',
+        self.declare_parameter('playback_rate', 1.0, ParameterDescriptor(
+            description='Playback speed, x real time (1 = original timing); ignored with fast',
             floating_point_range=[FloatingPointRange(from_value=0.01, to_value=1000.0)]))
         self.declare_parameter('fast', False, ParameterDescriptor(
             description='As fast as possible on simulation time; publishes /clock',
@@ -208,7 +204,7 @@ class DaqReplayNode(Node):
                         'keep increasing; recorded stamps repeat)'))
         self.declare_parameter('restamp', False, ParameterDescriptor(
             description='Re-base header.stamp to the graph clock (play start + bag time / '
-                        'rate; the /clock value in fast mode) instead of the recorded one',
+                        'playback_rate; the /clock value in fast mode) instead of the recorded one',
             read_only=True))
         self.declare_parameter('wait_for_subscribers', 0, ParameterDescriptor(
             description='Start only when every replayed topic has this many subscribers',
@@ -227,30 +223,24 @@ class DaqReplayNode(Node):
         self._fast, self._restamp = get('fast'), get('restamp')
         self._offset_ns = int(round(get('start_offset_s') * 1e9))
         self._wait_for = get('wait_for_subscribers')
-        self._rate, self._loop = get('rate'), get('loop')
+        self._loop = get('loop')
+        # the timing; its first_ns (the start offset) is set once the bag is known
+        self._schedule = ReplaySchedule(rate=get('playback_rate'), fast=self._fast)
         self._wanted = topic_list(get('topics'))
         self._skip_unknown = get('skip_unknown_types')
         self.add_post_set_parameters_callback(self._apply)
 
-        self._status_pub = self.create_publisher(DiagnosticArray, topics.DAQ_STATUS, topics.STATUS)
-        self._clock_pub = (self.create_publisher(ClockMsg, topics.CLOCK, topics.CLOCK_QOS)
+        self._status_pub = self.create_publisher(DiagnosticArray, names.DAQ_STATUS,
+                                                 qos_for(names.DAQ_STATUS))
+        self._clock_pub = (self.create_publisher(ClockMsg, names.CLOCK, qos_for(names.CLOCK))
                            if self._fast else None)
         # topic -> (publisher, message class, has a header)
         self._publishers_by_topic: dict[str, tuple[object, type, bool]] = {}
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._messages: Iterator | None = None
         self._pending = None
-        self._first_ns = 0
-        # real-time anchor: (steady ns, effective bag ns, graph stamp ns) of one play position
-        self._anchor: tuple[int, int, int] | None = None
-        self._last_eff_ns: int | None = None      # effective bag time of the last message out
-        self._loop_len_ns: int | None = None      # span + period, known after the first pass
-        self._pass_first_ns: int | None = None
-        self._pass_last_ns: int | None = None
-        self._pass_count = 0
         self.published = 0
         self.total = 0              # messages of the played topics in the bag
-        self.loops = 0
         self.played_topics: list[str] = []
         self.skipped_topics: list[tuple[str, str]] = []    # (topic, type not installed)
         self._skipped_before_offset = 0
@@ -267,6 +257,16 @@ class DaqReplayNode(Node):
             return
         self._tick = self.create_timer(TICK_S, self._on_tick, clock=self._steady)
         self._status_timer = self.create_timer(0.5, self._publish_status, clock=self._steady)
+
+    @property
+    def loops(self) -> int:
+        """Passes completed so far (``loop``)."""
+        return self._schedule.loops
+
+    @property
+    def rate(self) -> float:
+        """The playback speed factor in force."""
+        return self._schedule.rate
 
     # --- parameters -------------------------------------------------------
     def _validate(self, params: list[Parameter]) -> SetParametersResult:
@@ -287,8 +287,10 @@ class DaqReplayNode(Node):
 
     def _apply(self, params: list[Parameter]) -> None:
         for p in params:
-            if p.name == 'rate':
-                self._rebase(p.value)
+            if p.name == 'playback_rate':
+                # re-anchored at the play position, not beyond the message waiting
+                self._schedule.set_rate(p.value, self._steady.now().nanoseconds,
+                                        None if self._pending is None else self._pending[2])
             elif p.name == 'loop':
                 self._loop = p.value
 
@@ -309,7 +311,7 @@ class DaqReplayNode(Node):
         refusal = start_offset_error(self.bag_path, self._offset_ns * 1e-9, info)
         if refusal is not None:
             raise refusal          # one line from the runner (exit 2), not a log line too
-        self._first_ns = info.start_ns + self._offset_ns
+        self._schedule.first_ns = info.start_ns + self._offset_ns
         selected, self.skipped_topics = select_topics(self.bag_path, info, self._wanted,
                                                       self._skip_unknown)
         if self.skipped_topics:
@@ -330,21 +332,23 @@ class DaqReplayNode(Node):
             cls = classes[topic]
             summary = info.topics[topic]
             has_header = 'header' in cls.get_fields_and_field_types()
-            qos = (topics.SIMULATION_CHAIN if topic in GRAPH_TOPIC_TYPES
+            qos = (SIMULATION_CHAIN if topic in GRAPH_TOPIC_TYPES
                    else publisher_qos(summary.offered_qos))
-            self._publishers_by_topic[topic] = (self.create_publisher(cls, topic, qos), cls,
+            # A graph topic goes out under its name in the table (relative: in this node's
+            # namespace, as the live graph's would); any other as the bag names it.
+            name = names.topic(topic).name if topic in GRAPH_TOPIC_TYPES else topic
+            self._publishers_by_topic[topic] = (self.create_publisher(cls, name, qos), cls,
                                                 has_header)
             self.total += summary.message_count
         self.played_topics = selected
         self.get_logger().info(f'replaying {self.bag_path}: {self.total} messages on '
                                f'{", ".join(selected)}'
                                + (' (fast, publishing /clock)' if self._fast else
-                                  f' at {self._rate:g}x'))
+                                  f' at {self._schedule.rate:g}x'))
 
     def _open_stream(self) -> None:
         self._messages = iter(read_messages(self.bag_path, self.played_topics))
         self._pending = None
-        self._pass_count = 0
         self._skipped_before_offset = 0
 
     def _next(self):
@@ -356,33 +360,12 @@ class DaqReplayNode(Node):
                 raise
             except Exception as exc:    # noqa: BLE001 - rosbags raises many kinds on bad data
                 raise BagTruncatedError(
-                    f'bag {self.bag_path}: reading failed after {self._pass_count} messages of '
+                    f'bag {self.bag_path}: reading failed after '
+                    f'{self._schedule.pass_released} messages of '
                     f'pass {self.loops}: {type(exc).__name__}: {exc}') from None
-            if item is None or item[2] >= self._first_ns:
+            if item is None or self._schedule.in_play(item[2]):
                 return item
             self._skipped_before_offset += 1
-
-    def _effective_ns(self, t_ns: int) -> int:
-        """Bag time shifted by the loops played so far (monotonic over the loops)."""
-        return t_ns + self.loops * self._loop_len_ns if self.loops else t_ns
-
-    def _scaled(self, bag_delta_ns: int, rate: float | None = None) -> int:
-        return int(round(bag_delta_ns / (rate or self._rate)))
-
-    def _rebase(self, rate: float) -> None:
-        """New ``rate``: re-anchor the timing and the stamps at the current play position."""
-        old = self._rate
-        self._rate = rate
-        if self._anchor is None or self._fast:    # fast: no pacing, stamps are bag times
-            return
-        steady0, bag0, stamp0 = self._anchor
-        position = bag0 + int(round((self._steady.now().nanoseconds - steady0) * old))
-        if self._pending is not None:       # not beyond the next message (when behind) ...
-            position = min(position, self._effective_ns(self._pending[2]))
-        if self._last_eff_ns is not None:   # ... nor before the last one out
-            position = max(position, self._last_eff_ns)
-        delta = self._scaled(position - bag0, old)
-        self._anchor = (steady0 + delta, position, stamp0 + delta)
 
     # --- playback ---------------------------------------------------------
     def _on_tick(self) -> None:
@@ -405,43 +388,25 @@ class DaqReplayNode(Node):
             if self._pending is None:
                 self._end_of_file()
                 return
-        now = self._steady.now().nanoseconds
-        if self._anchor is None:
-            # play start: the first message goes out now, stamped with the graph clock now
-            self._anchor = (now, self._effective_ns(self._pending[2]),
-                            self.get_clock().now().nanoseconds)
-        budget = FAST_BATCH if self._fast else REALTIME_MAX_PER_TICK
-        while self._pending is not None and budget > 0:
+        self._schedule.start_tick(self._steady.now().nanoseconds,
+                                  self.get_clock().now().nanoseconds)
+        while self._pending is not None:
             topic, _, t_ns, raw = self._pending
-            t_eff = self._effective_ns(t_ns)
-            if not self._fast:
-                steady0, bag0, _ = self._anchor
-                if steady0 + self._scaled(t_eff - bag0) > now:
-                    return
-            self._publish(topic, t_eff, raw)
-            self._last_eff_ns = t_eff
-            if self._pass_first_ns is None:
-                self._pass_first_ns = t_ns
-            self._pass_last_ns = t_ns
-            self._pass_count += 1
-            budget -= 1
+            release = self._schedule.take(t_ns)
+            if release is None:     # not due yet, or this tick's share is out
+                return
+            self._publish(topic, release, raw)
             self._pending = self._next()
-        if self._pending is None:
-            self._end_of_file()
+        self._end_of_file()
 
-    def _stamp_ns(self, t_eff: int) -> int:
-        if self._fast:
-            return t_eff
-        _, bag0, stamp0 = self._anchor
-        return stamp0 + self._scaled(t_eff - bag0)
-
-    def _publish(self, topic: str, t_eff: int, raw: bytes) -> None:
+    def _publish(self, topic: str, release: Release, raw: bytes) -> None:
         pub, cls, has_header = self._publishers_by_topic[topic]
         if self._fast:
-            self._clock_pub.publish(ClockMsg(clock=Time(nanoseconds=t_eff).to_msg()))
+            self._clock_pub.publish(ClockMsg(
+                clock=Time(nanoseconds=release.effective_ns).to_msg()))
         if self._restamp and has_header:
             msg = deserialize_message(raw, cls)
-            msg.header.stamp = Time(nanoseconds=self._stamp_ns(t_eff)).to_msg()
+            msg.header.stamp = Time(nanoseconds=release.stamp_ns).to_msg()
             raw = serialize_message(msg)
         pub.publish(raw)
         self.published += 1
@@ -450,27 +415,23 @@ class DaqReplayNode(Node):
         """Every message of the played topics went out (the reader raises on a short read;
         this is the node's own count).
         """
-        played = self._pass_count + self._skipped_before_offset
+        count = self._schedule.pass_released
+        played = count + self._skipped_before_offset
         if played != self.total:
             raise BagTruncatedError(
-                f'bag {self.bag_path}: pass {self.loops} played {self._pass_count} messages and '
+                f'bag {self.bag_path}: pass {self.loops} played {count} messages and '
                 f'skipped {self._skipped_before_offset} before the start offset, but the bag '
                 f'holds {self.total} on {", ".join(self.played_topics)}: '
                 f'{self.total - played} lost')
-        if not self._pass_count:
+        if not count:
             raise BagTruncatedError(f'bag {self.bag_path}: no message of '
                                     f'{", ".join(self.played_topics)} at or after the start '
                                     'offset')
 
     def _end_of_file(self) -> None:
         self._check_pass()
-        if self._loop and self._pass_count:
-            if self._loop_len_ns is None:   # after the first pass: span + one mean period
-                span = self._pass_last_ns - self._pass_first_ns
-                period = (span // (self._pass_count - 1) if self._pass_count > 1
-                          else SINGLE_MESSAGE_PERIOD_NS)
-                self._loop_len_ns = span + max(period, 1)
-            self.loops += 1
+        if self._loop and self._schedule.pass_released:
+            self._schedule.next_pass()      # shifted by span + one mean period
             self._open_stream()
             return
         self.done = True
@@ -487,22 +448,19 @@ class DaqReplayNode(Node):
 
     # --- status -----------------------------------------------------------
     def _publish_status(self) -> None:
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.ERROR if self.error else DiagnosticStatus.OK,
-            name='daq_replay', hardware_id=str(self.bag_path),
-            message=f'error: {self.error}' if self.error else self._state)
         values = {'bag': str(self.bag_path), 'state': self._state,
                   'published': str(self.published), 'messages_in_bag': str(self.total),
                   'topics': ','.join(self.played_topics),
                   'skipped_topics': ','.join(t for t, _ in self.skipped_topics),
                   'loops': str(self.loops),
-                  'progress': f'{min(self._pass_count / self.total, 1.0):.4f}'
+                  'progress': f'{min(self._schedule.pass_released / self.total, 1.0):.4f}'
                               if self.total else '0',
                   'end_of_file': str(self._state == 'end of file').lower()}
-        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._status_pub.publish(array)
+        status = diagnostic_status(
+            self.get_name(), self.get_name(),
+            DiagnosticStatus.ERROR if self.error else DiagnosticStatus.OK,
+            f'error: {self.error}' if self.error else self._state, values)
+        self._status_pub.publish(diagnostic_array(self.get_clock().now().nanoseconds, [status]))
 
     def close(self) -> None:
         for timer in (self._tick, self._status_timer):
@@ -518,7 +476,7 @@ class DaqReplayNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    from afv_dynamics.nodes.runner import run_node
+    from afv_interfaces.runner import run_node
     return run_node(DaqReplayNode, args, until=lambda node: node.done, linger_s=0.25,
                     exit_code=lambda node: 1 if node.error else 0)
 

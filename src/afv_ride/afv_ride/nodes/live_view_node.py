@@ -15,12 +15,13 @@ Parameters: ``host`` (127.0.0.1; another address serves the network), ``port`` (
 any free port, logged), ``topics`` (names; empty = every topic except /parameter_events),
 ``discovery_period_s``, ``message_backlog`` (messages queued per client before the oldest
 is dropped). Logs ``serving ws://HOST:PORT`` once it listens. Ctrl-C/SIGTERM stop it; the
-server is stopped before the context (``afv_dynamics.nodes.runner.run_node``).
+server is stopped before the context (``afv_interfaces.runner.run_node``).
 """
 from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Iterable
 
 from rcl_interfaces.msg import (
     FloatingPointRange,
@@ -33,7 +34,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 
-from afv_dynamics import topics as graph_topics
+from afv_interfaces import names
 from afv_interfaces.ros_parameters import declare_empty_array
 from afv_ride.live import (
     DEFAULT_HOST,
@@ -44,7 +45,7 @@ from afv_ride.live import (
     clock_ns_from_cdr,
     is_loopback,
 )
-from afv_ride.nodes.recorder_node import compatible_qos, message_class
+from afv_ride.nodes.recorder_node import RecorderNode, compatible_qos, message_class
 
 IGNORED_TOPICS = frozenset({'/parameter_events'})
 #: Messages a live subscription queues in the executor: a viewer needs no more, and
@@ -59,7 +60,7 @@ UNSUBSCRIBE_AFTER_S = 2.0
 TAPPED = 'tapped from the recorder'
 
 
-def live_qos(offered) -> QoSProfile:
+def live_qos(offered: list[QoSProfile]) -> QoSProfile:
     """What the recorder subscribes with (matches every publisher; latched stays latched),
     with a viewer's queue depth.
     """
@@ -77,7 +78,7 @@ class LiveViewNode(Node):
     executable = 'live_view'
 
     def __init__(self, server: LiveServer | None = None, **kwargs) -> None:
-        super().__init__('live_view', **kwargs)
+        super().__init__(names.NODE_LIVE_VIEW, **kwargs)
         self.declare_parameter('host', DEFAULT_HOST, ParameterDescriptor(
             description='Address the WebSocket server listens on (127.0.0.1: this machine '
                         'only; 0.0.0.0: every interface)', read_only=True))
@@ -159,10 +160,10 @@ class LiveViewNode(Node):
                 self.get_logger().error(f'not serving {topic}: {exc}')
                 continue
             self._served[topic] = types[0]
-            if topic == graph_topics.CLOCK:
+            if topic == names.CLOCK:
                 self._subscribe(topic)     # the time axis, with or without a viewer
 
-    def take_from(self, recorder, recorded_topics) -> None:
+    def take_from(self, recorder: RecorderNode, recorded_topics: Iterable[str]) -> None:
         """Forward what ``recorder`` (in the same executor) receives on ``recorded_topics``
         (what it is told to record) instead of subscribing to them a second time: one
         delivery per message, not two.
@@ -175,7 +176,7 @@ class LiveViewNode(Node):
         channel = self._tapped.get(topic)
         if channel is None:
             return
-        if topic == graph_topics.CLOCK:
+        if topic == names.CLOCK:
             self._on_clock(channel, data)
         elif channel.has_sinks():
             channel.log(data, log_time=self.live_clock.graph_ns)
@@ -190,7 +191,7 @@ class LiveViewNode(Node):
             self.get_logger().info(f'serving {topic} ({self._served[topic]}, as recorded)')
             return
         offered = [p.qos_profile for p in self.get_publishers_info_by_topic(topic)]
-        if topic == graph_topics.CLOCK:
+        if topic == names.CLOCK:
             callback = self._clock_callback(channel)
         else:
             callback = self._forward_callback(topic, channel)
@@ -215,11 +216,11 @@ class LiveViewNode(Node):
         try:
             due = self.live_clock.on_clock(clock_ns_from_cdr(data))
         except ValueError as exc:
-            self.get_logger().warning(f'{graph_topics.CLOCK}: {exc}', throttle_duration_sec=5.0)
+            self.get_logger().warning(f'{names.CLOCK}: {exc}', throttle_duration_sec=5.0)
             return
         if channel.has_sinks():
             channel.log(data, log_time=self.live_clock.graph_ns)
-            self.forwarded[graph_topics.CLOCK] += 1
+            self.forwarded[names.CLOCK] += 1
         if due is not None:
             self.server.broadcast_time(due)
 
@@ -229,7 +230,7 @@ class LiveViewNode(Node):
             if topic in self._served:
                 self._subscribe(topic)
         now = time.monotonic()
-        for topic in set(self._live_subs) - wanted - {graph_topics.CLOCK}:
+        for topic in set(self._live_subs) - wanted - {names.CLOCK}:
             since = self._unwanted_since.setdefault(topic, now)
             if now - since >= UNSUBSCRIBE_AFTER_S:
                 subscription = self._live_subs.pop(topic)
@@ -283,7 +284,7 @@ def _events_executor():
 
 
 def main(args: list[str] | None = None) -> int:
-    from afv_dynamics.nodes.runner import run_node
+    from afv_interfaces.runner import run_node
     # The EventsExecutor: several times the message rate of the SingleThreadedExecutor.
     return run_node(LiveViewNode, args, executor=_events_executor)
 

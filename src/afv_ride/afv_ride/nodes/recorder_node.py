@@ -7,10 +7,12 @@ each message is written as received (CDR bytes) with the receive time of the nod
 clock (simulation time when ``use_sim_time``).
 
 Parameters: ``bag_path`` (output directory, default ``bags/ride_<UTC>``), ``topics``
-(names; empty = every topic discovered, except ``/rosout`` and ``/parameter_events``),
+(names, relative ones in the node's namespace as the graph's topics are; empty = every
+topic discovered, except ``/rosout`` and ``/parameter_events``),
 ``discovery_period_s`` (graph polling and chunk flush period, on the steady clock even
 with ``use_sim_time``), ``run_metadata`` (a JSON object, stored in the bag's custom data
-under ``run_metadata``). Every parameter has a value (``topics``: ``[]``), so
+under ``run_metadata``), ``chunk_compression`` (``zstd``, the default, or ``none``: how
+the bag's MCAP chunks are stored). Every parameter has a value (``topics``: ``[]``), so
 ``ros2 param get/dump`` show them all; a refused value stops the node with one line and
 status 2 before any bag exists.
 
@@ -18,7 +20,7 @@ Every ``discovery_period_s`` the node reports the messages written so far per to
 /diagnostics (status ``recorder: bag``, one value per topic), as ROS drivers report.
 
 Ctrl-C and SIGTERM (any number of them) end the spin, and ``main`` closes the writer
-before the context goes (``afv_dynamics.nodes.runner.run_node``), so the bag is complete.
+before the context goes (``afv_interfaces.runner.run_node``), so the bag is complete.
 The bag is on disk from the start: its MCAP header when the node logs ``recording into
 BAG``, each topic's schema and channel when it logs ``recording TOPIC``, then chunk by
 chunk. After a SIGKILL at any moment ``afv-ride daq recover BAG`` repairs it; what is
@@ -53,20 +55,26 @@ from rosbags.interfaces import (
     QosTime,
 )
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.messages import diagnostic_array, diagnostic_status
+from afv_interfaces import names
+from afv_interfaces.messages import diagnostic_array, diagnostic_status
+from afv_interfaces.qos import qos_for
 from afv_interfaces.ros_parameters import declare_empty_array
+from afv_ride.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
 from afv_ride.bags import BagError, BagWriter
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
-SUBSCRIPTION_DEPTH = 5000     # as topics.SIMULATION_CHAIN: absorbs bursts of fast replays
+#: BagWriter.small_chunks false: the installed rosbags lacks what the bag's kill safety uses.
+KILL_SAFETY_LOST = ('kill safety lost: this rosbags version does not expose its MCAP chunks, '
+                    'so after a SIGKILL everything since rosbags last wrote a chunk is lost '
+                    '(a clean stop still closes a complete bag)')
+SUBSCRIPTION_DEPTH = 5000     # as qos.SIMULATION_CHAIN: absorbs bursts of fast replays
 
 
 def default_bag_path() -> str:
     return os.path.join('bags', 'runs', 'ride_' + datetime.now(UTC).strftime('%Y%m%dT%H%M%SZ'))
 
 
-def message_class(type_name: str):
+def message_class(type_name: str) -> type:
     """Import the message class of ``'pkg/msg/Name'``; ``ValueError`` if that is impossible."""
     parts = type_name.split('/')
     if len(parts) != 3 or parts[1] != 'msg':
@@ -109,7 +117,7 @@ class RecorderNode(Node):
     executable = 'recorder_node'
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('recorder', **kwargs)
+        super().__init__(names.NODE_RECORDER, **kwargs)
         self.add_on_set_parameters_callback(self._validate)
         self.declare_parameter('bag_path', default_bag_path(), ParameterDescriptor(
             description='Output bag directory (must not exist; never overwritten)',
@@ -125,12 +133,18 @@ class RecorderNode(Node):
         self.declare_parameter('run_metadata', '{}', ParameterDescriptor(
             description='Run metadata as a JSON object, stored in the bag custom data',
             read_only=True))
+        self.declare_parameter('chunk_compression', DEFAULT_CHUNK_COMPRESSION,
+                               ParameterDescriptor(
+            description='How the bag\'s MCAP chunks are stored: '
+                        f'{" or ".join(CHUNK_COMPRESSIONS)} (zstd: about 9x smaller)',
+            read_only=True))
         self._wanted = self._topic_list(self.get_parameter('topics').value)
         self.add_post_set_parameters_callback(self._apply)
         path = self.get_parameter('bag_path').value
         metadata = self.get_parameter('run_metadata').value
-        self._writer: BagWriter | None = BagWriter(path, custom_data={'run_metadata': metadata,
-                                                                      'recorder': 'afv_ride'})
+        self._writer: BagWriter | None = BagWriter(
+            path, custom_data={'run_metadata': metadata, 'recorder': 'afv_ride'},
+            compression=self.get_parameter('chunk_compression').value)
         self.bag_path = self._writer.path
         self._clock_handle = self.get_clock().handle
         self._recording: dict[str, object] = {}
@@ -140,8 +154,8 @@ class RecorderNode(Node):
         #: view takes what the recorder receives instead of subscribing a second time.
         self.tap = None
         # Progress on /diagnostics (as ROS drivers report): what is in the bag so far.
-        self._status_pub = self.create_publisher(DiagnosticArray, topics.DYNAMICS_DIAGNOSTICS,
-                                                 topics.STATUS)
+        self._status_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS,
+                                                 qos_for(names.DIAGNOSTICS))
         try:
             period = self.get_parameter('discovery_period_s').value
             # Housekeeping runs on the steady clock: with use_sim_time the node clock
@@ -150,22 +164,32 @@ class RecorderNode(Node):
                 period, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
             what = ', '.join(self._wanted) if self._wanted else 'all topics'
             self.get_logger().info(f'recording into {self.bag_path} ({what})')
+            if not self._writer.small_chunks:   # said once here, and in every status
+                self.get_logger().warning(f'{self.bag_path}: {KILL_SAFETY_LOST}')
         except BaseException:
             self._writer.close()     # a signal or error during start-up: still a complete bag
             raise
 
     # --- parameters -------------------------------------------------------
-    @staticmethod
-    def _topic_list(value) -> list[str]:
-        return list(value or [])
+    def _topic_list(self, value) -> list[str]:
+        """The wanted topics as resolved names: a relative one ('dynamics/seat/imu', as in
+        afv_interfaces.names) is in this node's namespace, as the graph's publishers are.
+        """
+        return [self.resolve_topic_name(name) for name in value or []]
 
     def _validate(self, params: list[Parameter]) -> SetParametersResult:
         for p in params:
             if p.name == 'topics':
-                for name in self._topic_list(p.value):
-                    if not name or not name.startswith('/') or ' ' in name:
+                for name in p.value or []:
+                    try:
+                        valid = bool(name) and not name.startswith('~')
+                        valid = valid and bool(self.resolve_topic_name(name))
+                    except Exception:    # rclpy's RCLError: not a valid topic name
+                        valid = False
+                    if not valid:
                         return SetParametersResult(successful=False, reason=(
-                            f'topics: {name!r} is not an absolute topic name (expected /a/b)'))
+                            f'topics: {name!r} is not a topic name (expected a/b, relative to '
+                            "the node's namespace, or /a/b; letters, digits and '_')"))
             elif p.name == 'run_metadata':
                 try:
                     ok = isinstance(json.loads(p.value), dict)
@@ -174,6 +198,10 @@ class RecorderNode(Node):
                 if not ok:
                     return SetParametersResult(successful=False, reason=(
                         f'run_metadata: {p.value!r} is not a JSON object'))
+            elif p.name == 'chunk_compression' and p.value not in CHUNK_COMPRESSIONS:
+                return SetParametersResult(successful=False, reason=(
+                    f'chunk_compression: {p.value!r} is unknown; expected '
+                    f'{" or ".join(CHUNK_COMPRESSIONS)}'))
             elif p.name == 'bag_path' and not str(p.value).strip():
                 return SetParametersResult(successful=False, reason='bag_path is empty')
         return SetParametersResult(successful=True)
@@ -184,11 +212,12 @@ class RecorderNode(Node):
                 self._wanted = self._topic_list(p.value)
 
     # --- discovery and recording -----------------------------------------
-    def _discover(self) -> None:
+    def discover(self) -> None:
+        """Subscribe now to the wanted topics that have publishers (the timer does it every
+        ``discovery_period_s``, with the chunk flush and the status).
+        """
         if self._writer is None or not self.context.ok():
             return
-        self._writer.flush()
-        self._publish_status()
         for topic, types in self.get_topic_names_and_types():
             if topic in self._recording or topic in self._failed:
                 continue
@@ -200,6 +229,20 @@ class RecorderNode(Node):
             if not publishers:
                 continue        # only subscribers so far: no offered QoS to match yet
             self._subscribe(topic, types, publishers)
+
+    def matched_publishers(self, topic: str) -> int:
+        """Publishers matched by the subscription to ``topic`` (a resolved name; 0 while it
+        is not subscribed): the evidence that its messages will be recorded.
+        """
+        subscription = self._recording.get(topic)
+        return 0 if subscription is None else subscription.get_publisher_count()
+
+    def _discover(self) -> None:
+        if self._writer is None or not self.context.ok():
+            return
+        self._writer.flush()
+        self._publish_status()
+        self.discover()
 
     def _subscribe(self, topic: str, types: list[str], publishers) -> None:
         if len(types) != 1:
@@ -241,11 +284,14 @@ class RecorderNode(Node):
     def _publish_status(self) -> None:
         """The messages written per topic, on /diagnostics (each period: late joiners too)."""
         total = sum(self._counts.values())
+        level, message = DiagnosticStatus.OK, f'{total} messages on {len(self._counts)} topics'
+        values = {'bag_path': str(self.bag_path), **self._counts}
+        if self._writer is not None and not self._writer.small_chunks:
+            level, values['kill_safety'] = DiagnosticStatus.WARN, KILL_SAFETY_LOST
         self._status_pub.publish(diagnostic_array(
             self._clock_handle.get_now().nanoseconds, [diagnostic_status(
-                f'{self.get_name()}: bag', self.get_name(), DiagnosticStatus.OK,
-                f'{total} messages on {len(self._counts)} topics in {self.bag_path}',
-                {'bag_path': str(self.bag_path), **self._counts})]))
+                f'{self.get_name()}: bag', self.get_name(), level,
+                f'{message} in {self.bag_path}', values)]))
 
     # --- results and shutdown ---------------------------------------------
     @property
@@ -280,7 +326,7 @@ class RecorderNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    from afv_dynamics.nodes.runner import run_node
+    from afv_interfaces.runner import run_node
     # run_node: a stop signal ends the spin between two callbacks; the bag is closed
     # (node.close) with the context still valid, whatever further signals arrive.
     return run_node(RecorderNode, args)

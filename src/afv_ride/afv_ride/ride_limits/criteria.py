@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
+from afv_dynamics.comfort.absorbed_power import NRMM_RIDE_LIMIT_POWER
 from afv_terrain.run import Limits, SettingError
 
 #: Standard gravity (m/s^2), for criteria in g.
@@ -15,7 +17,7 @@ class RideLimitError(SettingError):
     """A ride-limit setting (criterion, scan, terrain, run) outside its domain."""
 
 
-def check_range(limits: Limits, value, label: str) -> float | int:
+def check_range(limits: Limits, value: Any, label: str) -> float | int:
     """``limits.check`` raising :class:`RideLimitError` (same message)."""
     try:
         return limits.check(value, label)
@@ -34,7 +36,7 @@ class CriterionKind:
 
 #: The criteria, by the name used in ``--criterion NAME[:LIMIT]``.
 CRITERIA = {
-    'absorbed-power': CriterionKind('absorbed-power', 6.0, 'W',
+    'absorbed-power': CriterionKind('absorbed-power', NRMM_RIDE_LIMIT_POWER, 'W',
                                     'average vertical absorbed power', 'random'),
     'aw': CriterionKind('aw', 0.8, 'm/s²', 'ISO 2631-1 Wk-weighted r.m.s. a_w', 'random'),
     'peak-g': CriterionKind('peak-g', 2.5, 'g', 'low-passed peak seat acceleration',
@@ -51,7 +53,7 @@ class Criterion:
     """
 
     name: str = 'absorbed-power'
-    limit: float = 6.0
+    limit: float = CRITERIA['absorbed-power'].default_limit
 
     def __post_init__(self) -> None:
         if self.name not in CRITERIA:

@@ -31,7 +31,7 @@ import numpy as np
 from scipy import signal
 
 from afv_dynamics.model.batch import simulate_outputs_fast
-from afv_dynamics.model.stepper import discretise_foh
+from afv_dynamics.model.discretisation import discretise_foh
 from afv_terrain.profiles.obstacles import HalfRound
 from afv_terrain.run import Limits
 from afv_terrain.wheels import speed_from_kmh
@@ -194,7 +194,8 @@ def obstacle_limit(case: ObstacleCase) -> LimitResult:
     result = find_limit(evaluate, case.criterion, case.scan)
     grid = [peaks[v] for v in result.speed_kmh]
     result.details.update(
-        peak_m_s2=[r.peak_m_s2 for r in grid],
-        unfiltered_peak_m_s2=[float(np.max(np.abs(r.acceleration))) for r in grid],
+        # peak_m_s2 unfiltered, as in every figures block; the criterion's is low-passed
+        lowpass_peak_m_s2=[r.peak_m_s2 for r in grid],
+        peak_m_s2=[float(np.max(np.abs(r.acceleration))) for r in grid],
         peak_time_s=[r.peak_time_s for r in grid], rate_hz=[r.rate_hz for r in grid])
     return result

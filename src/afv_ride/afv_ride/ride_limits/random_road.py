@@ -25,6 +25,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from afv_dynamics.comfort import absorbed_power_from_spectrum, weighted_rms_from_spectrum
 from afv_terrain.profiles.iso8608 import (
@@ -84,7 +85,7 @@ class RandomRoad:
     def rms_elevation_m(self) -> float:
         return band_rms(self.displacement_psd_n0, self.band, self.waviness)
 
-    def psd(self, n) -> np.ndarray:
+    def psd(self, n: ArrayLike) -> np.ndarray:
         """Gd(n) in m^3 (n in cycles/m)."""
         return displacement_psd(n, self.displacement_psd_n0, self.waviness)
 
@@ -126,7 +127,7 @@ def spatial_grid(road: RandomRoad, points: int = DEFAULT_POINTS) -> np.ndarray:
     return np.geomspace(road.band[0], road.band[1], int(points))
 
 
-def seat_spectrum(vehicle, road: RandomRoad, speed_kmh: float,
+def seat_spectrum(vehicle: VehicleSpec, road: RandomRoad, speed_kmh: float,
                   points: int = DEFAULT_POINTS) -> tuple[np.ndarray, np.ndarray]:
     """Frequencies f (Hz) and the one-sided seat acceleration PSD S_a(f), (m/s^2)^2/Hz."""
     speed = speed_from_kmh(speed_kmh)
@@ -136,7 +137,7 @@ def seat_spectrum(vehicle, road: RandomRoad, speed_kmh: float,
     return freq, (h.real ** 2 + h.imag ** 2) * road.psd(n) / speed
 
 
-def random_road_figures(vehicle, road: RandomRoad, speed_kmh: float,
+def random_road_figures(vehicle: VehicleSpec, road: RandomRoad, speed_kmh: float,
                         points: int = DEFAULT_POINTS) -> RandomRoadFigures:
     """Absorbed power, a_w and r.m.s. of the seat acceleration at ``speed_kmh``."""
     freq, psd = seat_spectrum(vehicle, road, speed_kmh, points)
@@ -166,7 +167,7 @@ class RandomRoadCase:
 
         if self.criterion.terrain != 'random':
             raise RideLimitError(f'{label("criterion")}: {self.criterion.name} applies to a '
-                                 'discrete obstacle (--obstacle-height); on random terrain '
+                                 'discrete obstacle (--obstacle-height-m); on random terrain '
                                  'use absorbed-power[:W] or aw[:m/s2]')
         check_range(POINTS, self.points, label('points'))
         self.scan.validate(labels)

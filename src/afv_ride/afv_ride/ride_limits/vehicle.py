@@ -21,10 +21,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from afv_dynamics.model import ModelParams, VehicleOccupantModel, build_model, load_preset
 from afv_dynamics.model.freqresp import FrequencyResponse
 from afv_dynamics.model.params import N_WHEELS
+from afv_dynamics.settings import ModelSettings
+from afv_interfaces.specs import field
 from afv_terrain.wheels import wheel_lags
 
 from .criteria import RideLimitError
@@ -47,8 +50,9 @@ class DisplacementSystem:
     offsets_m: np.ndarray
 
     @classmethod
-    def eliminate_velocity(cls, a, b_disp, b_vel, c, d_disp, d_vel,
-                           offsets_m) -> DisplacementSystem:
+    def eliminate_velocity(cls, a: ArrayLike, b_disp: ArrayLike, b_vel: ArrayLike,
+                           c: ArrayLike, d_disp: ArrayLike, d_vel: ArrayLike,
+                           offsets_m: ArrayLike) -> DisplacementSystem:
         """The same system without the road-velocity input (exact, any road a(t)).
 
         With x~ = x - B_v a: x~' = A x~ + (B_d + A B_v) a, y = c x~ + (d_d + c B_v) a, so a
@@ -73,8 +77,8 @@ class VehicleSpec:
     ``None`` keeps the preset's seat stiffness Kp (N/m), damping Cp (N s/m), position Xp (m).
     """
 
-    preset: str = 'plausible'
-    input_mode: str = 'full'
+    preset: str = field(ModelSettings, 'preset').default        # the run's (one source)
+    input_mode: str = field(ModelSettings, 'input_mode').default
     seat_stiffness: float | None = None
     seat_damping: float | None = None
     seat_x: float | None = None
@@ -104,7 +108,7 @@ class VehicleSpec:
         """Seat acceleration per unit road displacement at each wheel (cached per process)."""
         return _seat_response(self)
 
-    def seat_response(self, freq_hz, speed_m_s: float) -> np.ndarray:
+    def seat_response(self, freq_hz: ArrayLike, speed_m_s: float) -> np.ndarray:
         """Seat acceleration per unit elevation of one road at ``speed_m_s``, (F,)."""
         freq = np.asarray(freq_hz, dtype=float)
         lags = wheel_lags(_params(self).vehicle.wheel_positions, speed_m_s)

@@ -21,12 +21,16 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, SetParameters
+from rclpy.client import Client
+from rclpy.executors import Executor
+from rclpy.node import Node
 from rclpy.parameter import parameter_value_to_python
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.messages import diagnostic_values
+from afv_interfaces import names
+from afv_interfaces.messages import diagnostic_values
+from afv_interfaces.qos import LATCHED, STATUS
 from afv_seat_opt.nodes.seat_optimiser_node import NODE_NAME
 from afv_seat_opt.settings import REQUEST_TYPES, parameter_prefix
 
@@ -67,23 +71,23 @@ def progress_values(msg: DiagnosticArray) -> list[dict[str, Any]]:
 class SeatOptimiserClient:
     """Set the request parameters, trigger, follow the progress, cancel, read the result."""
 
-    def __init__(self, node, server: str = NODE_NAME) -> None:
+    def __init__(self, node: Node, server: str = NODE_NAME) -> None:
         self.node = node
         self.results: list[dict[str, Any]] = []
         self.progress: list[dict[str, Any]] = []
         self._set = node.create_client(SetParameters, f'/{server}/set_parameters')
         self._get_parameters = node.create_client(GetParameters, f'/{server}/get_parameters')
-        self._optimise = node.create_client(Trigger, topics.SEAT_OPTIMISE)
-        self._cancel = node.create_client(Trigger, topics.SEAT_OPTIMISER_CANCEL)
-        self._get = node.create_client(Trigger, topics.SEAT_OPTIMISER_GET_RESULT)
-        node.create_subscription(String, topics.SEAT_PARAMETERS,
+        self._optimise = node.create_client(Trigger, names.SEAT_OPTIMISE)
+        self._cancel = node.create_client(Trigger, names.SEAT_OPTIMISER_CANCEL)
+        self._get = node.create_client(Trigger, names.SEAT_OPTIMISER_GET_RESULT)
+        node.create_subscription(String, names.SEAT_PARAMETERS,
                                  lambda m: self.results.append(json.loads(m.data)),
-                                 topics.LATCHED)
-        node.create_subscription(DiagnosticArray, topics.SEAT_OPTIMISER_PROGRESS,
+                                 LATCHED)
+        node.create_subscription(DiagnosticArray, names.SEAT_OPTIMISER_PROGRESS,
                                  lambda m: self.progress.extend(progress_values(m)),
-                                 topics.STATUS)
+                                 STATUS)
 
-    def _call(self, executor, client, request, timeout: float):
+    def _call(self, executor: Executor, client: Client, request: Any, timeout: float) -> Any:
         if not client.wait_for_service(timeout_sec=timeout):
             raise TimeoutError(f'service {client.srv_name} not available')
         future = client.call_async(request)
@@ -92,7 +96,7 @@ class SeatOptimiserClient:
             raise TimeoutError(f'no answer from {client.srv_name} within {timeout} s')
         return future.result()
 
-    def set_parameters(self, executor, values: Mapping[str, Any],
+    def set_parameters(self, executor: Executor, values: Mapping[str, Any],
                        timeout: float = 5.0) -> list[tuple[bool, str]]:
         """Set parameters by full name (as ``ros2 param set`` does, one by one); returns
         (successful, reason) per parameter.
@@ -102,32 +106,37 @@ class SeatOptimiserClient:
         res = self._call(executor, self._set, req, timeout)
         return [(r.successful, r.reason) for r in res.results]
 
-    def set_request(self, executor, method: str, timeout: float = 5.0,
+    def set_request(self, executor: Executor, method: str, timeout: float = 5.0,
                     **settings: Any) -> list[tuple[bool, str]]:
         """``method`` and settings of that method by name (``travel_limit_m=0.02``)."""
         prefix = parameter_prefix(REQUEST_TYPES[method])
         return self.set_parameters(executor, {'method': method, **{
             prefix + key: value for key, value in settings.items()}}, timeout)
 
-    def get_parameters(self, executor, *names: str, timeout: float = 5.0) -> dict[str, Any]:
+    def get_parameters(self, executor: Executor, *names: str,
+                       timeout: float = 5.0) -> dict[str, Any]:
         """The current values of the named parameters (what ``ros2 param get`` shows)."""
         res = self._call(executor, self._get_parameters, GetParameters.Request(names=list(names)),
                          timeout)
         return {n: parameter_value_to_python(v) for n, v in zip(names, res.values, strict=True)}
 
-    def optimise(self, executor, timeout: float = 5.0) -> tuple[bool, str]:
+    def optimise(self, executor: Executor, timeout: float = 5.0) -> tuple[bool, str]:
         res = self._call(executor, self._optimise, Trigger.Request(), timeout)
         return res.success, res.message
 
-    def cancel(self, executor, timeout: float = 5.0) -> tuple[bool, str]:
+    def cancel(self, executor: Executor, timeout: float = 5.0) -> tuple[bool, str]:
         res = self._call(executor, self._cancel, Trigger.Request(), timeout)
         return res.success, res.message
 
-    def get_result(self, executor, timeout: float = 5.0) -> tuple[bool, str]:
+    def get_result(self, executor: Executor, timeout: float = 5.0) -> tuple[bool, str]:
         res = self._call(executor, self._get, Trigger.Request(), timeout)
         return res.success, res.message
 
-    def wait_result(self, executor, run_id: int | None = None, timeout: float = 60.0):
+    def wait_result(self, executor: Executor, run_id: int | None = None,
+                    timeout: float = 60.0) -> dict[str, Any] | None:
+        """The latest result (of ``run_id`` if given), spinning until one comes (None: none
+        within ``timeout`` s).
+        """
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             for r in reversed(self.results):
@@ -136,7 +145,7 @@ class SeatOptimiserClient:
             executor.spin_once(timeout_sec=0.05)
         return None
 
-    def wait_progress(self, executor, condition: Callable[[dict[str, Any]], bool],
+    def wait_progress(self, executor: Executor, condition: Callable[[dict[str, Any]], bool],
                       timeout: float = 60.0) -> dict[str, Any] | None:
         """The first progress message that meets ``condition``, spinning until one comes."""
         end = time.monotonic() + timeout

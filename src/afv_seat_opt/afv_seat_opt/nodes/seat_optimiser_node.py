@@ -17,7 +17,7 @@ Protocol
    * both invariant methods also hold their before/after run: ``base`` ('track': the road
      applied directly to the 2-dof base as the paper did; 'floor': the chassis floor under
      the seat from the 14-dof model of ``preset``), ``preset``, ``road``, ``speed_kmh``,
-     ``road_class``, ``road_seed``, ``duration_s`` (NaN: the default length), ``rate_hz``;
+     ``road_class``, ``road_seed``, ``duration_s`` (NaN: the default length), ``sample_rate_hz``;
    * ``comfort.*``: ``preset``, ``road``, ``speed_kmh``, ``speeds_kmh``, ``road_class``,
      ``location``, ``travel_limit_m`` (dynamic seat-to-floor stroke),
      ``static_sag_limit_m`` (static sag (m_occupant + m_seat) g / Kp of the seat
@@ -35,24 +35,24 @@ Protocol
    whole set is refused (a key that is not a setting of the method, such as a typo
    ``travel_limt_m``, is named), and it then reads back empty: what ``ros2 param get``
    shows is always the request in force.
-2. ``std_srvs/Trigger`` on ``topics.SEAT_OPTIMISE`` starts a run on a worker thread and
+2. ``std_srvs/Trigger`` on ``names.SEAT_OPTIMISE`` starts a run on a worker thread and
    answers at once: ``success=True, message='accepted: run N (method)'``; while a run is
    going ``success=False, message='busy: run N is running'``. The node logs the run when it
    is accepted and when it ends (result, objective, duration), and keeps answering
    parameter queries and services while it optimises.
-3. Progress (``topics.SEAT_OPTIMISER_PROGRESS``, diagnostic_msgs/DiagnosticArray, STATUS QoS)
+3. Progress (``names.SEAT_OPTIMISER_PROGRESS``, diagnostic_msgs/DiagnosticArray, STATUS QoS)
    at :data:`PROGRESS_RATE_HZ` while a run goes and once when it ends: one status named
    'seat_optimiser: run N' with values ``run_id``, ``method``, ``state`` (running | done |
    cancelled | error), ``stage``, ``generations``, ``evaluations``, ``best_objective``
    (exact repr; 'unknown' before there is one), ``objective_name``, ``elapsed_s``; level OK,
    WARN when cancelled, ERROR on an error. Counts never decrease and the best objective never
    worsens; the last message of a done run has the result's objective.
-4. ``std_srvs/Trigger`` on ``topics.SEAT_OPTIMISER_CANCEL`` stops the running optimisation at
+4. ``std_srvs/Trigger`` on ``names.SEAT_OPTIMISER_CANCEL`` stops the running optimisation at
    its next objective evaluation (``'cancelling run N'``; ``success=False, 'idle: no run is
    going'`` when none) and the run ends with a latched result of status 'cancelled'.
-5. The result (JSON in ``std_msgs/String``) is published on ``topics.SEAT_PARAMETERS``
-   with ``topics.LATCHED`` QoS (late joiners get the last one), and is also returned by the
-   ``std_srvs/Trigger`` getter ``topics.SEAT_OPTIMISER_GET_RESULT`` in ``message`` (success
+5. The result (JSON in ``std_msgs/String``) is published on ``names.SEAT_PARAMETERS``
+   with ``LATCHED`` QoS (late joiners get the last one), and is also returned by the
+   ``std_srvs/Trigger`` getter ``names.SEAT_OPTIMISER_GET_RESULT`` in ``message`` (success
    False while nothing has finished). Every result has ``status`` ('done' | 'cancelled' |
    'error'), ``run_id``, ``method``, ``request`` (the JSON request that ran), ``duration_s``;
    a done one ``Ks``, ``Cs`` (N/m, N s/m), ``objective``; method 2 adds ``ms``, ``mt``,
@@ -84,6 +84,7 @@ from __future__ import annotations
 import json
 import threading
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -96,8 +97,9 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from afv_dynamics import topics
-from afv_dynamics.nodes.messages import diagnostic_array, diagnostic_status
+from afv_interfaces import names
+from afv_interfaces.messages import diagnostic_array, diagnostic_status
+from afv_interfaces.qos import qos_for
 from afv_interfaces.ros_parameters import check_update, current, declare, to_parameters
 from afv_interfaces.specs import (
     Settings,
@@ -118,7 +120,7 @@ from afv_seat_opt.settings import (
     request_dict,
 )
 
-NODE_NAME = 'seat_optimiser'
+NODE_NAME = names.NODE_SEAT_OPTIMISER
 #: Rate of the progress messages while a run goes (Hz).
 PROGRESS_RATE_HZ = 4.0
 _LEVELS = {'running': DiagnosticStatus.OK, 'done': DiagnosticStatus.OK,
@@ -159,28 +161,40 @@ class SeatOptimiserNode(Node):
         self.add_pre_set_parameters_callback(self._expand_request_json)
         self.add_on_set_parameters_callback(self._validate)
         if start.request_json:
+            # The start values given beside it (-p, a parameter file) are one set with it: a
+            # disagreement is refused here as it is in a running node.
+            beside = [p for name, p in self._parameter_overrides.items()
+                      if name != 'request_json']
+            self._request_json_parameters(start.request_json, beside)
             [outcome] = self.set_parameters([Parameter('request_json',
                                                        value=start.request_json)])
             if not outcome.successful:
                 raise SpecError(outcome.reason)
-        self._publisher = self.create_publisher(String, topics.SEAT_PARAMETERS,
-                                                topics.LATCHED)
-        self._progress = self.create_publisher(DiagnosticArray, topics.SEAT_OPTIMISER_PROGRESS,
-                                               topics.STATUS)
-        self.create_service(Trigger, topics.SEAT_OPTIMISE, self._on_optimise)
-        self.create_service(Trigger, topics.SEAT_OPTIMISER_CANCEL, self._on_cancel)
-        self.create_service(Trigger, topics.SEAT_OPTIMISER_GET_RESULT, self._on_get_result)
+        self._publisher = self.create_publisher(String, names.SEAT_PARAMETERS,
+                                                qos_for(names.SEAT_PARAMETERS))
+        self._progress = self.create_publisher(DiagnosticArray, names.SEAT_OPTIMISER_PROGRESS,
+                                               qos_for(names.SEAT_OPTIMISER_PROGRESS))
+        self.create_service(Trigger, names.SEAT_OPTIMISE, self._on_optimise)
+        self.create_service(Trigger, names.SEAT_OPTIMISER_CANCEL, self._on_cancel)
+        self.create_service(Trigger, names.SEAT_OPTIMISER_GET_RESULT, self._on_get_result)
         # Steady clock: progress is housekeeping, it must not wait for a simulation clock.
         self.create_timer(1.0 / PROGRESS_RATE_HZ, self._publish_progress,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
-            f'ready: {topics.SEAT_OPTIMISE}, {topics.SEAT_OPTIMISER_CANCEL}, '
-            f'{topics.SEAT_OPTIMISER_GET_RESULT}; progress on '
-            f'{topics.SEAT_OPTIMISER_PROGRESS}, result on {topics.SEAT_PARAMETERS}')
+            f'ready: {names.SEAT_OPTIMISE}, {names.SEAT_OPTIMISER_CANCEL}, '
+            f'{names.SEAT_OPTIMISER_GET_RESULT}; progress on '
+            f'{names.SEAT_OPTIMISER_PROGRESS}, result on {names.SEAT_PARAMETERS}')
 
     # -- parameters ------------------------------------------------------------
-    def _request_json_parameters(self, text: str) -> list[Parameter]:
-        """The parameters a ``request_json`` value stands for, or :class:`SpecError`."""
+    def _request_json_parameters(self, text: str,
+                                 beside: Sequence[Parameter] = ()) -> list[Parameter]:
+        """The parameters a ``request_json`` value stands for, or :class:`SpecError`.
+
+        ``beside``: the other parameters of the same set. Their ``method`` is the request's
+        when it names none; one that the request sets to another value is refused, so that
+        what ``ros2 param get`` shows afterwards is the request that runs.
+        """
+        given = {p.name: p.value for p in beside if p.name != 'request_json'}
         try:
             tree = json.loads(text)
         except json.JSONDecodeError as exc:
@@ -188,7 +202,7 @@ class SeatOptimiserNode(Node):
         if not isinstance(tree, dict):
             raise SpecError('request_json: expected a JSON object {"method": ..., setting: '
                             f'value, ...}}, got {type(tree).__name__}')
-        method = tree.get('method', self.get_parameter('method').value)
+        method = tree.get('method', given.get('method', self.get_parameter('method').value))
         if method not in REQUEST_TYPES:
             raise SpecError(f'request_json: method: expected one of {", ".join(METHODS)}, '
                             f'got {method!r}')
@@ -205,30 +219,38 @@ class SeatOptimiserNode(Node):
             settings = from_mapping(cls, values, base=current(self, cls, prefix=prefix))
         except SpecError as exc:
             raise SpecError(f'request_json: {exc}') from None
-        return ([Parameter('method', value=method)]
-                + to_parameters(cls, {key: getattr(settings, key) for key in values}, prefix)
-                + [Parameter('request_json', value='')])
+        out = ([Parameter('method', value=method)]
+               + to_parameters(cls, {key: getattr(settings, key) for key in values}, prefix))
+        for p in out:
+            if p.name in given and _plain(given[p.name]) != _plain(p.value):
+                raise SpecError(f'request_json: sets {p.name} to {_plain(p.value)!r} and the '
+                                f'same request sets it to {_plain(given[p.name])!r}; give '
+                                'one of them')
+        return out + [Parameter('request_json', value='')]
 
     def _expand_request_json(self, parameters: list[Parameter]) -> list[Parameter]:
         """Pre-set callback: a valid ``request_json`` becomes the parameters it sets (one
-        atomic set); an invalid one is left for :meth:`_validate` to refuse with its reason.
+        atomic set; a parameter of the same set that it also sets, to the same value, once);
+        an invalid one is left for :meth:`_validate` to refuse with its reason.
         """
-        out: list[Parameter] = []
+        expanded: list[Parameter] = []
         for p in parameters:
             if p.name == 'request_json' and isinstance(p.value, str) and p.value:
                 try:
-                    out.extend(self._request_json_parameters(p.value))
-                    continue
+                    expanded = self._request_json_parameters(p.value, parameters)
+                    break
                 except SpecError:
-                    pass
-            out.append(p)
-        return out
+                    return parameters
+        if not expanded:
+            return parameters
+        names = {q.name for q in expanded}
+        return expanded + [p for p in parameters if p.name not in names]
 
     def _validate(self, parameters: list[Parameter]) -> SetParametersResult:
         for p in parameters:
             if p.name == 'request_json' and isinstance(p.value, str) and p.value:
                 try:
-                    self._request_json_parameters(p.value)
+                    self._request_json_parameters(p.value, parameters)
                     reason = 'request_json: not applied'      # not reached: expanded before
                 except SpecError as exc:
                     reason = str(exc)
@@ -370,6 +392,11 @@ class SeatOptimiserNode(Node):
         self.wait_idle(5.0)
 
 
+def _plain(value):
+    """A parameter value for comparing and showing (arrays as lists)."""
+    return value if isinstance(value, (str, bool, int, float)) else list(value)
+
+
 def _changed_settings(settings: SeatOptRequest) -> str:
     """'seed=2, generations=100' (what differs from the defaults) or 'defaults'."""
     defaults = type(settings)().to_dict()
@@ -378,7 +405,7 @@ def _changed_settings(settings: SeatOptRequest) -> str:
 
 
 def main(args: list[str] | None = None) -> int:
-    from afv_dynamics.nodes.runner import run_node
+    from afv_interfaces.runner import run_node
     # Two threads: a long optimisation must not block parameter and service calls.
     return run_node(SeatOptimiserNode, args,
                     executor=lambda: MultiThreadedExecutor(num_threads=2))

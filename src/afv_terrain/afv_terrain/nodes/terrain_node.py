@@ -1,6 +1,6 @@
 """Terrain node: publishes the road input under the seven road wheels, one JointState per sample.
 
-Topics (afv_dynamics.topics): WHEEL_INPUTS (sensor_msgs/JointState, SIMULATION_CHAIN QoS):
+Topics (afv_interfaces.names): WHEEL_INPUTS (sensor_msgs/JointState, SIMULATION_CHAIN QoS):
 name wheel_1..wheel_7, position = road displacement a_i (m), velocity = da_i/dt (m/s), stamp =
 the sample's time t0 + k / sample_rate_hz, frame base_link. TERRAIN_STATUS (DiagnosticArray):
 'started' (profile, speed, lag_wheel_i, ``samples`` = the run's sample count or 'endless',
@@ -29,7 +29,7 @@ fast_period_s samples/s) must stay below what the subscribers can take, or their
 queues overflow.
 
 Parameter changes: changing any stream parameter (profile, speed, amplitude, ..., mode,
-model_preset) while running restarts the stream at once with a new 'started' status; time keeps
+wheel_positions_m) while running restarts the stream at once with a new 'started' status; time keeps
 going forward (the new run starts one sample after the last one, whatever the node clock
 says), so stamps and /clock never go back. Throttle parameters (realtime_batch, fast_batch,
 fast_period_s) apply at the next tick, where the timer takes the new period. A rejected change
@@ -38,8 +38,10 @@ fast_period_s) apply at the next tick, where the timer takes the new period. A r
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
@@ -52,8 +54,16 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
-from afv_dynamics import topics
-from afv_terrain.nodes.messages import stamp, status_message, wheel_input_message, wheel_names
+from afv_interfaces import names
+from afv_interfaces.messages import (
+    diagnostic_array,
+    diagnostic_status,
+    ns_to_stamp,
+    wheel_input_message,
+)
+from afv_interfaces.qos import qos_for
+from afv_interfaces.ros_parameters import declare
+from afv_interfaces.specs import fields
 from afv_terrain.pacing import (
     MODES,
     THROTTLE_LIMITS,
@@ -65,9 +75,10 @@ from afv_terrain.pacing import (
     stamp_origin_ns,
     tick_period_s,
 )
-from afv_terrain.profiles import PROFILE_NAMES
-from afv_terrain.profiles.iso8608 import ROAD_CLASSES
-from afv_terrain.run import LIMITS, TerrainRun, TerrainSettings, plan_run
+from afv_terrain.run import TerrainRun, TerrainSettings, plan_run
+
+if TYPE_CHECKING:  # imported where the executable makes its executor
+    from rclpy.experimental import EventsExecutor
 
 STREAM_PARAMETERS = TerrainSettings.field_names() + ('mode',)
 THROTTLE_PARAMETERS = tuple(THROTTLE_LIMITS)
@@ -86,35 +97,18 @@ def _integers(low: int, high: int) -> dict:
 
 
 def _limited(name: str) -> dict:
-    """The range of a run setting, from the core's one table (afv_terrain.run.LIMITS), or of
-    a throttle setting (afv_terrain.pacing.THROTTLE_LIMITS).
-    """
-    limits = LIMITS[name] if name in LIMITS else THROTTLE_LIMITS[name]
+    """The range of a throttle setting (afv_terrain.pacing.THROTTLE_LIMITS)."""
+    limits = THROTTLE_LIMITS[name]
     if limits.integer:
         return _integers(int(limits.low), int(limits.high))
     return _floats(float(limits.low), float(limits.high))
 
 
-# name, default, description, range/constraints
+# The node's own parameters: name, default, description, range/constraints. The run's
+# (profile, speed_kmh, ...) are declared from afv_terrain.run.TerrainSettings.
 _PARAMETERS = (
-    ('profile', 'paper-track', 'Road profile',
-     {'additional_constraints': ', '.join(PROFILE_NAMES)}),
-    ('speed_kmh', 40.0, 'Vehicle speed V (km/h), > 0', _limited('speed_kmh')),
-    ('amplitude', 0.15, "Amplitude (m): paper-track swings 0..A' (1 - cos), sinusoid +/-A; "
-     'bump height', _limited('amplitude')),
-    ('wavelength', 4.0, 'Wavelength lambda (m); bump length', _limited('wavelength')),
-    ('iso_class', 'C', 'ISO 8608 road class', {'additional_constraints': ' '.join(ROAD_CLASSES)}),
-    ('seed', 0, 'ISO 8608 random-phase seed (same seed, same road)', _limited('seed')),
-    ('road_length', 1000.0, 'ISO 8608 road length (m); periodic beyond', _limited('road_length')),
-    ('csv_path', '', 'CSV profile file: two columns, distance (m) and elevation (m), separated '
-     'by commas, semicolons, tabs or spaces; optional header', {}),
-    ('sample_rate_hz', 1000.0, 'Samples per second of simulation time (Hz)',
-     _limited('sample_rate_hz')),
-    ('duration_s', 6.0, 'Run length (s); 0 = whole pass of a bounded profile, endless otherwise',
-     _limited('duration_s')),
     ('mode', 'realtime', "'realtime' (steady timer) or 'fast' (throttled, publishes /clock)",
      {'additional_constraints': ' '.join(MODES)}),
-    ('model_preset', 'plausible', 'afv_dynamics preset or YAML path (wheel positions)', {}),
     ('start_delay_s', 0.5, 'Steady-clock wait before the first sample, so subscribers match',
      _floats(0.0, 60.0)),
     ('realtime_batch', Throttle.realtime_batch, 'Realtime: samples per tick (tick = batch / '
@@ -135,15 +129,18 @@ class TerrainNode(Node):
 
     executable = 'terrain_node'
 
-    def __init__(self, **kwargs) -> None:
-        super().__init__('terrain_node', **kwargs)
+    def __init__(self, *, flow_control: Callable[[], int] | None = None,
+                 start_when: Callable[[], bool] | None = None, **kwargs: Any) -> None:
+        """``flow_control`` and ``start_when``: see the attributes of the same names."""
+        super().__init__(names.NODE_TERRAIN, **kwargs)
         for name, default, description, constraints in _PARAMETERS:
             self.declare_parameter(name, default,
                                    ParameterDescriptor(description=description, **constraints))
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         try:
             self._mode = check_mode(self.get_parameter('mode').value)
-            self._run = plan_run(self._settings({}))
+            # Names, defaults, units and ranges from the run's specs (the CLI's run options).
+            self._run = plan_run(declare(self, TerrainSettings))
         except ValueError as exc:
             self.get_logger().error(f'bad terrain configuration: {exc}')
             raise
@@ -151,22 +148,25 @@ class TerrainNode(Node):
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
 
-        self._wheel_publisher = self.create_publisher(JointState, topics.WHEEL_INPUTS,
-                                                      topics.SIMULATION_CHAIN)
-        self._status_publisher = self.create_publisher(DiagnosticArray, topics.TERRAIN_STATUS,
-                                                       topics.STATUS)
+        self._wheel_publisher = self.create_publisher(JointState, names.WHEEL_INPUTS,
+                                                      qos_for(names.WHEEL_INPUTS))
+        self._status_publisher = self.create_publisher(DiagnosticArray, names.TERRAIN_STATUS,
+                                                       qos_for(names.TERRAIN_STATUS))
         self._clock_publisher = None
         self._timer = None
         self._retime = False            # a throttle change: new timer period at the next tick
         self._pacer: Pacer | None = None    # the current run's schedule (None before the start)
         self._follower: ClockFollower | None = None     # realtime on the system clock
         self._last_stamp_ns: int | None = None
-        self._names = wheel_names(self._run.sampler.wheel_count)
+        self._names = names.wheel_names(self._run.sampler.wheel_count)
         self._message: JointState | None = None     # filled and published for every sample
         self._chunk: tuple[int, list, list] = (0, [], [])   # first index, displacement, velocity
         #: In-process flow control (composed graph): a callable giving how many more samples
         #: the consumers can take now; fast mode never publishes more than that per tick.
-        self.flow_control = None
+        self.flow_control = flow_control
+        #: In-process start gate (composed graph): a callable; the stream starts at the first
+        #: start tick where it returns true (and ``min_subscribers`` match). None: no gate.
+        self.start_when = start_when
         self._start_timer = self.create_timer(self.get_parameter('start_delay_s').value,
                                               self._on_start, clock=self._steady)
 
@@ -196,9 +196,10 @@ class TerrainNode(Node):
 
     # --- parameters ---------------------------------------------------------------------
     def _settings(self, changes: dict) -> TerrainSettings:
-        values = {name: changes.get(name, self.get_parameter(name).value)
-                  for name in TerrainSettings.field_names()}
-        return TerrainSettings(**values)
+        values = {f.name: changes.get(f.name, self.get_parameter(f.name).value)
+                  for f in fields(TerrainSettings)}
+        return TerrainSettings(**{f.name: tuple(values[f.name]) if f.sequence else values[f.name]
+                                  for f in fields(TerrainSettings)})
 
     def _throttle(self) -> Throttle:
         return Throttle(**{name: self.get_parameter(name).value for name in THROTTLE_PARAMETERS})
@@ -231,7 +232,8 @@ class TerrainNode(Node):
     # --- streaming ----------------------------------------------------------------------
     def _on_start(self) -> None:
         wanted = self.get_parameter('min_subscribers').value
-        if self._wheel_publisher.get_subscription_count() < wanted:
+        if self._wheel_publisher.get_subscription_count() < wanted or (
+                self.start_when is not None and not self.start_when()):
             return      # the start timer fires again; stream once the graph is there
         self._start_timer.cancel()
         self.destroy_timer(self._start_timer)
@@ -240,8 +242,9 @@ class TerrainNode(Node):
     def _start_stream(self) -> None:
         run = self._run
         if self._mode == 'fast' and self._clock_publisher is None:
-            self._clock_publisher = self.create_publisher(ClockMsg, topics.CLOCK, topics.CLOCK_QOS)
-        self._names = wheel_names(run.sampler.wheel_count)
+            self._clock_publisher = self.create_publisher(ClockMsg, names.CLOCK,
+                                                          qos_for(names.CLOCK))
+        self._names = names.wheel_names(run.sampler.wheel_count)
         zeros = [0.0] * len(self._names)
         self._message = wheel_input_message(0, self._names, zeros, zeros)
         self._chunk = (0, [], [])
@@ -263,7 +266,7 @@ class TerrainNode(Node):
         # Real time on the system clock: samples go out when that clock reaches their stamps.
         follow = self._mode == 'realtime' and not self.get_clock().ros_time_is_active
         self._follower = ClockFollower(steady_ns, clock_ns) if follow else None
-        self._status_publisher.publish(status_message(origin, 'started', values))
+        self._status_publisher.publish(self._status(origin, 'started', values))
         self._on_tick()     # sample 0 (and whatever fell due meanwhile) now
 
     def _make_timer(self, period_s: float) -> None:
@@ -311,13 +314,19 @@ class TerrainNode(Node):
         message = self._message
         for offset, index in enumerate(tick.indices):
             stamp_ns = self._pacer.stamp_ns(index)
-            message.header.stamp = stamp(stamp_ns)
+            message.header.stamp = ns_to_stamp(stamp_ns)
             message.position = displacement[offset]
             message.velocity = velocity[offset]
             self._wheel_publisher.publish(message)
         self._last_stamp_ns = stamp_ns
         if self._pacer.mode == 'fast':
-            self._clock_publisher.publish(ClockMsg(clock=stamp(stamp_ns)))
+            self._clock_publisher.publish(ClockMsg(clock=ns_to_stamp(stamp_ns)))
+
+    def _status(self, stamp_ns: int, message: str, values: dict) -> DiagnosticArray:
+        """A DiagnosticArray with one OK status of this node (name = hardware_id = node name)."""
+        return diagnostic_array(stamp_ns, [diagnostic_status(
+            self.get_name(), self.get_name(), DiagnosticStatus.OK, message, values)],
+            frame_id=names.FRAME_CHASSIS)
 
     def _finish(self) -> None:
         self._drop_timer()
@@ -325,11 +334,11 @@ class TerrainNode(Node):
         final_ns = (self._pacer.stamp_ns(published - 1) if published
                     else self._pacer.stamp_origin_ns)
         self._status_publisher.publish(
-            status_message(final_ns, 'done', self._run.done_values(published)))
+            self._status(final_ns, 'done', self._run.done_values(published)))
         self.get_logger().info(f'run complete: {published} samples')
 
 
-def events_executor():
+def events_executor() -> EventsExecutor:
     """The terrain executable's executor, rclpy's EventsExecutor.
 
     A 1 kHz steady timer (the default real-time tick) costs ~40 us of CPU per tick on it
@@ -350,7 +359,7 @@ def events_executor():
 
 
 def main(args: list[str] | None = None) -> int:
-    from afv_dynamics.nodes.runner import run_node
+    from afv_interfaces.runner import run_node
     return run_node(TerrainNode, args, executor=events_executor,
                     until=lambda node: node.done and node.exit_when_done, linger_s=LINGER_S)
 

@@ -12,8 +12,11 @@ from abc import ABC, abstractmethod
 import numpy as np
 from numpy.typing import ArrayLike
 
+from afv_interfaces.errors import InputError
+from afv_interfaces.errors import check_positive as _check_positive
 
-class ProfileError(ValueError):
+
+class ProfileError(InputError):
     """A profile option is missing, unknown or outside its domain."""
 
 
@@ -55,13 +58,7 @@ def distances(x: ArrayLike) -> np.ndarray:
 
 def check_positive(value: float, field: str, source: str) -> float:
     """``value`` as a float if finite and > 0, else a ProfileError naming ``source.field``."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ProfileError(f'{source}: {field}: expected a number, got {value!r}') from None
-    if not math.isfinite(number) or number <= 0.0:
-        raise ProfileError(f'{source}: {field}: expected a finite number > 0, got {value!r}')
-    return number
+    return _check_positive(value, field, error=ProfileError, source=source)
 
 
 def check_finite(value: float, field: str, source: str) -> float:

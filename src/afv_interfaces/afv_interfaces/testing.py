@@ -1,8 +1,12 @@
-"""Test support for node tests: isolated rclpy contexts and bounded spinning.
+"""Test support for node tests: isolated rclpy contexts, bounded spinning, executables
+under test (their output, signals, sockets).
 
-Every context created here joins the domain of ``ROS_DOMAIN_ID`` (each test run
-sets its own) and refuses to start unless DDS is limited to the loopback (the project's
-Fast DDS loopback profile, :func:`afv_dynamics.executables.localhost_only`).
+Every context created here joins the domain of ``ROS_DOMAIN_ID`` (each test run sets its
+own), 42 when it is unset: not rcl's default 0 (what ``afv-ride ride`` and the nodes use),
+so that a test never joins a graph running on the default domain. Before it starts, DDS is
+put on the loopback (:func:`afv_interfaces.executables.localhost_only` sets the project's
+Fast DDS profile in the environment); a context is refused only if DDS would still not stay
+on the loopback (a profile of the caller's own with a wider discovery range).
 """
 from __future__ import annotations
 
@@ -20,7 +24,7 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor, SingleThreadedExecutor
 
-from afv_dynamics.executables import dds_is_loopback, localhost_only
+from afv_interfaces.executables import dds_is_loopback, localhost_only
 
 
 def require_localhost_discovery() -> None:
@@ -32,6 +36,7 @@ def require_localhost_discovery() -> None:
 
 
 def domain_id() -> int:
+    """The tests' ROS domain: ``ROS_DOMAIN_ID``, 42 when unset (see the module docstring)."""
     return int(os.environ.get('ROS_DOMAIN_ID', '42'))
 
 

@@ -6,7 +6,7 @@ nodes are imported (seconds on a busy machine):
 * **Stop signals.** :class:`StopSignals` takes SIGINT and SIGTERM. Until ROS is up,
   the first one raises ``KeyboardInterrupt`` in the main thread: the imports and the
   set-up are abandoned and the program exits cleanly (:func:`entry`: status 0 for a
-  node, 130 for ``afv-ride``). Once a node spins (:func:`afv_dynamics.nodes.runner.run_node`)
+  node, 130 for ``afv-ride``). Once a node spins (:func:`afv_interfaces.runner.run_node`)
   a signal only sets :attr:`StopSignals.requested`; the spin loop stops between two
   callbacks and the node is cleaned up with its context still valid, so that no
   callback publishes on a context shut down under it (rclpy's own handlers, which shut
@@ -169,7 +169,7 @@ def entry(module: str, function: str = 'main', interrupted: int = 0) -> int:
 def loopback_profile() -> str | None:
     """Path of the project's Fast DDS loopback profile (None if it is not installed)."""
     from importlib.resources import files
-    path = files('afv_dynamics') / PROFILE_NAME
+    path = files('afv_interfaces') / PROFILE_NAME
     return str(path) if path.is_file() else None
 
 
@@ -224,7 +224,7 @@ def localhost_only() -> None:
 
 
 if __name__ == '__main__':
-    # ``python -m afv_dynamics.executables``: the DDS environment as shell assignments.
+    # ``python -m afv_interfaces.executables``: the DDS environment as shell assignments.
     import shlex
     localhost_only()
     for name in (PROFILE_VARIABLE, RANGE_VARIABLE):

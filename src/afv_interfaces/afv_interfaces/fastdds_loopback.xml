@@ -3,7 +3,7 @@
   AFV Ride: Fast DDS on the loopback only (Fast DDS 2.14, rmw_fastrtps_cpp of ROS 2 Jazzy).
 
   Every executable, script and test of the project points FASTRTPS_DEFAULT_PROFILES_FILE
-  here unless the caller has set it (afv_dynamics.executables.localhost_only), and then
+  here unless the caller has set it (afv_interfaces.executables.localhost_only), and then
   sets ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT so that rmw_fastrtps leaves this
   profile alone: its LOCALHOST mode adds a 0.0.0.0 discovery locator of its own, which
   opens sockets on 0.0.0.0 and on the host's address even with the whitelist below.

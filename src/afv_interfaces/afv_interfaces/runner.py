@@ -1,10 +1,10 @@
 """One ``main()`` shape for every node of the project (Jazzy style).
 
-DDS stays on the loopback (:func:`afv_dynamics.executables.localhost_only`, before rclpy
+DDS stays on the loopback (:func:`afv_interfaces.executables.localhost_only`, before rclpy
 starts). Stop signals: rclpy's own handlers are not installed (they shut the context down
 from the signal, under a callback that may be publishing); SIGINT and SIGTERM only ask the
 spin loop to stop, and the node is cleaned up with its context valid
-(:mod:`afv_dynamics.executables`). A node that cannot start (a refused parameter, a bad
+(:mod:`afv_interfaces.executables`). A node that cannot start (a refused parameter, a bad
 file, a malformed ROS argument) prints one line naming the reason and exits 2.
 """
 from __future__ import annotations
@@ -26,7 +26,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from afv_dynamics.executables import localhost_only, stop_signals
+from afv_interfaces.executables import localhost_only, stop_signals
 
 __all__ = ['localhost_only', 'node_cli', 'ros_args_error', 'run_node']
 

@@ -1,0 +1,48 @@
+"""The project's one base exception, and the one for bad input (no rclpy).
+
+Every package's errors derive from :class:`AfvRideError`. Errors about what a user gave
+(a file, a field, a value) derive from :class:`InputError`, which is also a ``ValueError``
+so that numpy/scipy-style callers keep working; the CLI and the node runner turn it into
+one line naming the input and exit status 2. Per area (callers catch these):
+
+* ``afv_dynamics``: ``ParameterFileError`` (model YAML), ``ComfortError`` (signals and
+  weightings), ``BatchInputError``, ``WheelInputError``, ``StampError``;
+* ``afv_interfaces``: ``SpecError`` (a setting outside its spec);
+* ``afv_terrain``: ``ProfileError`` (road profiles and files), ``SamplingError``,
+  ``SettingError`` (a run's settings);
+* ``afv_seat_opt``: ``SeatOptError``;
+* ``afv_ride``: ``BagError`` (bags), ``DaqError`` (DAQ files), ``CompareError``,
+  ``RideLimitError`` / ``CampaignError``, ``LiveViewError``, ``CliError``, ``GraphError``.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+
+class AfvRideError(Exception):
+    """Base of every error the project raises on purpose."""
+
+
+class InputError(AfvRideError, ValueError):
+    """Bad input from a user: the message names the file, field or value and what was expected."""
+
+
+def check_positive(value: Any, field: str, *, error: type[InputError] = InputError,
+                   source: str | None = None, unit: str | None = None) -> float:
+    """``value`` as a float if it is a finite number > 0, else ``error`` naming it.
+
+    The message reads ``[source: ]field: expected a finite number > 0[ unit], got value``;
+    each area passes its own error class (so callers catch what they always caught).
+    """
+    where = f'{source}: {field}' if source else field
+    expected = f'a finite number > 0{f" {unit}" if unit else ""}'
+    if isinstance(value, bool):
+        raise error(f'{where}: expected {expected}, got {value!r}')
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise error(f'{where}: expected {expected}, got {value!r}') from None
+    if not math.isfinite(number) or number <= 0.0:
+        raise error(f'{where}: expected {expected}, got {value!r}')
+    return number

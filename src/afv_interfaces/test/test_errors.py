@@ -1,0 +1,64 @@
+"""Every exception the project defines derives from the one base, AfvRideError."""
+from __future__ import annotations
+
+import importlib
+import inspect
+import pkgutil
+
+import pytest
+
+from afv_interfaces.errors import AfvRideError, InputError, check_positive
+
+PACKAGES = ('afv_interfaces', 'afv_dynamics', 'afv_terrain', 'afv_seat_opt', 'afv_ride')
+#: Not errors of the project: a stop by signal is an interrupt (Ctrl-C semantics), and a
+#: warning is a warning.
+NOT_ERRORS = {'afv_ride.daq.errors.ImportInterrupted', 'afv_ride.daq.errors.DaqWarning'}
+
+
+def project_exception_classes() -> dict[str, type]:
+    found: dict[str, type] = {}
+    for package_name in PACKAGES:
+        try:
+            package = importlib.import_module(package_name)
+        except ImportError as exc:   # pragma: no cover - a package not installed
+            pytest.skip(f'{package_name} not importable: {exc}')
+        for info in pkgutil.walk_packages(package.__path__, f'{package_name}.'):
+            try:
+                module = importlib.import_module(info.name)
+            except ImportError:      # a ROS module under Python 3.12 (no rclpy there)
+                continue
+            for name, cls in inspect.getmembers(module, inspect.isclass):
+                if cls.__module__ == info.name and issubclass(cls, BaseException):
+                    found[f'{info.name}.{name}'] = cls
+    return found
+
+
+def test_every_project_exception_derives_from_the_base():
+    classes = project_exception_classes()
+    assert len(classes) >= 20, sorted(classes)   # the walk found the packages' errors
+    strays = sorted(name for name, cls in classes.items()
+                    if name not in NOT_ERRORS and not issubclass(cls, AfvRideError))
+    assert strays == []
+
+
+def test_input_errors_stay_value_errors():
+    # numpy-style callers and the CLI's one-line handler catch ValueError.
+    assert issubclass(InputError, ValueError)
+    assert issubclass(InputError, AfvRideError)
+
+
+class _AreaError(InputError):
+    pass
+
+
+@pytest.mark.parametrize('value', [0, -1.0, float('nan'), float('inf'), 'fast', None, True])
+def test_check_positive_refuses_what_is_not_a_finite_number_above_zero(value):
+    with pytest.raises(_AreaError) as error:
+        check_positive(value, 'speed_kmh', error=_AreaError, source='run.yaml', unit='km/h')
+    assert str(error.value) == (f'run.yaml: speed_kmh: expected a finite number > 0 km/h, '
+                                f'got {value!r}')
+
+
+def test_check_positive_returns_a_float():
+    assert check_positive('2.5', 'height_m') == 2.5
+    assert type(check_positive(3, 'height_m')) is float
