@@ -62,6 +62,7 @@ from afv_interfaces.runner import localhost_only
 from afv_ride.namespace import check_namespace
 from afv_ride.runs import RunSpec
 from afv_terrain.nodes.terrain_node import TerrainNode
+from afv_terrain.pacing import MODES
 from afv_terrain.run import TerrainSettings
 
 if TYPE_CHECKING:  # the live view (a WebSocket server) is imported only for --live
@@ -244,8 +245,8 @@ class Graph:
                  terrain_parameters: dict | None = None, namespace: str | None = None,
                  ready_timeout_s: float = READY_TIMEOUT_S,
                  recorder_parameters: dict | None = None) -> None:
-        if mode not in ('fast', 'realtime'):
-            raise GraphSettingError(f"mode: expected 'fast' or 'realtime', got {mode!r}")
+        if mode not in MODES:
+            raise GraphSettingError(f'mode: expected one of {", ".join(MODES)}, got {mode!r}')
         if replay_bag is not None and (mode != 'realtime' or bag_path is None):
             raise GraphSettingError(
                 'replay_bag: a live comparison with a recording runs in realtime mode and '

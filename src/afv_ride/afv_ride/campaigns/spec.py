@@ -23,6 +23,7 @@ from typing import Any
 
 import yaml
 
+from afv_dynamics.model.params import PRESETS
 from afv_dynamics.settings import ModelSettings
 from afv_interfaces.specs import (
     Settings,
@@ -232,7 +233,7 @@ class Campaign:
                     values(self.axes.seat_damping), values(self.axes.seat_x))]
 
     def _preset(self, preset: str) -> str:
-        if preset in ('paper', 'plausible') or Path(preset).is_absolute():
+        if preset in PRESETS or Path(preset).is_absolute():
             return preset
         return str((self.path.parent / preset).resolve())
 

@@ -18,8 +18,10 @@ import argparse
 import sys
 import warnings
 
+from afv_interfaces.specs import SpecError, add_options, fields, from_options
 from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json
 from afv_ride.daq.options import UNITS, ImportOptions
+from afv_ride.daq.replay_settings import ReplaySettings
 
 
 def register(sub: Subparsers) -> None:
@@ -84,33 +86,17 @@ def register(sub: Subparsers) -> None:
     add_json_flag(imp)
     imp.set_defaults(func=run_import)
 
-    rep = daq_sub.add_parser('replay', help='play a recording bag into the ROS graph')
+    rep = daq_sub.add_parser('replay', help='play a recording bag into the ROS graph',
+                             description='Play a recording bag into the ROS graph; with --loop '
+                                         'until Ctrl-C or SIGTERM (a clean stop: summary '
+                                         'printed, exit status 0).')
     rep.add_argument('bag', metavar='BAG')
-    rep.add_argument('--playback-rate', type=float, default=1.0,
-                     help='playback speed, x real time (default 1)')
-    rep.add_argument('--fast', action='store_true',
-                     help='as fast as possible on simulation time (publishes /clock)')
-    rep.add_argument('--start-offset-s', type=float, default=0.0, metavar='S',
-                     help='skip the first S seconds (at most the bag\'s duration, first to '
-                          'last message)')
-    rep.add_argument('--loop', action='store_true',
-                     help='start again at the end (/clock and restamped stamps keep increasing; '
-                          'without --restamp the recorded stamps repeat); stop with Ctrl-C or '
-                          'SIGTERM (clean stop: summary printed, exit status 0)')
-    rep.add_argument('--restamp', action='store_true',
-                     help='re-base header stamps to the graph clock: play start + bag time / '
-                          'rate (the /clock value with --fast)')
-    rep.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
-                     help='start once every topic has N subscribers')
-    rep.add_argument('--accept-partial', action='store_true',
-                     help='replay a bag marked as partial (an interrupted import) anyway; '
-                          'refused otherwise')
+    # --playback-rate, --fast, --start-offset-s, --loop, ...: the replay node's parameters;
+    # defaults, units and ranges from their one spec
+    add_options(rep, ReplaySettings)
     rep.add_argument('--topics', nargs='+', metavar='TOPIC',
                      help='play only these topics (default: every topic of the bag, e.g. also '
                           '/rosout and /parameter_events of a "ros2 bag record -a" bag)')
-    rep.add_argument('--skip-unknown-types', action='store_true',
-                     help='leave out the topics whose message type is not installed here '
-                          '(named on stderr); without it such a bag is refused')
     add_json_flag(rep)
     rep.set_defaults(func=run_replay)
 
@@ -251,6 +237,18 @@ class _StopSignals:
             signal.signal(sig, handler)
 
 
+def replay_settings(args: argparse.Namespace) -> ReplaySettings:
+    """The replay's settings from its options; a value out of range is refused (exit 2)."""
+    for f in fields(ReplaySettings):
+        try:
+            f.check(getattr(args, f.name))
+        except SpecError:
+            value = getattr(args, f.name)
+            shown = f'{value:g}' if isinstance(value, float) else repr(value)
+            raise CliError(f'{f.option}: expected {f.expectation()}, got {shown}') from None
+    return from_options(ReplaySettings, args)
+
+
 def run_replay(args: argparse.Namespace) -> int:
     """Play the bag; Ctrl-C and SIGTERM stop it cleanly (summary printed, exit status 0).
 
@@ -258,13 +256,10 @@ def run_replay(args: argparse.Namespace) -> int:
     anywhere else in ``afv-ride`` (status 130, no traceback). Errors: one line, exit 2;
     with ``--json`` the result document (with its ``error``) is printed first.
     """
-    if not 0.01 <= args.playback_rate <= 1000.0:
-        raise CliError(f'--playback-rate must be in [0.01, 1000], got {args.playback_rate:g}')
-    if args.start_offset_s < 0.0:
-        raise CliError(f'--start-offset-s must be >= 0 s, got {args.start_offset_s:g}')
+    settings = replay_settings(args)
     with _StopSignals() as signals:
         info, selected, skipped = _check_replay_bag(args)
-        result = _replay(args, info, selected, signals)
+        result = _replay(args, settings, info, selected, signals)
         result['skipped_topics'] = dict(skipped)
     if args.json:
         emit_json(result)
@@ -275,8 +270,9 @@ def run_replay(args: argparse.Namespace) -> int:
     return 0
 
 
-def _replay(args: argparse.Namespace, info, selected: list[str], signals: _StopSignals
-            ) -> dict:
+def _replay(args: argparse.Namespace, settings: ReplaySettings, info, selected: list[str],
+            signals: _StopSignals) -> dict:
+    from afv_interfaces.ros_parameters import to_parameters
     from afv_interfaces.runner import localhost_only
     localhost_only()        # DDS on the loopback, whatever the caller's environment
     import rclpy
@@ -301,16 +297,8 @@ def _replay(args: argparse.Namespace, info, selected: list[str], signals: _StopS
         log_level = get_logger_level(REPLAY_NODE_NAME)
         set_logger_level(REPLAY_NODE_NAME, LoggingSeverity.FATAL)
         node = DaqReplayNode(parameter_overrides=[
-            Parameter('bag_path', value=str(args.bag)),
-            Parameter('playback_rate', value=float(args.playback_rate)),
-            Parameter('fast', value=bool(args.fast)),
-            Parameter('start_offset_s', value=float(args.start_offset_s)),
-            Parameter('loop', value=bool(args.loop)),
-            Parameter('restamp', value=bool(args.restamp)),
-            Parameter('wait_for_subscribers', value=int(args.wait_for_subscribers)),
-            Parameter('accept_partial', value=bool(args.accept_partial)),
-            Parameter('topics', value=list(selected)),
-            Parameter('skip_unknown_types', value=bool(args.skip_unknown_types))])
+            Parameter('bag_path', value=str(args.bag)), Parameter('topics', value=list(selected)),
+            *to_parameters(ReplaySettings, settings.to_dict())])
         signals.deferred = True     # from here a signal stops the loop between callbacks
         while rclpy.ok() and not node.done and not signals.requested:
             rclpy.spin_once(node, timeout_sec=0.1)

@@ -30,12 +30,12 @@ LABELS = {**OPTION_NAMES, 'lowest_kmh': '--lowest-kmh', 'highest_kmh': '--highes
           'seat_x': OPTION_NAMES['seat_x_m'],
           'height_m': '--obstacle-height-m', 'rms_elevation_m': '--rms-elevation-m',
           'criterion': '--criterion', 'cutoff_hz': '--lowpass-hz', 'order': '--lowpass-order'}
-DEFAULT_ROAD_CLASS = 'D'
 OBSTACLE_ONLY = (('lowpass_hz', '--lowpass-hz'), ('lowpass_order', '--lowpass-order'),
                  ('lowpass', '--lowpass'))
 
 
 def register(sub: Subparsers) -> None:
+    from afv_ride.ride_limits.random_road import DEFAULT_ROAD_CLASS
     parser = sub.add_parser(
         'ride-limit', help="ride-limiting speed: NRMM's 6 W absorbed power on random terrain, "
                            '2.5 g peak over a half-round obstacle',
@@ -117,6 +117,7 @@ def build_case(args: argparse.Namespace) -> RandomRoadCase | ObstacleCase:
     if args.rms_elevation_m is not None:
         road = RandomRoad.from_rms(args.rms_elevation_m, label='--rms-elevation-m')
     else:
+        from afv_ride.ride_limits.random_road import DEFAULT_ROAD_CLASS
         letter = str(args.road_class or DEFAULT_ROAD_CLASS).strip().upper()
         if letter not in ROAD_CLASSES:
             raise CliError(f'--road-class: expected an ISO 8608 class, one of '

@@ -61,12 +61,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -78,6 +73,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_array, diagnostic_status
 from afv_interfaces.qos import SIMULATION_CHAIN, qos_for
+from afv_interfaces.ros_parameters import declare
 from afv_ride.bags import (
     BagError,
     BagInfo,
@@ -92,6 +88,7 @@ from afv_ride.daq.replay_schedule import (  # noqa: F401 - FAST_BATCH: the node'
     Release,
     ReplaySchedule,
 )
+from afv_ride.daq.replay_settings import ReplaySettings
 from afv_ride.nodes.recorder_node import message_class
 
 TICK_S = 0.002              # steady timer period
@@ -190,44 +187,21 @@ class DaqReplayNode(Node):
         self.add_on_set_parameters_callback(self._validate)
         self.declare_parameter('bag_path', '', ParameterDescriptor(
             description='Bag directory to play', read_only=True))
-        self.declare_parameter('playback_rate', 1.0, ParameterDescriptor(
-            description='Playback speed, x real time (1 = original timing); ignored with fast',
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=1000.0)]))
-        self.declare_parameter('fast', False, ParameterDescriptor(
-            description='As fast as possible on simulation time; publishes /clock',
-            read_only=True))
-        self.declare_parameter('start_offset_s', 0.0, ParameterDescriptor(
-            description='Skip this much of the bag from its first message [s]', read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1e9)]))
-        self.declare_parameter('loop', False, ParameterDescriptor(
-            description='Start again at the end of the bag (/clock and restamped stamps '
-                        'keep increasing; recorded stamps repeat)'))
-        self.declare_parameter('restamp', False, ParameterDescriptor(
-            description='Re-base header.stamp to the graph clock (play start + bag time / '
-                        'playback_rate; the /clock value in fast mode) instead of the recorded one',
-            read_only=True))
-        self.declare_parameter('wait_for_subscribers', 0, ParameterDescriptor(
-            description='Start only when every replayed topic has this many subscribers',
-            read_only=True, integer_range=[IntegerRange(from_value=0, to_value=100)]))
+        # playback_rate, fast, start_offset_s, ...: defaults, units and ranges from the spec
+        # (the CLI's options too)
+        settings = declare(self, ReplaySettings)
         self.declare_parameter('topics', '', ParameterDescriptor(
             description='Topics to play: a list [/a, /b] or one string "/a,/b"; empty = every '
                         'topic of the bag', read_only=True, dynamic_typing=True))
-        self.declare_parameter('skip_unknown_types', False, ParameterDescriptor(
-            description='Leave out (and name) the topics whose message type is not installed '
-                        'instead of refusing the bag', read_only=True))
-        self.declare_parameter('accept_partial', False, ParameterDescriptor(
-            description='Play a bag marked as partial (an interrupted import); refused '
-                        'otherwise', read_only=True))
-        get = lambda name: self.get_parameter(name).value  # noqa: E731
-        self.bag_path = get('bag_path')
-        self._fast, self._restamp = get('fast'), get('restamp')
-        self._offset_ns = int(round(get('start_offset_s') * 1e9))
-        self._wait_for = get('wait_for_subscribers')
-        self._loop = get('loop')
+        self.bag_path = self.get_parameter('bag_path').value
+        self._fast, self._restamp = settings.fast, settings.restamp
+        self._offset_ns = int(round(settings.start_offset_s * 1e9))
+        self._wait_for = settings.wait_for_subscribers
+        self._loop = settings.loop
         # the timing; its first_ns (the start offset) is set once the bag is known
-        self._schedule = ReplaySchedule(rate=get('playback_rate'), fast=self._fast)
-        self._wanted = topic_list(get('topics'))
-        self._skip_unknown = get('skip_unknown_types')
+        self._schedule = ReplaySchedule(rate=settings.playback_rate, fast=self._fast)
+        self._wanted = topic_list(self.get_parameter('topics').value)
+        self._skip_unknown = settings.skip_unknown_types
         self.add_post_set_parameters_callback(self._apply)
 
         self._status_pub = self.create_publisher(DiagnosticArray, names.DAQ_STATUS,

@@ -149,13 +149,17 @@ def random_road_figures(vehicle: VehicleSpec, road: RandomRoad, speed_kmh: float
         frequency_hz=freq, acceleration_psd=psd)
 
 
+#: The road class of a random-road case when none is given (``afv-ride ride-limit``'s too).
+DEFAULT_ROAD_CLASS = 'D'
+
+
 @dataclass(frozen=True)
 class RandomRoadCase:
     """One ride-limit case on random terrain (a pure function of this: :func:`ride_limit`)."""
 
     vehicle: VehicleSpec = VehicleSpec()
-    road: RandomRoad = RandomRoad.from_class('D')
-    criterion: Criterion = Criterion('absorbed-power', 6.0)
+    road: RandomRoad = RandomRoad.from_class(DEFAULT_ROAD_CLASS)
+    criterion: Criterion = Criterion()      # NRMM's 6 W absorbed power
     scan: SpeedScan = SpeedScan()
     points: int = DEFAULT_POINTS
 
