@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Create (or refresh) the project's virtual environment at .venv/ with pinned packages,
-# and install the four ament_python packages into it. Idempotent: does nothing when the
+# and install the five ament_python packages into it. Idempotent: does nothing when the
 # pins and package metadata are unchanged since the last run.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
