@@ -159,3 +159,15 @@ def test_a_huge_value_is_refused_in_one_line(tmp_path, capsys, kind):
         lines = captured.err.strip().splitlines()
         assert len(lines) == 1 and 'afv-ride compare: error:' in lines[0]
         assert str(huge) in lines[0] and '1e+160' in lines[0] and 't = 0.7 s' in lines[0]
+
+
+def test_compare_option_defaults_are_the_comparison_s_own():
+    import inspect
+
+    from afv_ride.cli.main import build_parser
+    from afv_ride.compare.comparison import compare_signals
+    args = build_parser().parse_args(['compare', 'a.csv', 'b.csv'])
+    keywords = inspect.signature(compare_signals).parameters
+    assert args.stamps is keywords['stamps'].default
+    assert args.weighting is keywords['weighting'].default
+    assert args.highpass_order is keywords['highpass_b_order'].default

@@ -46,7 +46,13 @@ def register(sub: Subparsers) -> None:
                         help='common sample rate (default: the lower of the two rates)')
     parser.add_argument('--text-rate-hz', type=float, metavar='HZ',
                         help='sample rate of one-column text files whose header gives none')
-    parser.add_argument('--stamps', choices=('auto', 'absolute', 'start'), default='auto',
+    # The defaults are compare_signals' own (one source).
+    from afv_ride.compare.comparison import (
+        DEFAULT_HIGHPASS_ORDER,
+        DEFAULT_WEIGHTING,
+        STAMP_MODES,
+    )
+    parser.add_argument('--stamps', choices=STAMP_MODES, default=STAMP_MODES[0],
                         help="'absolute': stamps as recorded, one clock; 'start': line up the "
                              "first samples; 'auto' (default): absolute when the sources say "
                              "their stamps are one clock (the same bag or file, or the same "
@@ -58,9 +64,10 @@ def register(sub: Subparsers) -> None:
     parser.add_argument('--highpass-b-hz', type=float, metavar='HZ',
                         help="pass B through a causal Butterworth high-pass first: the roll-off "
                              "of A's piezo sensor (its phase lead otherwise biases the lag)")
-    parser.add_argument('--highpass-order', type=int, default=1, metavar='N',
-                        help='order of --highpass-b-hz (default 1)')
-    parser.add_argument('--weighting', default='Wk', help='ISO 2631-1 weighting (default Wk)')
+    parser.add_argument('--highpass-order', type=int, default=DEFAULT_HIGHPASS_ORDER,
+                        metavar='N', help='order of --highpass-b-hz (default %(default)s)')
+    parser.add_argument('--weighting', default=DEFAULT_WEIGHTING,
+                        help='ISO 2631-1 weighting (default %(default)s)')
     parser.add_argument('--accept-partial', action='store_true',
                         help='compare a bag marked as partial (an interrupted import) anyway; '
                              'refused otherwise')

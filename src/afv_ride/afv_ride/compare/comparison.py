@@ -138,11 +138,16 @@ def _content_lag(series_a: UniformSeries, series_b: UniformSeries, rate: float, 
                         start_offset_s=series_a.start - offset - series_b.start)
 
 
+#: The ISO 2631-1 weighting of the figures, and the order of B's sensor high-pass.
+DEFAULT_WEIGHTING = 'Wk'
+DEFAULT_HIGHPASS_ORDER = 1
+
+
 def compare_signals(a: AccelerationSignal, b: AccelerationSignal, *, align: bool = True,
                     max_lag_s: float | None = None, rate_hz: float | None = None,
-                    stamps: str = 'auto', weighting: str = 'Wk',
+                    stamps: str = STAMP_MODES[0], weighting: str = DEFAULT_WEIGHTING,
                     highpass_b_hz: float | None = None,
-                    highpass_b_order: int = 1) -> ComparisonResult:
+                    highpass_b_order: int = DEFAULT_HIGHPASS_ORDER) -> ComparisonResult:
     """Compare A with B (B is the reference: ratios are A over B, ``lag_s`` is A behind B).
 
     1. Stamps: ``'absolute'`` uses them as recorded; ``'start'`` lines up the first samples;
