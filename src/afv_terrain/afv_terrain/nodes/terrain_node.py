@@ -107,7 +107,7 @@ def _limited(name: str) -> dict:
 # The node's own parameters: name, default, description, range/constraints. The run's
 # (profile, speed_kmh, ...) are declared from afv_terrain.run.TerrainSettings.
 _PARAMETERS = (
-    ('mode', 'realtime', "'realtime' (steady timer) or 'fast' (throttled, publishes /clock)",
+    ('mode', MODES[0], "'realtime' (steady timer) or 'fast' (throttled, publishes /clock)",
      {'additional_constraints': ' '.join(MODES)}),
     ('start_delay_s', 0.5, 'Steady-clock wait before the first sample, so subscribers match',
      _floats(0.0, 60.0)),
