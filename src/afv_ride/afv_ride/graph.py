@@ -584,17 +584,9 @@ class Graph:
                     self._stop = None
 
 
-def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
-              timeout_s: float | None = None, max_backlog: int = 200,
-              run_metadata: str = '{}', executor: str = 'events',
-              replay_bag: str | None = None,
-              extra_nodes: Callable[[Context], Iterable[Node]] | None = None,
-              log_level: str = 'warn', replay_accept_partial: bool = False,
-              live: LiveServer | None = None, live_wait: bool = False,
-              terrain_parameters: dict | None = None, namespace: str | None = None,
-              recorder_parameters: dict | None = None) -> GraphRun:
-    """Ride ``spec`` through the composed graph (:class:`Graph`); record every topic to
-    ``bag_path``.
+def run_graph(spec: RunSpec, bag_path: str | None = None, **options: Any) -> GraphRun:
+    """Ride ``spec`` through the composed graph (:class:`Graph`, whose keyword arguments
+    ``options`` are, with their defaults); record every topic to ``bag_path``.
 
     ``terrain_parameters``: more terrain node parameters, e.g. ``{'realtime_batch': 10}``
     (bench/bench_graph.py sweeps the real-time tick size with it); ``recorder_parameters``
@@ -611,10 +603,5 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, mode: str = 'fast',
 
     ``namespace``: run every node under it (e.g. ``/vehicle_2``), see :class:`Graph`.
     """
-    with Graph(spec, bag_path=bag_path, mode=mode, timeout_s=timeout_s,
-               max_backlog=max_backlog, run_metadata=run_metadata, executor=executor,
-               replay_bag=replay_bag, extra_nodes=extra_nodes, log_level=log_level,
-               replay_accept_partial=replay_accept_partial, live=live, live_wait=live_wait,
-               terrain_parameters=terrain_parameters, namespace=namespace,
-               recorder_parameters=recorder_parameters) as graph:
+    with Graph(spec, bag_path, **options) as graph:
         return graph.run()
