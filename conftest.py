@@ -8,6 +8,7 @@ numerical core is tested there all the same. Where rclpy imports, these hooks do
 from __future__ import annotations
 
 import importlib.util
+import os
 
 import pytest
 
@@ -32,6 +33,12 @@ def pytest_make_collect_report(collector):
 
 
 def pytest_configure(config):
+    # pytest-xdist: every worker gets a ROS domain of its own (the run's ROS_DOMAIN_ID plus
+    # 1 + its index), so that graphs of two workers never meet; subprocesses inherit it.
+    worker = getattr(config, 'workerinput', None)
+    if worker is not None:
+        base = int(os.environ.get('ROS_DOMAIN_ID', '42'))
+        os.environ['ROS_DOMAIN_ID'] = str(base + 1 + int(worker['workerid'].lstrip('gw')))
     config.addinivalue_line('markers', 'ros: needs ROS 2 at run time (rclpy, the node '
                                        'executables or colcon); skipped where it is missing')
 

@@ -43,7 +43,7 @@ done
 echo "test-py312: $("$venv/bin/python" --version), tests that need no ROS 2"
 export MPLBACKEND=Agg
 status=0
-"$venv/bin/python" -m pytest -q -p no:cacheprovider src/afv_interfaces/test src/afv_dynamics/test src/afv_terrain/test src/afv_seat_opt/test src/afv_ride/test tests "$@" || status=$?
+"$venv/bin/python" -m pytest -q -p no:cacheprovider -n "${AFV_TEST_WORKERS:-3}" src/afv_interfaces/test src/afv_dynamics/test src/afv_terrain/test src/afv_seat_opt/test src/afv_ride/test tests "$@" || status=$?
 if [ "$status" -eq 5 ]; then
     # Selection arguments (-k ...) passed through may pick only ROS tests: nothing to run here.
     echo "test-py312: no test selected that runs without ROS 2"

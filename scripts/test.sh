@@ -3,17 +3,36 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
+# Time per phase, printed at the end (and as each phase ends).
+phases=()
+started=$(date +%s)
+phase_done() {
+    local now; now=$(date +%s)
+    phases+=("$1: $(( now - started )) s")
+    echo "test.sh: phase $1 took $(( now - started )) s"
+    started=$now
+}
+trap 'printf "test.sh: time per phase: %s\n" "${phases[*]:-none}"' EXIT
 bash scripts/setup.sh
+phase_done setup
 # Lint first (ruff.toml: pycodestyle, pyflakes, import order, pep257, in the spirit of
 # ament_flake8/ament_pep257): zero findings or the run stops here.
 .venv/bin/ruff check --no-cache .
+phase_done lint
 # DDS stays on the loopback: the project's Fast DDS profile unless the caller set one
 # (afv_interfaces.executables.localhost_only, which every test and executable applies too);
 # this run gets its own domain (tests derive theirs from it).
 eval "$(.venv/bin/python -m afv_interfaces.executables)"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 80) + 10 ))}"
 export MPLBACKEND=Agg
-.venv/bin/python -m pytest -q -p no:cacheprovider src/afv_interfaces/test src/afv_dynamics/test src/afv_terrain/test src/afv_seat_opt/test src/afv_ride/test tests "$@"
+# pytest-xdist: AFV_TEST_WORKERS processes (default 3: on 2 cores most ROS tests wait on
+# processes starting, so one more worker than cores pays); each worker joins a ROS domain of
+# its own (conftest.py). AFV_TEST_WORKERS=0 runs in this process.
+workers="${AFV_TEST_WORKERS:-3}"
+export AFV_TEST_WORKERS="$workers"
+.venv/bin/python -m pytest -q -p no:cacheprovider -n "$workers" src/afv_interfaces/test src/afv_dynamics/test src/afv_terrain/test src/afv_seat_opt/test src/afv_ride/test tests "$@"
 # Then the tests that need no ROS 2 under Python 3.12, as on a real Jazzy install
 # (skipped, with a line saying so, where no Python 3.12 is to be had).
+phase_done tests-python3.11
 bash scripts/test-py312.sh "$@"
+phase_done tests-python3.12
