@@ -16,8 +16,9 @@ want="$(cat requirements.txt src/*/setup.py src/*/setup.cfg src/*/package.xml | 
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     .venv/bin/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
     # Editable installs: console scripts land in .venv/bin (setup.cfg's lib/<pkg> paths are for colcon).
-    for pkg in afv_interfaces afv_dynamics afv_terrain afv_seat_opt afv_ride; do
-        .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e "src/$pkg"
+    # Every package under src/ (a folder with a package.xml); --no-deps: order does not matter.
+    for manifest in src/*/package.xml; do
+        .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e "$(dirname "$manifest")"
     done
     echo "$want" > "$stamp"
 fi

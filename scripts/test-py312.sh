@@ -30,8 +30,8 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     grep -vE '^(ros-jazzy-|colcon-|setuptools==)' requirements.txt > "$venv/requirements-core.txt"
     echo 'setuptools==68.1.2' >> "$venv/requirements-core.txt"
     "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$venv/requirements-core.txt"
-    for pkg in afv_interfaces afv_dynamics afv_terrain afv_seat_opt afv_ride; do
-        "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e "src/$pkg"
+    for manifest in src/*/package.xml; do
+        "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e "$(dirname "$manifest")"
     done
     echo "$want" > "$stamp"
 fi
@@ -43,7 +43,7 @@ done
 echo "test-py312: $("$venv/bin/python" --version), tests that need no ROS 2"
 export MPLBACKEND=Agg
 status=0
-"$venv/bin/python" -m pytest -q -p no:cacheprovider -n "${AFV_TEST_WORKERS:-3}" src/afv_interfaces/test src/afv_dynamics/test src/afv_terrain/test src/afv_seat_opt/test src/afv_ride/test tests "$@" || status=$?
+"$venv/bin/python" -m pytest -q -p no:cacheprovider -n "${AFV_TEST_WORKERS:-3}" src/*/test tests "$@" || status=$?
 if [ "$status" -eq 5 ]; then
     # Selection arguments (-k ...) passed through may pick only ROS tests: nothing to run here.
     echo "test-py312: no test selected that runs without ROS 2"

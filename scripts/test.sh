@@ -30,7 +30,7 @@ export MPLBACKEND=Agg
 # its own (conftest.py). AFV_TEST_WORKERS=0 runs in this process.
 workers="${AFV_TEST_WORKERS:-3}"
 export AFV_TEST_WORKERS="$workers"
-.venv/bin/python -m pytest -q -p no:cacheprovider -n "$workers" src/afv_interfaces/test src/afv_dynamics/test src/afv_terrain/test src/afv_seat_opt/test src/afv_ride/test tests "$@"
+.venv/bin/python -m pytest -q -p no:cacheprovider -n "$workers" src/*/test tests "$@"
 # Then the tests that need no ROS 2 under Python 3.12, as on a real Jazzy install
 # (skipped, with a line saying so, where no Python 3.12 is to be had).
 phase_done tests-python3.11

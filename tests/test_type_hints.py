@@ -23,11 +23,14 @@ import pkgutil
 import subprocess
 import sys
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from types import ModuleType
 
 import pytest
 
-PACKAGES = ('afv_interfaces', 'afv_dynamics', 'afv_terrain', 'afv_seat_opt', 'afv_ride')
+#: Every package of the project (a folder of src/ with a package.xml).
+PACKAGES = tuple(sorted(manifest.parent.name for manifest in
+                        (Path(__file__).resolve().parents[1] / 'src').glob('*/package.xml')))
 
 
 def _is_public_module(name: str) -> bool:

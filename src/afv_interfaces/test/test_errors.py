@@ -4,12 +4,15 @@ from __future__ import annotations
 import importlib
 import inspect
 import pkgutil
+from pathlib import Path
 
 import pytest
 
 from afv_interfaces.errors import AfvRideError, InputError, check_positive
 
-PACKAGES = ('afv_interfaces', 'afv_dynamics', 'afv_terrain', 'afv_seat_opt', 'afv_ride')
+#: Every package of the project (a folder of src/ with a package.xml).
+PACKAGES = tuple(sorted(manifest.parent.name for manifest in
+                        Path(__file__).resolve().parents[2].glob('*/package.xml')))
 #: Not errors of the project: a stop by signal is an interrupt (Ctrl-C semantics), and a
 #: warning is a warning.
 NOT_ERRORS = {'afv_ride.daq.errors.ImportInterrupted', 'afv_ride.daq.errors.DaqWarning'}
