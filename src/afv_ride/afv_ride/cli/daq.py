@@ -96,7 +96,9 @@ def register(sub: Subparsers) -> None:
     add_options(rep, ReplaySettings)
     rep.add_argument('--topics', nargs='+', metavar='TOPIC',
                      help='play only these topics (default: every topic of the bag, e.g. also '
-                          '/rosout and /parameter_events of a "ros2 bag record -a" bag)')
+                          '/rosout and /parameter_events of a "ros2 bag record -a" bag). A '
+                          'relative name in the bag (AAA) is played resolved, as by ros2 bag '
+                          'play (/AAA); --topics AAA and --topics /AAA both select it')
     add_json_flag(rep)
     rep.set_defaults(func=run_replay)
 
@@ -281,12 +283,15 @@ def _replay(args: argparse.Namespace, settings: ReplaySettings, info, selected: 
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
 
-    from afv_ride.nodes.daq_replay_node import DaqReplayNode
+    from afv_ride.nodes.daq_replay_node import DaqReplayNode, resolve_topic_name
 
     if not args.json:
         count = sum(info.topics[t].message_count for t in selected)
+        # a bag's relative name goes out resolved in the root namespace (as ros2 bag play)
+        shown = [t if t.startswith('/') else f'{t} (as {resolve_topic_name(t)})'
+                 for t in selected]
         print(f'replaying {args.bag}: {count} messages, {info.duration_s:.6g} s, '
-              f'on {", ".join(selected)}'
+              f'on {", ".join(shown)}'
               + (' (fast, publishing /clock)' if args.fast else f' at {args.playback_rate:g}x'),
               file=sys.stderr)
     node = None

@@ -63,6 +63,7 @@ from pathlib import Path
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import NameValidationException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -139,18 +140,64 @@ def unknown_types(info: BagInfo, selected: list[str]) -> list[tuple[str, str]]:
     return unknown
 
 
-def select_topics(bag: str | Path, info: BagInfo, wanted: list[str], skip_unknown: bool,
-                  options: tuple[str, str] = ('topics', 'skip_unknown_types:=true')
-                  ) -> tuple[list[str], list[tuple[str, str]]]:
-    """The topics to play and those skipped for an uninstalled type; refusals as BagError.
+def resolve_topic_name(name: str, node_name: str = names.NODE_DAQ_REPLAY,
+                       namespace: str = '/') -> str:
+    """The name a publisher of node ``node_name`` in ``namespace`` takes for ``name``.
 
-    ``options`` name the two settings in the messages (node parameters, or CLI options).
+    rcl's rules, which ``ros2 bag play`` applies to a bag's names too: a relative name
+    (``AAA``) is resolved in the namespace (``/AAA`` in the root one), ``~/x`` under the
+    node's name; an absolute name is kept. ValueError with rcl's reason for a name that
+    is no valid ROS topic name (``a b``, ``1abc``, ``/a//b``, empty).
     """
-    missing = [t for t in wanted if t not in info.topics]
+    from rclpy.expand_topic_name import expand_topic_name
+    from rclpy.validate_full_topic_name import validate_full_topic_name
+    from rclpy.validate_topic_name import validate_topic_name
+    try:
+        validate_topic_name(name)
+        resolved = expand_topic_name(name, node_name, namespace)
+        validate_full_topic_name(resolved)
+    except (NameValidationException, ValueError) as exc:
+        # rclpy's texts: 'Invalid topic name: <why>:' plus a caret line, or '<why>, at x.c:N'
+        why = str(exc).splitlines()[0].removeprefix('Invalid topic name: ').rstrip(':')
+        raise ValueError(re.sub(r', at \S+:\d+$', '', why)) from None
+    return resolved
+
+
+def select_topics(bag: str | Path, info: BagInfo, wanted: list[str], skip_unknown: bool,
+                  options: tuple[str, str] = ('topics', 'skip_unknown_types:=true'),
+                  node_name: str = names.NODE_DAQ_REPLAY, namespace: str = '/'
+                  ) -> tuple[list[str], list[tuple[str, str]]]:
+    """The topics to play (as the bag names them) and those skipped for an uninstalled
+    type; refusals as BagError.
+
+    A wanted name selects the bag's topic of that name, or the one that resolves to the
+    same name for this node (``AAA`` and ``/AAA`` alike in the root namespace). A bag topic
+    to play whose name is no valid ROS name is refused (naming it). ``options`` name the two
+    settings in the messages (node parameters, or CLI options).
+    """
+    def resolved(topic: str, in_bag: bool) -> str:
+        try:
+            return resolve_topic_name(topic, node_name, namespace)
+        except ValueError as exc:
+            if not in_bag:
+                raise BagTopicError(f'{options[0]}: {topic!r} is not a valid ROS topic name '
+                                    f'({exc})') from None
+            raise BagTopicError(f'bag {bag}: topic {topic!r} is not a valid ROS topic name '
+                                f'({exc}); choose the other topics with {options[0]}') from None
+    by_resolved: dict[str, str] = {}
+    for topic in info.topics:
+        try:
+            by_resolved.setdefault(resolve_topic_name(topic, node_name, namespace), topic)
+        except ValueError:
+            pass            # refused below if it is to be played
+    chosen = [t if t in info.topics else by_resolved.get(resolved(t, False), t) for t in wanted]
+    missing = [t for t, c in zip(wanted, chosen, strict=True) if c not in info.topics]
     if missing:
         raise BagTopicError(f'bag {bag}: topic(s) {", ".join(missing)} not in the bag '
                             f'(topics: {", ".join(info.topics) or "none"})')
-    selected = list(wanted) if wanted else list(info.topics)
+    selected = list(dict.fromkeys(chosen)) if wanted else list(info.topics)
+    for topic in selected:
+        resolved(topic, True)
     unknown = unknown_types(info, selected)
     if unknown and not skip_unknown:
         names = ', '.join(f'{t} ({m})' for t, m in unknown)
@@ -253,10 +300,12 @@ class DaqReplayNode(Node):
                                                                  for t in p.value)):
                     return SetParametersResult(successful=False, reason=(
                         f'topics: {p.value!r} is not a list of topic names or one string'))
-                bad = [t for t in topic_list(p.value) if not t.startswith('/')]
-                if bad:
-                    return SetParametersResult(successful=False, reason=(
-                        f'topics: {bad[0]!r} is not an absolute topic name (expected /a/b)'))
+                for t in topic_list(p.value):   # relative names: as the publishers resolve
+                    try:
+                        resolve_topic_name(t, self.get_name(), self.get_namespace())
+                    except ValueError as exc:
+                        return SetParametersResult(successful=False, reason=(
+                            f'topics: {t!r} is not a valid ROS topic name ({exc})'))
         return SetParametersResult(successful=True)
 
     def _apply(self, params: list[Parameter]) -> None:
@@ -286,31 +335,36 @@ class DaqReplayNode(Node):
         if refusal is not None:
             raise refusal          # one line from the runner (exit 2), not a log line too
         self._schedule.first_ns = info.start_ns + self._offset_ns
-        selected, self.skipped_topics = select_topics(self.bag_path, info, self._wanted,
-                                                      self._skip_unknown)
+        selected, self.skipped_topics = select_topics(
+            self.bag_path, info, self._wanted, self._skip_unknown,
+            node_name=self.get_name(), namespace=self.get_namespace())
         if self.skipped_topics:
             self.get_logger().warning(
                 f'{self.bag_path}: skipping ' + ', '.join(
                     f'{t} ({m}: not installed, {info.topics[t].message_count} messages)'
                     for t, m in self.skipped_topics))
         classes = {}
+        # a bag's relative name (``daq/seat/imu``) is the graph topic it names in the root
+        # namespace, as an absolute one is
+        graph_name = {t: resolve_topic_name(t, self.get_name()) for t in selected}
         for topic in selected:     # check every topic before publishing
             summary = info.topics[topic]
-            expected = GRAPH_TOPIC_TYPES.get(topic)
+            expected = GRAPH_TOPIC_TYPES.get(graph_name[topic])
             if expected is not None and summary.msgtype != expected:
                 raise BagTopicError(f'bag {self.bag_path}: topic {topic} carries '
                                     f'{summary.msgtype}, expected {expected} (the graph\'s type '
-                                    f'of {topic})')
+                                    f'of {graph_name[topic]})')
             classes[topic] = message_class(summary.msgtype)
         for topic in selected:
             cls = classes[topic]
             summary = info.topics[topic]
             has_header = 'header' in cls.get_fields_and_field_types()
-            qos = (SIMULATION_CHAIN if topic in GRAPH_TOPIC_TYPES
-                   else publisher_qos(summary.offered_qos))
+            graph = graph_name[topic] in GRAPH_TOPIC_TYPES
+            qos = SIMULATION_CHAIN if graph else publisher_qos(summary.offered_qos)
             # A graph topic goes out under its name in the table (relative: in this node's
-            # namespace, as the live graph's would); any other as the bag names it.
-            name = names.topic(topic).name if topic in GRAPH_TOPIC_TYPES else topic
+            # namespace, as the live graph's would); any other as the bag names it (a
+            # relative name resolved in this node's namespace, as `ros2 bag play` does).
+            name = names.topic(graph_name[topic]).name if graph else topic
             self._publishers_by_topic[topic] = (self.create_publisher(cls, name, qos), cls,
                                                 has_header)
             self.total += summary.message_count
