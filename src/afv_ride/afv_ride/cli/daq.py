@@ -127,7 +127,9 @@ def import_options(args: argparse.Namespace) -> ImportOptions:
 def run_import(args: argparse.Namespace) -> int:
     """Import; SIGINT/SIGTERM stop it between two messages (afv_ride.daq.stopping).
 
-    A first column detected as time is said in one line on stderr (and in the bag).
+    A first column detected as time is said in one line on stderr (and in the bag), and so
+    is the acceleration column taken from a file of three or more columns without
+    ``--value-column``.
     Interrupted: one line on stderr (samples written of expected, the bag, what to do),
     the bag closed and marked ``completeness: interrupted`` (with ``--json`` its report is
     printed too), exit status 130 for SIGINT and SIGTERM alike (one convention for every
@@ -145,6 +147,10 @@ def run_import(args: argparse.Namespace) -> int:
     if report is not None and report.time_column_note:
         print(f'afv-ride daq import: {report.time_column_note} (detected; --value-column N '
               '--sample-rate-hz HZ reads the file otherwise)', file=sys.stderr)
+    if report is not None and args.value_column is None and report.columns >= 3:
+        # more columns than time and acceleration: which one was taken is no longer obvious
+        print(f'afv-ride daq import: value column: {report.value_column} of {report.columns} '
+              f'({report.value_column_note}; --value-column N takes another)', file=sys.stderr)
     for text in report.warnings if report is not None else ():
         print(f'afv-ride daq import: warning: {text}', file=sys.stderr)
     if interrupted is not None:

@@ -31,8 +31,10 @@ detected per line; the first data line fixes the one of the file.
   an interval that differs from the nominal one by more than
   ``jitter_tolerance`` (relative), no samples. A quoted line or value is cut to
   :data:`QUOTE_LIMIT` characters. A field with a decimal comma (``0,5``) is
-  named as such; a comma-separated file whose first data line holds only
-  integers is warned about (decimal commas would be read as separators).
+  named as such, and so is a file whose lines are numbers with decimal commas
+  separated by semicolons or by whitespace (``0,001 0,52``: no data line is
+  found, and the error says why); a comma-separated file whose first data line
+  holds only integers is warned about (decimal commas would be read as separators).
 * Clipping (warning, :class:`DaqWarning`): runs of at least
   ``clip_run_length`` identical samples at the maximum of the record, and,
   separately, at its minimum (a sensor or DAQ range need not be symmetric: each
@@ -155,6 +157,8 @@ class ScanResult:
     warnings: list[DaqWarning] = field(default_factory=list)
     time_column: bool = False      # column 1 is time (given or detected)
     time_column_note: str | None = None   # why column 1 was taken as time when detected
+    value_column: int = 0          # 0-based column read as the acceleration
+    value_column_note: str = ''    # why that one (given, the only one, the last by default)
 
     @property
     def duration_s(self) -> float:
@@ -191,6 +195,12 @@ def _decimal_comma(text: str) -> bool:
     except ValueError:
         return False
     return True
+
+
+def _decimal_commas(fields: list[str]) -> bool:
+    """Every field is a number, and some of them are written with a decimal comma."""
+    return any(',' in t for t in fields) and all(
+        _decimal_comma(t) or _all_numbers([t]) for t in fields)
 
 
 def _all_numbers(fields: list[str]) -> bool:
@@ -235,8 +245,8 @@ def detect_layout(path: str | Path, max_header_lines: int = 10_000) -> FileLayou
                 candidate = (number, separator, len(fields))
                 candidate_text, candidate_header = line, previous
                 integers = separator == ',' and all(_INTEGER.fullmatch(t) for t in fields)
-            elif comma_line is None and any(',' in t for t in fields) and all(
-                    _decimal_comma(t) or _all_numbers([t]) for t in fields):
+            elif comma_line is None and (_decimal_commas(fields) or _decimal_commas(
+                    line.split())):     # `0,5;1,2`, and `0,5 1,2` (split at the commas above)
                 comma_line = number
             previous = (number, line.strip())
     if candidate is not None:
@@ -714,6 +724,39 @@ def _columns(layout: FileLayout, time_column: bool,
     return time_index, value_index
 
 
+def _ordinal(index: int) -> str:
+    """The 0-based ``index`` as an ordinal word: 0 -> '1st', 2 -> '3rd', 10 -> '11th'."""
+    n = index + 1
+    suffix = 'th' if 10 <= n % 100 <= 20 else {1: 'st', 2: 'nd', 3: 'rd'}.get(n % 10, 'th')
+    return f'{n}{suffix}'
+
+
+def value_column_note(layout: FileLayout, time_index: int | None, value_index: int,
+                      given: bool) -> str:
+    """Why column ``value_index`` (0-based) is the acceleration, with its header name if any.
+
+    E.g. ``0-based: the 3rd and last column, the acceleration when value_column is not
+    given; the 1st is time; the 2nd is not read`` (ordinals: no doubt about the base). The
+    import says it (stderr, bag) when the file has more columns than time and acceleration,
+    where the choice is not obvious.
+    """
+    if layout.columns == 1:
+        return 'the only column'
+    last = ' and last' if value_index == layout.columns - 1 else ''
+    why = ('given (value_column)' if given
+           else 'the acceleration when value_column is not given')
+    parts = [f'0-based: the {_ordinal(value_index)}{last} column, {why}']
+    header = _split(layout.header_text.lstrip('#'), layout.separator) if layout.header_text else []
+    if len(header) == layout.columns and header[value_index]:
+        parts.append(f'named {quote(header[value_index])} in the header')
+    if time_index is not None:
+        parts.append(f'the {_ordinal(time_index)} is time')
+    others = [_ordinal(i) for i in range(layout.columns) if i not in (time_index, value_index)]
+    if others:
+        parts.append(f'the {", ".join(others)} {"is" if len(others) == 1 else "are"} not read')
+    return '; '.join(parts)
+
+
 def _regular(t: np.ndarray, last_t: float | None, nominal_dt: float | None,
              tolerance: float) -> bool:
     """Every interval of ``t`` (and from ``last_t``) is within ``tolerance`` of ``nominal_dt``.
@@ -842,7 +885,9 @@ def scan_file(path: str | Path, *, sample_rate_hz: float | None = None,
     result = ScanResult(layout, count, blanks, float(first_t), float(last_t), float(rate),
                         total / count, max(abs(maximum), abs(minimum)), maximum, minimum,
                         sorted(top + bottom), time_column=time_index is not None,
-                        time_column_note=time_note)
+                        time_column_note=time_note, value_column=value_index,
+                        value_column_note=value_column_note(layout, time_index, value_index,
+                                                            value_column is not None))
     if layout.numeric_header_lines:
         lines = layout.numeric_header_lines
         result.warnings.append(DaqWarning(

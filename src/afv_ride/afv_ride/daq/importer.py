@@ -13,7 +13,8 @@ stamp = log time = recording start + sample time; serialized and written
 :data:`WRITE_BATCH` messages at a time, :mod:`.imu_records`). The recording's
 provenance and processing go into the bag's custom data, with how the time column
 was chosen (``time_column``: ``given``, ``detected`` with ``time_column_note``
-saying why, or ``none``).
+saying why, or ``none``) and which column is the acceleration (``value_column``,
+0-based, of ``source_columns``, with ``value_column_note`` saying why).
 
 Nothing is labelled as more than it is: the custom data says ``completeness``
 (:data:`afv_ride.bags.completeness.COMPLETE`, ``INTERRUPTED``, or ``UNFINISHED``
@@ -31,6 +32,7 @@ Values are refused beyond what any accelerometer measures
 """
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
@@ -99,6 +101,9 @@ class ImportReport:
     interrupted_by: str | None = None         # 'SIGINT' / 'SIGTERM'
     time_column: bool = False                 # column 1 was read as time (given or detected)
     time_column_note: str | None = None       # why, when it was detected
+    columns: int = 1                          # columns of the file
+    value_column: int = 0                     # 0-based column read as the acceleration
+    value_column_note: str = ''               # why that one (ascii_file.value_column_note)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -166,8 +171,10 @@ def _import(source: str | Path, bag: str | Path, options: ImportOptions,
     limit = value_limit(units, scale, options.full_scale)
     if options.sample_rate_hz is not None:
         _check_rate(path, options.sample_rate_hz, options)
-    if bag.exists():
-        raise DaqError(f'bag {bag} exists already; refusing to overwrite it')
+    check_output_path(bag)
+    if path.is_dir():
+        raise DaqFileError(path, None, 'is a directory; a recording file was expected (give '
+                           'the file inside it)')
     if not path.is_file():
         raise DaqFileError(path, None, 'file does not exist')
 
@@ -194,6 +201,37 @@ def _import(source: str | Path, bag: str | Path, options: ImportOptions,
                 on_values=lambda x: spill.write(np.ascontiguousarray(x, dtype=np.float64)))
             return _condition_and_write(path, bag, options, should_stop, bar, size, scan,
                                         units, scale, spill)
+
+
+def check_output_path(bag: Path) -> None:
+    """Refuse, before any work, an output bag that exists or cannot be created there.
+
+    The bag's missing parent directories are created by the writer, so the test is on the
+    nearest ancestor that exists: it must be a directory in which a directory can be made
+    (tried: permission bits say nothing to root, and nothing to /proc or a read-only mount).
+    The probe directory is removed again: a refused import leaves nothing behind.
+    """
+    if bag.exists() or bag.is_symlink():
+        raise DaqError(f'bag {bag} exists already; refusing to overwrite it')
+    ancestor = next((folder for folder in (bag.absolute().parent, *bag.absolute().parents)
+                     if folder.exists()), Path('/'))
+    where = '' if ancestor == bag.absolute().parent else ' (its nearest existing parent)'
+    if not ancestor.is_dir():
+        raise DaqError(f'output bag {bag}: {ancestor}{where} is not a directory; choose '
+                       'another output path (--out)')
+    try:
+        probe = tempfile.mkdtemp(prefix='.afv-daq-probe-', dir=ancestor)
+    except OSError as exc:
+        reason = _CREATE_ERRORS.get(exc.errno, exc.strerror or str(exc))
+        raise DaqError(f'output bag {bag}: cannot create a directory in {ancestor}{where}: '
+                       f'{reason}; choose a writable place (--out)') from None
+    os.rmdir(probe)
+
+
+#: why a directory cannot be made, for the errors whose own text misleads there
+_CREATE_ERRORS = {errno.EACCES: 'permission denied', errno.EPERM: 'permission denied',
+                  errno.EROFS: 'read-only file system',
+                  errno.ENOENT: 'its file system takes no new directories'}
 
 
 def _spill_dir(bag: Path) -> Path:
@@ -265,6 +303,10 @@ def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
         'time_column': (('given' if options.time_column else 'detected') if scan.time_column
                         else 'none'),
         'time_column_note': scan.time_column_note or '',
+        # the acceleration column, 0-based, of how many, and why (given, only, last)
+        'value_column': str(scan.value_column),
+        'source_columns': str(scan.layout.columns),
+        'value_column_note': scan.value_column_note,
         'importer': 'afv_ride.daq.importer',
         # until the end is reached: what a killed import's recovered bag says
         COMPLETENESS_KEY: UNFINISHED,
@@ -297,7 +339,8 @@ def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
                           [str(w) for w in found], writer.custom_data, expected,
                           COMPLETE if stop is None else INTERRUPTED,
                           None if stop is None else signal_name(stop), scan.time_column,
-                          scan.time_column_note)
+                          scan.time_column_note, scan.layout.columns, scan.value_column,
+                          scan.value_column_note)
     if stop is not None:
         raise ImportInterrupted(path, stop, report)
     return report
