@@ -20,7 +20,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
-from afv_interfaces.testing import executor_with, ros_context, spin_until
+from afv_interfaces.testing import LoggedProcess, executor_with, ros_context, spin_until
 from afv_ride.bags.messages import IMU_TYPE, imu_bytes
 from afv_ride.bags.testing import Rosbag2Topic, write_rosbag2_bag
 from afv_ride.cli.main import main
@@ -127,4 +127,27 @@ def test_cli_plays_a_relative_topic_to_a_subscriber_of_its_resolved_name(tmp_pat
     assert proc.returncode == 0, err
     assert 'Traceback' not in err and 'AAA (as /AAA)' in err
     assert out.strip() == f'{bag.path}: {N} messages replayed'
+    assert listener.raw == [raw for *_, raw in bag.messages]
+
+
+def test_node_executable_plays_a_relative_topic_in_its_namespace(tmp_path):
+    """``daq_replay_node --ros-args -r __ns:=/v1 -p topics:=[AAA]``: on ``/v1/AAA`` in
+    another process (it was refused: "'AAA' is not an absolute topic name").
+    """
+    bag = _bag(tmp_path / 'bag')
+    node = Path(sys.executable).with_name('daq_replay_node')
+    argv = ([str(node)] if node.exists()
+            else [sys.executable, '-m', 'afv_ride.nodes.daq_replay_node'])
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    with ros_context() as ctx:
+        listener = Listener('/v1/AAA', context=ctx)
+        with executor_with(ctx, listener) as ex, LoggedProcess(
+                argv + ['--ros-args', '-r', '__ns:=/v1', '-p', f'bag_path:={bag.path}',
+                        '-p', 'topics:=[AAA]', '-p', 'fast:=true',
+                        '-p', 'wait_for_subscribers:=1'], env=env) as proc:
+            assert spin_until(ex, lambda: proc.proc.poll() is not None
+                              and len(listener.raw) >= N, 120.0), proc.text
+            status = proc.wait(timeout=30)
+    assert status == 0, proc.text
+    assert 'Traceback' not in proc.text and 'end of file after 12 messages' in proc.stderr
     assert listener.raw == [raw for *_, raw in bag.messages]
