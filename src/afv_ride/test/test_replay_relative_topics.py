@@ -9,9 +9,7 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -105,28 +103,24 @@ def test_cli_plays_a_relative_topic_to_a_subscriber_of_its_resolved_name(tmp_pat
     process (it was a traceback and 0 messages).
     """
     bag = _bag(tmp_path / 'bag')
+    _played_in_another_process(_afv_ride() + [
+        'daq', 'replay', str(bag.path), '--fast', '--topics', 'AAA', '--wait-for-subscribers',
+        '1'], '/AAA', bag, f'{bag.path}: {N} messages replayed', 'AAA (as /AAA)')
+
+
+def _played_in_another_process(argv: list[str], topic: str, bag, *evidence: str) -> None:
+    """``argv`` plays ``bag`` to a subscriber of ``topic`` here, exits 0, says ``evidence``."""
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     with ros_context() as ctx:
-        listener = Listener('/AAA', context=ctx)
-        with executor_with(ctx, listener) as ex:
-            proc = subprocess.Popen(
-                _afv_ride() + ['daq', 'replay', str(bag.path), '--fast', '--topics', 'AAA',
-                               '--wait-for-subscribers', '1'],
-                env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-            try:
-                end = time.monotonic() + 120.0
-                while proc.poll() is None and time.monotonic() < end:
-                    ex.spin_once(timeout_sec=0.02)
-                end = time.monotonic() + 60.0       # the rest of the evidence, if late
-                while len(listener.raw) < N and time.monotonic() < end:
-                    ex.spin_once(timeout_sec=0.02)
-            finally:
-                if proc.poll() is None:
-                    proc.kill()
-                out, err = proc.communicate(timeout=30)
-    assert proc.returncode == 0, err
-    assert 'Traceback' not in err and 'AAA (as /AAA)' in err
-    assert out.strip() == f'{bag.path}: {N} messages replayed'
+        listener = Listener(topic, context=ctx)
+        with executor_with(ctx, listener) as ex, LoggedProcess(argv, env=env) as proc:
+            assert spin_until(ex, lambda: proc.proc.poll() is not None
+                              and len(listener.raw) >= N, 120.0), proc.text
+            status = proc.wait(timeout=30)
+    assert status == 0, proc.text
+    assert 'Traceback' not in proc.text
+    for text in evidence:
+        assert text in proc.text
     assert listener.raw == [raw for *_, raw in bag.messages]
 
 
@@ -138,16 +132,7 @@ def test_node_executable_plays_a_relative_topic_in_its_namespace(tmp_path):
     node = Path(sys.executable).with_name('daq_replay_node')
     argv = ([str(node)] if node.exists()
             else [sys.executable, '-m', 'afv_ride.nodes.daq_replay_node'])
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    with ros_context() as ctx:
-        listener = Listener('/v1/AAA', context=ctx)
-        with executor_with(ctx, listener) as ex, LoggedProcess(
-                argv + ['--ros-args', '-r', '__ns:=/v1', '-p', f'bag_path:={bag.path}',
-                        '-p', 'topics:=[AAA]', '-p', 'fast:=true',
-                        '-p', 'wait_for_subscribers:=1'], env=env) as proc:
-            assert spin_until(ex, lambda: proc.proc.poll() is not None
-                              and len(listener.raw) >= N, 120.0), proc.text
-            status = proc.wait(timeout=30)
-    assert status == 0, proc.text
-    assert 'Traceback' not in proc.text and 'end of file after 12 messages' in proc.stderr
-    assert listener.raw == [raw for *_, raw in bag.messages]
+    _played_in_another_process(argv + [
+        '--ros-args', '-r', '__ns:=/v1', '-p', f'bag_path:={bag.path}', '-p', 'topics:=[AAA]',
+        '-p', 'fast:=true', '-p', 'wait_for_subscribers:=1'], '/v1/AAA', bag,
+        f'end of file after {N} messages')
