@@ -141,7 +141,7 @@ def test_three_unnamed_columns_say_which_is_the_acceleration(tmp_path, source, c
                     'column, the acceleration when value_column is not given; the 1st is time; '
                     'the 2nd is not read; --value-column N takes another)']
     report = json.loads(captured.out)
-    assert (report['value_column'], report['columns']) == (2, 3)
+    assert (report['value_column'], report['source_columns']) == (2, 3)
     custom = read_custom_data(tmp_path / 'default')
     assert custom['value_column'] == '2' and custom['source_columns'] == '3'
     assert custom['value_column_note'] == report['value_column_note'] == (

@@ -147,10 +147,11 @@ def run_import(args: argparse.Namespace) -> int:
     if report is not None and report.time_column_note:
         print(f'afv-ride daq import: {report.time_column_note} (detected; --value-column N '
               '--sample-rate-hz HZ reads the file otherwise)', file=sys.stderr)
-    if report is not None and args.value_column is None and report.columns >= 3:
+    if report is not None and args.value_column is None and report.source_columns >= 3:
         # more columns than time and acceleration: which one was taken is no longer obvious
-        print(f'afv-ride daq import: value column: {report.value_column} of {report.columns} '
-              f'({report.value_column_note}; --value-column N takes another)', file=sys.stderr)
+        print(f'afv-ride daq import: value column: {report.value_column} of '
+              f'{report.source_columns} ({report.value_column_note}; --value-column N takes '
+              'another)', file=sys.stderr)
     for text in report.warnings if report is not None else ():
         print(f'afv-ride daq import: warning: {text}', file=sys.stderr)
     if interrupted is not None:

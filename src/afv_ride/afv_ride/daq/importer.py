@@ -101,7 +101,7 @@ class ImportReport:
     interrupted_by: str | None = None         # 'SIGINT' / 'SIGTERM'
     time_column: bool = False                 # column 1 was read as time (given or detected)
     time_column_note: str | None = None       # why, when it was detected
-    columns: int = 1                          # columns of the file
+    source_columns: int = 1                   # columns of the file
     value_column: int = 0                     # 0-based column read as the acceleration
     value_column_note: str = ''               # why that one (ascii_file.value_column_note)
 
