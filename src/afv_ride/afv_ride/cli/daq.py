@@ -96,7 +96,9 @@ def register(sub: Subparsers) -> None:
     add_options(rep, ReplaySettings)
     rep.add_argument('--topics', nargs='+', metavar='TOPIC',
                      help='play only these topics (default: every topic of the bag, e.g. also '
-                          '/rosout and /parameter_events of a "ros2 bag record -a" bag)')
+                          '/rosout and /parameter_events of a "ros2 bag record -a" bag). A '
+                          'relative name in the bag (AAA) is played resolved, as by ros2 bag '
+                          'play (/AAA); --topics AAA and --topics /AAA both select it')
     add_json_flag(rep)
     rep.set_defaults(func=run_replay)
 
@@ -125,7 +127,9 @@ def import_options(args: argparse.Namespace) -> ImportOptions:
 def run_import(args: argparse.Namespace) -> int:
     """Import; SIGINT/SIGTERM stop it between two messages (afv_ride.daq.stopping).
 
-    A first column detected as time is said in one line on stderr (and in the bag).
+    A first column detected as time is said in one line on stderr (and in the bag), and so
+    is the acceleration column taken from a file of three or more columns without
+    ``--value-column``.
     Interrupted: one line on stderr (samples written of expected, the bag, what to do),
     the bag closed and marked ``completeness: interrupted`` (with ``--json`` its report is
     printed too), exit status 130 for SIGINT and SIGTERM alike (one convention for every
@@ -143,6 +147,11 @@ def run_import(args: argparse.Namespace) -> int:
     if report is not None and report.time_column_note:
         print(f'afv-ride daq import: {report.time_column_note} (detected; --value-column N '
               '--sample-rate-hz HZ reads the file otherwise)', file=sys.stderr)
+    if report is not None and args.value_column is None and report.source_columns >= 3:
+        # more columns than time and acceleration: which one was taken is no longer obvious
+        print(f'afv-ride daq import: value column: {report.value_column} of '
+              f'{report.source_columns} ({report.value_column_note}; --value-column N takes '
+              'another)', file=sys.stderr)
     for text in report.warnings if report is not None else ():
         print(f'afv-ride daq import: warning: {text}', file=sys.stderr)
     if interrupted is not None:
@@ -281,12 +290,15 @@ def _replay(args: argparse.Namespace, settings: ReplaySettings, info, selected: 
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
 
-    from afv_ride.nodes.daq_replay_node import DaqReplayNode
+    from afv_ride.nodes.daq_replay_node import DaqReplayNode, resolve_topic_name
 
     if not args.json:
         count = sum(info.topics[t].message_count for t in selected)
+        # a bag's relative name goes out resolved in the root namespace (as ros2 bag play)
+        shown = [t if t.startswith('/') else f'{t} (as {resolve_topic_name(t)})'
+                 for t in selected]
         print(f'replaying {args.bag}: {count} messages, {info.duration_s:.6g} s, '
-              f'on {", ".join(selected)}'
+              f'on {", ".join(shown)}'
               + (' (fast, publishing /clock)' if args.fast else f' at {args.playback_rate:g}x'),
               file=sys.stderr)
     node = None
