@@ -19,6 +19,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from afv_interfaces.errors import InputError, check_positive
@@ -32,6 +33,13 @@ SEAT_DAMPING_MAX = 1e7         # Cp, N s/m
 SEAT_X_RULE = 'between the rear and front road wheels of the preset (vehicle.wheels.positions)'
 
 _ELEMENT = {'stiffness': None, 'damping': None}
+#: A bump or rebound stop (non-linear model only): clearance from static equilibrium (m),
+#: stiffness at contact (N/m) and cubic stiffening (N/m^3).
+_STOP = {'clearance': None, 'stiffness': None, 'cubic_stiffness': None}
+#: Road-wheel suspension: the linear K, C and, for the non-linear model only, optional
+#: separate jounce and rebound damping (N s/m; absent: ``damping`` both ways).
+_SUSPENSION = {'stiffness': None, 'damping': None, 'jounce_damping': None,
+               'rebound_damping': None}
 #: Every key of a parameter file (None: a leaf); other keys are refused.
 SCHEMA: dict[str, Any] = {
     'name': None, 'description': None,
@@ -44,7 +52,8 @@ SCHEMA: dict[str, Any] = {
     'vehicle': {
         'chassis_mass': None, 'pitch_inertia': None,
         'seat': {'mass': None, 'stiffness': None, 'damping': None, 'x': None},
-        'wheels': {'positions': None, 'mass': None, 'suspension': _ELEMENT, 'track': _ELEMENT},
+        'wheels': {'positions': None, 'mass': None, 'suspension': _SUSPENSION,
+                   'track': _ELEMENT, 'bump_stop': _STOP, 'rebound_stop': _STOP},
         'gravity': None,
     },
 }
@@ -60,6 +69,31 @@ class SpringDamper:
 
     stiffness: float
     damping: float
+
+
+@dataclass(frozen=True)
+class StopParams:
+    """A suspension stop (non-linear model): it engages ``clearance`` m of travel from static
+    equilibrium and then pushes back with k d + k3 d^3 (d: travel past the clearance, m).
+    """
+
+    clearance: float          # m from static equilibrium (inf: no stop)
+    stiffness: float          # k, N/m
+    cubic_stiffness: float    # k3, N/m^3
+
+    def force(self, penetration: np.ndarray) -> np.ndarray:
+        """Stop force (N, >= 0) at ``penetration`` m past the clearance (<= 0: none)."""
+        d = np.maximum(penetration, 0.0)
+        return d * (self.stiffness + self.cubic_stiffness * d * d)
+
+    def energy(self, penetration: np.ndarray) -> np.ndarray:
+        """Energy stored in the stop (J) at ``penetration``."""
+        d = np.maximum(penetration, 0.0)
+        return d * d * (0.5 * self.stiffness + 0.25 * self.cubic_stiffness * d * d)
+
+
+#: No stop: what a parameter file without ``bump_stop`` / ``rebound_stop`` means.
+NO_STOP = StopParams(math.inf, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -96,6 +130,11 @@ class VehicleParams:
     suspension: tuple[SpringDamper, ...]       # K1..K7, C1..C7
     track: tuple[SpringDamper, ...]            # Kw1..Kw7, Cw1..Cw7
     gravity: float = 9.81                      # g
+    # Non-linear model only (the linear model ignores them).
+    bump_stop: StopParams = NO_STOP            # jounce stop, same at every station
+    rebound_stop: StopParams = NO_STOP         # rebound stop
+    jounce_damping: tuple[float, ...] | None = None    # N s/m per wheel (None: suspension C)
+    rebound_damping: tuple[float, ...] | None = None   # N s/m per wheel (None: suspension C)
 
 
 @dataclass(frozen=True)
@@ -247,6 +286,35 @@ def _wheel_elements(tree: Mapping[str, Any], path: str, source: str) -> tuple[Sp
                  for i, (ki, ci) in enumerate(zip(k, c, strict=True)))
 
 
+def _stop(tree: Mapping[str, Any], path: str, source: str) -> StopParams:
+    """An optional stop: absent, no stop (infinite clearance)."""
+    wheels = _get(tree, 'vehicle.wheels', source)
+    if path.rsplit('.', 1)[1] not in wheels:
+        return NO_STOP
+    return StopParams(_positive(tree, f'{path}.clearance', source),
+                      _positive(tree, f'{path}.stiffness', source),
+                      _check_finite_nonnegative(_get(tree, f'{path}.cubic_stiffness', source),
+                                                f'{path}.cubic_stiffness', source))
+
+
+def _check_finite_nonnegative(value: Any, key: str, source: str) -> float:
+    number = _check_finite(value, key, source)
+    if number < 0.0:
+        raise ParameterFileError(f'{source}: {key}: expected a number >= 0, got {number:g}')
+    return number
+
+
+def _optional_damping(tree: Mapping[str, Any], key: str, source: str
+                      ) -> tuple[float, ...] | None:
+    """``vehicle.wheels.suspension.<key>`` per wheel, or None when absent."""
+    path = f'vehicle.wheels.suspension.{key}'
+    suspension = _get(tree, 'vehicle.wheels.suspension', source)
+    if not isinstance(suspension, Mapping) or key not in suspension:
+        return None
+    return tuple(_check_positive(c, f'{path}[{i}]', source)
+                 for i, c in enumerate(_per_wheel(tree, path, source)))
+
+
 def params_from_dict(tree: Any, source: str = '<dict>') -> ModelParams:
     """Build and validate :class:`ModelParams` from a parsed YAML tree."""
     if not isinstance(tree, Mapping):
@@ -287,6 +355,10 @@ def params_from_dict(tree: Any, source: str = '<dict>') -> ModelParams:
         suspension=_wheel_elements(tree, 'vehicle.wheels.suspension', source),
         track=_wheel_elements(tree, 'vehicle.wheels.track', source),
         gravity=_positive(tree, 'vehicle.gravity', source),
+        bump_stop=_stop(tree, 'vehicle.wheels.bump_stop', source),
+        rebound_stop=_stop(tree, 'vehicle.wheels.rebound_stop', source),
+        jounce_damping=_optional_damping(tree, 'jounce_damping', source),
+        rebound_damping=_optional_damping(tree, 'rebound_damping', source),
     )
     name = str(tree.get('name', Path(source).stem))
     return ModelParams(name=name, description=str(tree.get('description', '')),

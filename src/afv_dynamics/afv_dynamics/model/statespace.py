@@ -96,7 +96,7 @@ def _second_order_to_state_space(mech: MechanicalSystem, input_mode: str
 def _outputs(a: np.ndarray, b: np.ndarray, floor: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
     rows_c, rows_d, names = [], [], []
-    zero_d = np.zeros(N_INPUTS)
+    zero_d = np.zeros(b.shape[1])
 
     def add(name: str, c_row: np.ndarray, d_row: np.ndarray) -> None:
         names.append(name)

@@ -31,4 +31,12 @@ vehicle:                       # Table 3 (in-plane half vehicle, 7 road-wheel st
     mass: 575.0                # mw1..mw7, each
     suspension: {stiffness: 14483.0, damping: 298188.0}    # K1..K7, C1..C7 as printed
     track:      {stiffness: 4500000.0, damping: 5793.0}    # Kw1..Kw7, Cw1..Cw7
+    # Non-linear model only (--model nonlinear); the linear model ignores them. ASSUMED, not
+    # from the paper (which has no stops): clearances measured from static equilibrium, of
+    # the order of a tracked vehicle's road-wheel travel (~0.3 m between the stops); stop
+    # stiffness ~10x the plausible suspension's at contact, stiffening cubically.
+    # Without these keys the suspension has no stops. Optional jounce_damping and
+    # rebound_damping under suspension (N s/m) give separate jounce/rebound damping.
+    bump_stop:    {clearance: 0.20, stiffness: 3000000.0, cubic_stiffness: 3.0e+9}   # assumed
+    rebound_stop: {clearance: 0.10, stiffness: 3000000.0, cubic_stiffness: 3.0e+9}   # assumed
   gravity: 9.81                # g
