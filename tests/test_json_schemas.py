@@ -100,6 +100,8 @@ CASES = {
     'modes': (('modes',), []),
     'freqresp': (('freqresp',), []),
     'simulate': (('simulate',), ['--duration', '0.3']),
+    'simulate-nonlinear': (('simulate',), ['--duration', '1', '--model', 'nonlinear',
+                                           '--profile', 'paper-track']),
     'simulate-random-road': (('simulate',), ['--profile', 'iso8608', '--road-class', 'C',
                                              '--duration', '0.2']),
     'ride': (('ride',), ['--duration', '0.3', '--no-record']),
@@ -276,3 +278,16 @@ def test_a_top_level_key_missing_renamed_or_added_fails(outputs, case, key):
     assert errors(schema, document), 'renamed'
     document[key] = value
     assert errors(schema, document), 'added'
+
+
+def test_simulate_says_which_model_and_where_it_leaves_the_linear_one(outputs):
+    """The paper track at 40 km/h lifts wheels (plausible preset): the non-linear run says
+    so per station, its pad loads never pull, and the linear run has no stepper block.
+    """
+    nonlinear = outputs('simulate-nonlinear')
+    assert nonlinear['model'] == 'nonlinear'
+    assert all(st['min_load_n'] >= 0.0 for st in nonlinear['validity']['stations'])
+    assert 'lift-off' in {w['kind'] for w in nonlinear['validity']['warnings']}
+    assert nonlinear['stepper']['stepped_samples'] > 0
+    linear = outputs('simulate')
+    assert linear['model'] == 'linear' and linear['stepper'] is None

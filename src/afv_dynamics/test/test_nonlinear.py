@@ -154,7 +154,10 @@ def _energy_terms(model, params, result, u):
     dissipated = np.einsum('ni,ij,nj->n', qd, c, qd)
     road_power = (pad * da).sum(axis=1)
     pad_power = (pad * (da - qd[:, w])).sum(axis=1)
-    integral = (lambda f: np.trapezoid(f, t))
+
+    def integral(f):
+        return np.trapezoid(f, t)
+
     return (integral(road_power), stored[-1] - stored[0], integral(dissipated),
             integral(pad_power))
 

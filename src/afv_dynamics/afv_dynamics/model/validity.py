@@ -163,8 +163,12 @@ def warning_lines(figures: dict[str, Any], model_name: str) -> list[str]:
         by_key.setdefault((event['kind'], event['station']), []).append(event)
     for (kind, station), events in sorted(by_key.items(), key=lambda kv: kv[1][0]['start_s']):
         total = sum(e['duration_s'] for e in events)
-        what = ('the wheel would leave the ground (load < 0)' if kind == 'lift-off'
-                else f'travel past the {kind} clearance')
+        if kind != 'lift-off':
+            what = f'travel past the {kind} clearance'
+        elif model_name == 'linear':
+            what = 'the wheel would leave the ground (linear pad load < 0)'
+        else:
+            what = 'the wheel leaves the ground'
         lines.append(f'warning ({model_name} model): station {station}: {what} {len(events)} '
                      f'time(s), first at {events[0]["start_s"]:.3f} s, {total:.3f} s in all')
     if figures['warning_count'] > len(figures['warnings']):
