@@ -163,7 +163,7 @@ def test_the_schema_is_exactly_the_presets_keys():
     """Every key the presets hold is known, and every known key is in the presets (a key
     read but missing from the schema would be refused in every file).
     """
-    from afv_dynamics.model.params import SCHEMA
+    from afv_dynamics.model.params import OPTIONAL_KEYS, SCHEMA
 
     def keys(tree, prefix=''):
         out = set()
@@ -175,4 +175,4 @@ def test_the_schema_is_exactly_the_presets_keys():
 
     for name in ('paper', 'plausible'):
         tree = yaml.safe_load(preset_path(name).read_text())
-        assert keys(tree) == keys(SCHEMA), name
+        assert keys(tree) == keys(SCHEMA) - OPTIONAL_KEYS, name

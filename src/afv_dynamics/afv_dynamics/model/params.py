@@ -58,6 +58,10 @@ SCHEMA: dict[str, Any] = {
     },
 }
 
+#: Keys of SCHEMA the packaged presets leave out (their absence has a stated meaning).
+OPTIONAL_KEYS = frozenset({'vehicle.wheels.suspension.jounce_damping',
+                           'vehicle.wheels.suspension.rebound_damping'})
+
 
 class ParameterFileError(InputError):
     """A parameter file is missing a key or holds a value outside its domain."""
