@@ -20,6 +20,16 @@ its distance to Radau rtol 1e-11 (measured 2.2e-6 plausible, 3.8e-6 paper, m/s^2
 Targets (issue 2), printed as PASS/MISS for information: propagate_fast >= 10x faster
 than lsim, >= 5x faster than the fastest solve_ivp run, and within 3x of 0.1 us per
 step (a compiled C loop measured by the issue author; not compiled here).
+
+Non-linear stepper (issue 16, ``--part nonlinear``; ``all`` runs both parts):
+  * a road where no wheel lifts (the paper track at 0.01 m, 40 km/h, 60 s, plausible):
+    afv_dynamics.model.nonlinear.simulate_nonlinear against the linear propagate_fast (+
+    all outputs) on the same record; target: within 3x;
+  * a 0.2 m half-round at 30 km/h (plausible, wheels leave the ground, stops at 0.2/0.1 m):
+    the stepper (velocity input eliminated) at 1, 2, 4, 8, 16 kHz against solve_ivp LSODA with
+    contact and stop events (src/afv_dynamics/test/nonlinear_oracle.py) at rtol 1e-2..1e-6;
+    errors of the peak seat acceleration against the same oracle with DOP853 at rtol 1e-10;
+    target: the stepper >= 5x faster than LSODA at equal (or better) accuracy.
 """
 from __future__ import annotations
 
@@ -206,6 +216,97 @@ def tune(repeats: int) -> None:
         print(f'{blk:6d} ' + ' '.join(cells))
 
 
+def run_nonlinear(repeats: int) -> None:
+    """Issue 16: the non-linear stepper against the linear one and against LSODA."""
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', 'src', 'afv_dynamics',
+                                    'test'))
+    from nonlinear_oracle import Oracle  # noqa: PLC0415
+
+    from afv_dynamics.model.nonlinear import simulate_nonlinear  # noqa: PLC0415
+    from afv_dynamics.model.validity import static_wheel_loads  # noqa: PLC0415
+    from afv_terrain.profiles.obstacles import HalfRound  # noqa: PLC0415
+
+    model = build_model(load_preset('plausible'))
+    positions = model.params.vehicle.wheel_positions
+    t = np.linspace(0.0, DURATION, int(round(DURATION / DT)) + 1)
+    profile = make_profile('paper-track', amplitude=0.01, wavelength=WAVELENGTH, cycles=CYCLES)
+    offsets = positions[0] - np.asarray(positions)
+    x = SPEED * t[:, None] - offsets
+    a, da = profile.elevation(x), SPEED * profile.slope(x)
+    u = np.hstack([a, da])
+
+    def linear():
+        xs = propagate_fast(discretise_foh(model.A, model.B, DT), u, np.zeros(28))
+        return xs @ model.C.T + u @ model.D.T
+
+    def nonlinear():
+        return simulate_nonlinear(model, t, a, da)
+
+    sec_lin, y_lin = best_time(linear, max(repeats, 5))
+    sec_nl, res = best_time(nonlinear, max(repeats, 5))
+    assert res.stats.stepped == 0 and res.wheel_load.min() > 0
+    print(f'\n=== non-linear stepper, no wheel lifts: paper track A\' = 0.01 m, 40 km/h, '
+          f'{DURATION:g} s at 1 kHz, plausible (min wheel load {res.wheel_load.min():.0f} N of '
+          f'{static_wheel_loads(model.params).min():.0f} static)')
+    print(f'linear propagate_fast + outputs {sec_lin * 1e3:8.2f} ms; simulate_nonlinear '
+          f'{sec_nl * 1e3:8.2f} ms: ratio {sec_nl / sec_lin:.2f} (max difference '
+          f'{np.max(np.abs(res.outputs - y_lin)):.1e})')
+    ok = sec_nl / sec_lin <= 3.0
+    print(f'  {"PASS" if ok else "MISS"}  within 3x of the linear stepper: '
+          f'{sec_nl / sec_lin:.2f}x')
+
+    # Half-round with lift-off.
+    height, speed, start = 0.2, 30.0 / 3.6, 1.0
+    hr = HalfRound(height, start)
+
+    def road(time_s):
+        xx = speed * np.asarray(time_s, dtype=float)[..., None] - offsets
+        return hr.elevation(xx), speed * hr.slope(xx)
+
+    def road1(time_s):
+        e, s_ = road(np.array([time_s]))
+        return e[0], s_[0]
+
+    duration = (start + 2 * height + offsets[-1]) / speed + 1.5
+    breaks = [(start + o) / speed for o in offsets] + [(start + 2 * height + o) / speed
+                                                       for o in offsets]
+    t1k = np.arange(int(duration * 1000) + 1) / 1000.0
+    seat_row = model.C[model.output_index(OUTPUT)]
+    ref = Oracle(model, road1, breaks, method='DOP853', rtol=1e-10, atol=1e-13)
+    peak_ref = np.abs(ref.solve(t1k) @ seat_row).max()
+    rows = []
+    for rate in (1000, 2000, 4000, 8000, 16000):
+        tt = np.arange(int(duration * rate) + 1) / rate
+        aa, dd = road(tt)
+        sec, r = best_time(lambda tt=tt, aa=aa, dd=dd: simulate_nonlinear(
+            model, tt, aa, dd, velocity_input='eliminated'), repeats)
+        peak = np.abs(r.output(OUTPUT)[::rate // 1000]).max()
+        rows.append((f'non-linear stepper {rate} Hz', sec, abs(peak / peak_ref - 1),
+                     f'{r.stats.stepped} stepped'))
+    ivp = []
+    for rtol in (1e-2, 1e-3, 1e-4, 1e-6):
+        oracle = Oracle(model, road1, breaks, method='LSODA', rtol=rtol, atol=rtol * 1e-3)
+        sec, states = best_time(lambda o=oracle: o.solve(t1k), 1)
+        peak = np.abs(states @ seat_row).max()
+        ivp.append((f'solve_ivp LSODA rtol {rtol:.0e}', sec, abs(peak / peak_ref - 1),
+                    f'nfev {oracle.nfev}'))
+    print(f'\n=== non-linear stepper, 0.2 m half-round at 30 km/h (plausible, lift-off): '
+          f'peak |{OUTPUT}| {peak_ref:.4f} m/s^2 (DOP853 rtol 1e-10 with events)')
+    print(f'{"method":34s} {"wall ms":>9s} {"peak rel. err":>13s}  note')
+    for name, sec, err, note in rows + ivp:
+        print(f'{name:34s} {sec * 1e3:9.1f} {err:13.2e}  {note}')
+    for name, sec, err, _ in ivp:
+        match = [r for r in rows if r[2] <= err]
+        if not match:
+            print(f'  ----  {name}: no stepper run as accurate ({err:.1e})')
+            continue
+        fastest = min(match, key=lambda r: r[1])
+        ratio = sec / fastest[1]
+        print(f'  {"PASS" if ratio >= 5 else "MISS"}  >= 5x faster than {name} '
+              f'(err {err:.1e}) at equal accuracy: {fastest[0]} (err {fastest[2]:.1e}) '
+              f'{ratio:.1f}x')
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--preset', choices=('plausible', 'paper', 'both'), default='both')
@@ -215,10 +316,15 @@ def main() -> None:
                         help='also compare the tight reference with Radau rtol 1e-11')
     parser.add_argument('--blas-threads', default=None,
                         help='OPENBLAS_NUM_THREADS (default 1 unless set in the environment)')
+    parser.add_argument('--part', choices=('linear', 'nonlinear', 'all'), default='all',
+                        help='the linear batch stepper (issue 2), the non-linear one (16) or both')
     args = parser.parse_args()
     presets = ('plausible', 'paper') if args.preset == 'both' else (args.preset,)
-    for preset in presets:
-        run_preset(preset, args.repeats, args.check_reference)
+    if args.part in ('linear', 'all'):
+        for preset in presets:
+            run_preset(preset, args.repeats, args.check_reference)
+    if args.part in ('nonlinear', 'all'):
+        run_nonlinear(args.repeats)
     if args.tune:
         tune(args.repeats)
 
