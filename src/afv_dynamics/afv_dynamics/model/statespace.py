@@ -136,3 +136,16 @@ def build_model(params: ModelParams, input_mode: str = 'full') -> VehicleOccupan
     c, d, names = _outputs(a, b, mech.floor_point)
     return VehicleOccupantModel(A=a, B=b, C=c, D=d, output_names=names, params=params,
                                 mechanics=mech, input_mode=input_mode)
+
+
+def equilibrium_state(model: VehicleOccupantModel, road_displacement: np.ndarray) -> np.ndarray:
+    """The state (28) at rest in static equilibrium on road displacements a_i (m, 7).
+
+    K q = Kr a, velocities zero: a run started here on a road whose first elevation is not
+    zero meets no step at t = 0 (the run-in of random and tabulated roads).
+    """
+    a = np.asarray(road_displacement, dtype=float).reshape(N_WHEELS)
+    mech = model.mechanics
+    x = np.zeros(N_STATES)
+    x[0::2] = np.linalg.solve(mech.stiffness, mech.road_stiffness @ a)
+    return x

@@ -6,6 +6,8 @@ import argparse
 import numpy as np
 
 from afv_dynamics.model.nonlinear import MODELS, simulate_nonlinear
+from afv_dynamics.model.statespace import equilibrium_state
+from afv_dynamics.model.stepper import simulate
 from afv_dynamics.model.validity import (
     static_wheel_loads,
     station_series,
@@ -20,7 +22,6 @@ from afv_ride.runs import (
     figure_rows,
     plot_run,
     run_figures,
-    run_offline,
     spec_from_args,
 )
 
@@ -48,18 +49,22 @@ VALIDITY_HEADER = ['station', 'x m', 'static load N', 'min load N', 'lift-off %'
 def run(args: argparse.Namespace) -> int:
     spec = spec_from_args(args, batch=True)
     check_output_file(args.png, '--png')
+    params = spec.params()
+    inputs = spec.wheel_inputs(params)
+    model = spec.build_model()
+    # Run-in: a road whose first elevation is not zero (random roads, CSV profiles) would
+    # meet the model at rest with a step at t = 0; start in equilibrium on it instead.
+    first = inputs.displacement[0]
+    x0 = equilibrium_state(model, first)
     if args.model == 'linear':
-        inputs, result = run_offline(spec)
-        model = spec.build_model()
+        result = simulate(model, inputs.time, inputs.displacement, inputs.velocity, x0=x0)
         travel, load = station_series(model, result.states,
                                       np.hstack([inputs.displacement, inputs.velocity]))
         load = load + static_wheel_loads(model.params)
         stepper = None
     else:
-        params = spec.params()
-        inputs = spec.wheel_inputs(params)
-        model = spec.build_model()
-        result = simulate_nonlinear(model, inputs.time, inputs.displacement, inputs.velocity)
+        result = simulate_nonlinear(model, inputs.time, inputs.displacement, inputs.velocity,
+                                    x0=x0)
         travel, load = result.travel, result.wheel_load
         stepper = result.stats.to_dict()
     validity = validity_figures(inputs.time, travel, load, model.params)
@@ -68,8 +73,10 @@ def run(args: argparse.Namespace) -> int:
     if args.png:
         plot_run(args.png, inputs.time, series,
                  f'{spec.profile} at {spec.speed_kmh:g} km/h, preset {spec.preset} (offline)')
-    payload = {'run': spec.describe(), 'model': args.model, **figures, 'validity': validity,
-               'stepper': stepper, 'png': args.png}
+    start = {'state': 'equilibrium' if np.any(first) else 'rest',
+             'first_elevation_m': first.tolist()}
+    payload = {'run': spec.describe(), 'model': args.model, 'start': start, **figures,
+               'validity': validity, 'stepper': stepper, 'png': args.png}
     if args.json:
         emit_json(payload)
         return 0
@@ -77,6 +84,9 @@ def run(args: argparse.Namespace) -> int:
     print(f'{spec.profile} at {spec.speed_kmh:g} km/h for {duration:.3f} s, preset '
           f'{spec.preset}, input mode {spec.input_mode}, {args.model} model, '
           f'{len(inputs)} samples')
+    if start['state'] == 'equilibrium':
+        print(f'run-in: the road starts at {np.abs(first).max():.4f} m (largest of the wheels); '
+              'the model starts at rest in static equilibrium on it (no step at t = 0)')
     print_table(figure_rows(figures), FIGURE_HEADER)
     print_table([[str(st['station']), f'{st["x_m"]:+.2f}', f'{st["static_load_n"]:.0f}',
                   f'{st["min_load_n"]:.0f}', f'{100 * st["lift_off_fraction"]:.2f}',
