@@ -4,12 +4,13 @@ Written from the equations, not from :mod:`afv_dynamics.model.nonlinear`: in dev
 coordinates (static equilibrium = 0) M q'' = -K' q - C' q' + sum_i (P_i - S_i) e_wi
 - sum_i s_i d_i, with K', C' the model's matrices without the track pads, P_i the pad force
 max(0, S_i + Kw (a_i - Yw_i) + Cw (da_i - dYw_i)), s_i the stop force on the jounce travel
-j_i = d_i . q. The integration runs between events (a pad opening or closing, a stop engaging
-or releasing, each wheel's obstacle edges), each segment with a fixed set of active
-elements, so the right-hand side is smooth inside it. For a pad in contact the wheel's
-velocity variable is dYw - (Cw/mw) a, which removes the road velocity from the equations
-(the half-round's slope is unbounded at its edges); the road velocity enters only the
-contact's event function.
+j_i = d_i . q plus, with separate jounce/rebound damping, (c - C_i) dj_i/dt (continuous
+through dj/dt = 0, no event). The integration runs between events (a pad opening or
+closing, a stop engaging or releasing, each wheel's obstacle edges), each segment with a
+fixed set of active elements, so the right-hand side is smooth inside it. For a pad in
+contact the wheel's velocity variable is dYw - (Cw/mw) a, which removes the road velocity
+from the equations (the half-round's slope is unbounded at its edges); the road velocity
+enters only the contact's event function.
 """
 from __future__ import annotations
 
@@ -49,6 +50,13 @@ class Oracle:
             self.d[i, WHEEL0 + i] += 1.0
         self.static = static_wheel_loads(p)
         self.bump, self.rebound = v.bump_stop, v.rebound_stop
+        cs = np.array([e.damping for e in v.suspension])
+        # Jounce/rebound damping: the extra force (c - C_i) dj/dt, continuous through
+        # dj/dt = 0 (the integrator's step control takes the kink).
+        self.extra_jounce = (np.zeros(N_WHEELS) if v.jounce_damping is None
+                             else np.array(v.jounce_damping) - cs)
+        self.extra_rebound = (np.zeros(N_WHEELS) if v.rebound_damping is None
+                              else np.array(v.rebound_damping) - cs)
         self.road, self.breaks = road, tuple(breaks)
         self.method, self.rtol, self.atol = method, rtol, atol
         self.contact_pulls = contact_pulls
@@ -73,6 +81,8 @@ class Oracle:
         j = self.d @ q
         s = np.where(bump, self.bump.force(j - self.bump.clearance), 0.0) - np.where(
             rebound, self.rebound.force(-j - self.rebound.clearance), 0.0)
+        jd = self.d @ qd
+        s = s + np.where(jd > 0.0, self.extra_jounce, self.extra_rebound) * jd
         f -= s @ self.d
         return np.concatenate([qd, f / self.m])
 

@@ -129,6 +129,37 @@ def test_half_round_against_solve_ivp(case):
         assert {'bump', 'rebound'} & kinds                 # and the stops were reached
 
 
+def test_jounce_and_rebound_damping_against_solve_ivp():
+    """Separate jounce (0.5 C) and rebound (2 C) damping on the paper track (plausible, 40
+    km/h, wheels lifting): peak seat acceleration against the independent solution, and
+    different from the symmetric damper's.
+    """
+    base = load_preset('plausible')
+    c = base.vehicle.suspension[0].damping
+    params = dataclasses.replace(base, vehicle=dataclasses.replace(
+        base.vehicle, jounce_damping=(0.5 * c,) * 7, rebound_damping=(2.0 * c,) * 7))
+    model = build_model(params)
+    w = _paper_track(params, duration=3.0, rate=8000.0)
+    result = simulate_nonlinear(model, w.time, w.displacement, w.velocity)
+    profile = make_profile('paper-track')
+    speed = speed_from_kmh(40.0)
+    offsets = params.vehicle.wheel_positions[0] - np.asarray(params.vehicle.wheel_positions)
+
+    def road(s):
+        x = speed * s - offsets
+        return profile.elevation(x), speed * profile.slope(x)
+
+    t = w.time[::8]
+    oracle = Oracle(model, road)
+    seat_ref = oracle.seat_acceleration(model, oracle.solve(t))
+    seat = result.output('seat.acceleration')[::8]
+    assert np.abs(seat).max() == pytest.approx(np.abs(seat_ref).max(), rel=1e-3)
+    symmetric = simulate_nonlinear(build_model(base), w.time, w.displacement, w.velocity)
+    assert np.abs(symmetric.output('seat.acceleration')).max() != pytest.approx(
+        np.abs(seat).max(), rel=1e-2)
+    assert np.abs(result.suspension_force).max() > 0
+
+
 def _energy_terms(model, params, result, u):
     """Work of the road, change of stored energy, dissipation: from the states alone."""
     mech = model.mechanics
