@@ -230,6 +230,9 @@ def test_validity_figures_of_the_linear_model_on_the_paper_track():
     assert figures['warning_count'] > 0
     first = figures['warnings'][0]
     assert first['kind'] == 'lift-off' and first['duration_s'] > 0
+    station1 = next(e for e in figures['warning_summary']
+                    if e['kind'] == 'lift-off' and e['station'] == 1)
+    assert station1['total_duration_s'] == pytest.approx(lifted[0] * w.time.size * 1e-3)
 
 
 def test_random_road_rms_and_lift_off_probability_against_monte_carlo():

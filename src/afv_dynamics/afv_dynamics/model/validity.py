@@ -141,12 +141,20 @@ def validity_figures(time: np.ndarray, travel: np.ndarray, total_load: np.ndarra
                 events.append({'kind': kind, 'station': i + 1, 'start_s': float(time[first]),
                                'duration_s': float((end - first) * dt)})
     events.sort(key=lambda e: (e['start_s'], e['station']))
+    summary: dict[tuple[str, int], dict[str, Any]] = {}
+    for e in events:
+        entry = summary.setdefault((e['kind'], e['station']), {
+            'kind': e['kind'], 'station': e['station'], 'count': 0,
+            'first_start_s': e['start_s'], 'total_duration_s': 0.0})
+        entry['count'] += 1
+        entry['total_duration_s'] += e['duration_s']
     return {
         'static_load_total_n': float(static.sum()),
         'bump_clearance_m': _finite_or_none(v.bump_stop.clearance),
         'rebound_clearance_m': _finite_or_none(v.rebound_stop.clearance),
         'stations': stations,
         'warning_count': len(events),
+        'warning_summary': list(summary.values()),
         'warnings': events[:MAX_WARNINGS],
     }
 
@@ -156,24 +164,19 @@ def _finite_or_none(value: float) -> float | None:
 
 
 def warning_lines(figures: dict[str, Any], model_name: str) -> list[str]:
-    """One line per kind and station: how often, first where and how long in all."""
+    """One line per kind and station: how often, first when and how long in all."""
     lines = []
-    by_key: dict[tuple[str, int], list[dict]] = {}
-    for event in figures['warnings']:
-        by_key.setdefault((event['kind'], event['station']), []).append(event)
-    for (kind, station), events in sorted(by_key.items(), key=lambda kv: kv[1][0]['start_s']):
-        total = sum(e['duration_s'] for e in events)
+    for entry in figures['warning_summary']:
+        kind = entry['kind']
         if kind != 'lift-off':
             what = f'travel past the {kind} clearance'
         elif model_name == 'linear':
             what = 'the wheel would leave the ground (linear pad load < 0)'
         else:
             what = 'the wheel leaves the ground'
-        lines.append(f'warning ({model_name} model): station {station}: {what} {len(events)} '
-                     f'time(s), first at {events[0]["start_s"]:.3f} s, {total:.3f} s in all')
-    if figures['warning_count'] > len(figures['warnings']):
-        lines.append(f'... {figures["warning_count"]} events in all, the first '
-                     f'{len(figures["warnings"])} listed')
+        lines.append(f'warning ({model_name} model): station {entry["station"]}: {what} '
+                     f'{entry["count"]} time(s), first at {entry["first_start_s"]:.3f} s, '
+                     f'{entry["total_duration_s"]:.3f} s in all')
     return lines
 
 
