@@ -1,4 +1,4 @@
-"""The colcon workspace builds the five ament_python packages; installed executables run."""
+"""The colcon workspace builds every ament_python package of src/; installed executables run."""
 import json
 import os
 import subprocess
@@ -11,6 +11,8 @@ pytestmark = pytest.mark.ros     # colcon and the ROS 2 wheels: CPython 3.11 her
 
 REPO = Path(__file__).resolve().parents[1]
 COLCON = Path(sys.executable).parent / 'colcon'
+#: Every package of the project (a folder of src/ with a package.xml).
+PACKAGES = sorted(manifest.parent.name for manifest in (REPO / 'src').glob('*/package.xml'))
 EXECUTABLES = {
     'afv_dynamics': ['dynamics_node'],
     'afv_terrain': ['terrain_node'],
@@ -25,13 +27,13 @@ def test_colcon_build_installs_runnable_executables(tmp_path):
          '--build-base', str(tmp_path / 'build'), '--install-base', str(tmp_path / 'install')],
         cwd=REPO / 'ros2_ws', capture_output=True, text=True, timeout=300)
     assert build.returncode == 0, build.stdout + build.stderr
-    assert 'Summary: 5 packages finished' in build.stdout, build.stdout
+    assert f'Summary: {len(PACKAGES)} packages finished' in build.stdout, build.stdout
     install = tmp_path / 'install'
     site = [str(p) for p in sorted(install.glob('*/lib/python3.11/site-packages'))]
     # Only the installed copies, not the editable sources (PYTHONPATH comes first).
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(site),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    for package in ('afv_interfaces', *EXECUTABLES):
+    for package in PACKAGES:
         assert (install / package / 'share' / package / 'package.xml').is_file()
     # ros2 launch afv_ride ride.launch.xml finds it here (src/afv_ride/test/test_launch_file.py
     # checks what it names), with the recorder's parameter file beside the others.

@@ -1,4 +1,4 @@
-"""Every public function and method of the five packages is fully annotated (issue 9).
+"""Every public function and method of every package is fully annotated (issue 9).
 
 Public API is what a module exports: the names in its ``__all__`` or, without one, its names
 that do not start with ``_``, restricted to the functions and classes the module defines
