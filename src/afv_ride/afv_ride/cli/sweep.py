@@ -53,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
     from afv_ride.campaigns import LOCAL, MAP, SERIAL, load_campaign, run_campaign
     from afv_ride.campaigns.execute import check_scheduler
     from afv_ride.campaigns.mobility_map import plot_mobility_map
+    from afv_ride.campaigns.summary import summarise, summary_text
     from afv_ride.runs import check_output_file
 
     if args.workers is not None and args.workers < 1:
@@ -81,23 +82,27 @@ def run(args: argparse.Namespace) -> int:
         print(f'afv-ride sweep: interrupted; the finished batches are kept in {out / "parts"}: '
               'run the same command again to resume', file=sys.stderr)
         raise
-    limits = campaign.limits
-    drawn = plot_mobility_map(outcome.table, png, f'{campaign.name}: mobility map',
-                              limits.lowest_kmh if limits else 0.0,
-                              limits.highest_kmh if limits else 0.0) if limits else False
+    drawn = plot_mobility_map(outcome.table, png, campaign)
+    summary = (summarise(outcome.table, campaign.limits) if campaign.limits is not None
+               else None)
     payload = {'campaign': campaign.describe(), 'out': str(out), 'table': outcome.table_path,
                'png': png if drawn else None, 'cases': outcome.cases,
                'already_done': outcome.already_done, 'run_now': outcome.run_now,
                'batches': outcome.batches, 'batch_size': campaign.run.batch_size,
                'executor': outcome.executor, 'workers': outcome.workers,
-               'wall_s': outcome.wall_s, 'timings': outcome.timings}
+               'wall_s': outcome.wall_s, 'timings': outcome.timings, 'summary': summary}
     if args.json:
         emit_json(payload)
         return 0
     print(f"campaign {campaign.name}: {outcome.cases} cases, {outcome.already_done} already "
           f"in {out}, {outcome.run_now} run now in {outcome.batches} batch(es) of up to "
-          f"{campaign.run.batch_size} ({outcome.executor}, {outcome.workers} worker(s)), "
-          f"{outcome.wall_s:.1f} s")
+          f"{campaign.run.batch_size} ({outcome.executor}, {outcome.workers} worker(s)); "
+          f"wall time {outcome.wall_s:.1f} s")
+    if summary is not None:
+        print('\n'.join(summary_text(summary)))
+    else:
+        print('no limits asked (the campaign has no limits section): figures only, in the '
+              'table')
     print(f'table: {outcome.table_path}')
     if drawn:
         print(f'mobility map: {png}')
