@@ -159,3 +159,98 @@ def test_unreachable_scheduler_is_one_line(capsys, tmp_path):
     assert '\n' not in err
     assert err.startswith(f'afv-ride sweep: error: --scheduler: cannot reach the dask '
                           f'scheduler at tcp://127.0.0.1:{port}')
+
+
+# The summary against the Parquet table read here with pyarrow alone (no project code): a
+# campaign with all three outcomes (not reached on C, crossed, over at 5 km/h on G).
+SUMMARY_CAMPAIGN = {
+    'name': 'summary',
+    'axes': {'speed_kmh': [20], 'road_class': ['C', 'E', 'G'], 'obstacle_height_m': [0.3],
+             'seat_stiffness': [30000, 240000]},
+    'limits': {'step_kmh': 10},
+    'run': {'batch_size': 4, 'points': 400},
+}
+
+
+def parquet_limits(path):
+    """{(Kp, terrain column label): (outcome, speed)} by a pyarrow group-by of the table."""
+    import pyarrow.compute as pc
+
+    table = pq.read_table(path)
+    keys = ['seat_stiffness_n_m', 'terrain', 'road_class', 'obstacle_height_m']
+    with_nulls = pc.CountOptions(mode='all')                   # a null speed is a value here
+    grouped = table.group_by(keys).aggregate([
+        ('limit_outcome', 'distinct', with_nulls),
+        ('ride_limiting_speed_kmh', 'distinct', with_nulls)])
+    out = {}
+    for row in grouped.to_pylist():
+        [outcome] = row['limit_outcome_distinct']          # one limit per design, terrain
+        [speed] = row['ride_limiting_speed_kmh_distinct']
+        label = row['road_class'] or f"{row['obstacle_height_m']:g} m"
+        out[(row['seat_stiffness_n_m'], label)] = (outcome, speed)
+    return out
+
+
+def cell_text(outcome, speed):
+    return {'not_reached': '>80', 'exceeded_at_lowest': '<5'}.get(outcome) or f'{speed:.1f}'
+
+
+def test_summary_is_the_parquet_tables_limits(capsys, tmp_path):
+    path = write(tmp_path, SUMMARY_CAMPAIGN)
+    result = sweep_json(capsys, path, '--serial', '--out', tmp_path / 'out')
+    expected = parquet_limits(tmp_path / 'out' / 'results.parquet')
+    summary = result['summary']
+    labels = [t['label'] for t in summary['terrains']]
+    assert labels == ['C', 'E', 'G', '0.3 m']
+    assert [d['design']['seat_stiffness_n_m'] for d in summary['designs']] == [3e4, 2.4e5]
+    for design in summary['designs']:
+        k = design['design']['seat_stiffness_n_m']
+        assert design['label'] == f'Kp {k:g} N/m'
+        for label, cell in zip(labels, design['limits'], strict=True):
+            outcome, speed = expected[(k, label)]
+            assert (cell['outcome'], cell['ride_limiting_speed_kmh']) == (outcome, speed)
+            assert cell['text'] == cell_text(outcome, speed)
+    outcomes = [o for o, _ in expected.values()]
+    assert {'not_reached', 'crossed', 'exceeded_at_lowest'} <= set(outcomes)  # all exercised
+    assert summary['counts'] == {
+        'limits': 8, 'designs': 2, 'terrains': 4, 'crossed': outcomes.count('crossed'),
+        'not_reached': outcomes.count('not_reached'),
+        'exceeded_at_lowest': outcomes.count('exceeded_at_lowest'),
+        'outside_linear_validity': None}                       # no validity column
+    rank = {'not_reached': float('inf'), 'exceeded_at_lowest': float('-inf')}
+    for best in summary['best']:
+        here = {k: rank.get(o, s) for (k, label), (o, s) in expected.items()
+                if label == best['terrain']}
+        top = max(here.values())
+        assert best['designs'] == [f'Kp {k:g} N/m' for k, v in here.items() if v == top]
+    # The terminal shows the same pivot, the best designs and the counts.
+    assert main(['sweep', str(path), '--serial', '--out', str(tmp_path / 'out')]) == 0
+    text = capsys.readouterr().out.splitlines()
+    for k in (3e4, 2.4e5):
+        [line] = [t for t in text if t.startswith(f'Kp {k:g} N/m ')]
+        cells = line[len(f'Kp {k:g} N/m'):].replace('|', ' ').split()
+        assert cells == [cell_text(*expected[(k, label)]) for label in labels]
+    assert 'best design per terrain:' in text
+    e_best = max((s, k) for (k, label), (o, s) in expected.items() if label == 'E')
+    assert f'  class E: {e_best[0]:.1f} km/h, Kp {e_best[1]:g} N/m' in text
+    [counts] = [t for t in text if t.startswith('limits: 8 (2 design(s) x 4 terrain(s))')]
+    assert (f"{outcomes.count('not_reached')} not reached by 80 km/h" in counts
+            and f"{outcomes.count('exceeded_at_lowest')} already over at 5 km/h" in counts
+            and "outside the linear model's validity: not assessed" in counts)
+    assert any(t.startswith('campaign summary: 8 cases') and 'wall time' in t for t in text)
+
+
+def test_summary_counts_a_validity_column_when_the_table_has_one(tmp_path, capsys):
+    import pyarrow as pa
+
+    from afv_ride.campaigns import load_campaign
+    from afv_ride.campaigns.summary import VALIDITY_COLUMN, summarise, summary_text
+    path = write(tmp_path, SUMMARY_CAMPAIGN)
+    sweep_json(capsys, path, '--serial', '--out', tmp_path / 'out')
+    table = pq.read_table(tmp_path / 'out' / 'results.parquet')
+    # Outside the validity: the stiff seat's limits (as a table with the column would say).
+    flags = pa.array([k > 1e5 for k in table.column('seat_stiffness_n_m').to_pylist()])
+    summary = summarise(table.append_column(VALIDITY_COLUMN, flags),
+                        load_campaign(path).limits)
+    assert summary['counts']['outside_linear_validity'] == 4     # 1 design x 4 terrains
+    assert "outside the linear model's validity: 4" in summary_text(summary)[-1]

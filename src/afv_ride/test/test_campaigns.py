@@ -222,3 +222,154 @@ def test_json_schema_file_is_generated_and_takes_the_example():
     assert load_campaign(root / 'docs/campaigns/mobility-1000.yaml').size() == 1000
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate({'axes': {'road_class': ['D'], 'sped_kmh': [1]}}, schema)
+
+
+# The mobility map, read from the figure's artists (panels, styles, arrows, labels). The
+# tables are made here with known limits, so that what the map must show is known a priori.
+def limit_table(stiffnesses, dampings=(900.0,), speed=lambda k, c, terrain, x: 40.0):
+    """A table of one row per design and terrain (two speeds: the limit repeats) whose limit
+    is ``speed(Kp, Cp, terrain, roughness)``: a number (crossed), 'up' (not reached) or
+    'down' (over at the lowest speed).
+    """
+    import pyarrow as pa
+
+    from afv_ride.campaigns import SCHEMA
+    from afv_ride.ride_limits import RandomRoad
+    terrains = ([('random', c, RandomRoad.from_class(c).rms_elevation_m) for c in 'CDEF']
+                + [('obstacle', None, h) for h in (0.1, 0.2, 0.3)])
+    rows = []
+    for k, c, (terrain, road_class, x) in itertools.product(stiffnesses, dampings, terrains):
+        value = speed(k, c, terrain, x)
+        outcome = {'up': 'not_reached', 'down': 'exceeded_at_lowest'}.get(value, 'crossed')
+        for v in (10.0, 20.0):
+            rows.append({
+                'case_index': len(rows), 'case_key': str(len(rows)), 'preset': 'plausible',
+                'input_mode': 'full', 'seat_stiffness_n_m': k, 'seat_damping_n_s_m': c,
+                'seat_x_m': 0.0, 'terrain': terrain, 'road_class': road_class,
+                'rms_elevation_m': x if terrain == 'random' else None,
+                'obstacle_height_m': x if terrain == 'obstacle' else None, 'speed_kmh': v,
+                'limit_criterion': 'absorbed-power:6' if terrain == 'random' else 'peak-g:2.5',
+                'limit_outcome': outcome,
+                'ride_limiting_speed_kmh': value if outcome == 'crossed' else None})
+    return pa.Table.from_pylist(rows, schema=SCHEMA)
+
+
+MAP_CAMPAIGN = {'name': 'map-test', 'axes': {'road_class': ['D'], 'obstacle_height_m': [0.1]},
+                'limits': {'lowest_kmh': 4, 'highest_kmh': 90}}
+
+
+def figure(table):
+    from afv_ride.campaigns.mobility_map import mobility_map_figure
+    return mobility_map_figure(table, campaign_from_mapping(MAP_CAMPAIGN))
+
+
+def curves(ax):
+    """The drawn curves of a panel (lines with data): {(colour, marker): Line2D}."""
+    from matplotlib.colors import to_hex
+    return {(to_hex(line.get_color()), line.get_marker()): line for line in ax.get_lines()
+            if len(line.get_xdata()) >= 2 and line.get_linestyle() != ':'}
+
+
+def arrows(ax):
+    """(tail x, tail y, colour, up?) of each arrow annotation of a panel."""
+    from matplotlib.colors import to_hex
+    return [(a.xy[0], a.xy[1], to_hex(a.arrow_patch.get_edgecolor()), a.xyann[1] > 0)
+            for a in ax.texts if a.get_text() == '' and a.arrow_patch is not None]
+
+
+def end_labels(ax):
+    return sorted(a.get_text() for a in ax.texts if a.get_text().endswith('km/h'))
+
+
+def test_map_has_a_panel_per_terrain_kind_with_units_and_a_title_naming_the_run():
+    fig = figure(limit_table([2e4, 6e4, 1.2e5]))
+    assert len(fig.axes) == 2                         # random roads, obstacles
+    random, obstacle = fig.axes
+    assert 'random roads' in random.get_title() and 'absorbed power 6 W' in random.get_title()
+    assert 'obstacles' in obstacle.get_title() and '2.5 g' in obstacle.get_title()
+    assert '(m)' in random.get_xlabel() and '(m)' in obstacle.get_xlabel()
+    assert random.get_xscale() == 'log'
+    for ax in fig.axes:
+        assert ax.get_ylabel() == 'ride-limiting speed (km/h)'
+        [top] = ax.child_axes                         # the secondary axis, in inches
+        assert top.get_xlabel().endswith('(in)')
+    title = fig._suptitle.get_text()
+    assert 'map-test' in title and 'preset plausible' in title and '4-90 km/h' in title
+
+
+def test_map_styles_each_design_distinctly_when_there_are_few():
+    fig = figure(limit_table([1e4, 2e4, 4e4, 8e4, 1.6e5]))
+    for ax in fig.axes:
+        drawn = curves(ax)
+        assert len(drawn) == 5                         # five designs, five (colour, marker)
+        assert len({c for c, _ in drawn}) == 5 and len({m for _, m in drawn}) == 5
+        labels = {line.get_label() for line in drawn.values()}
+        assert labels == {f'Kp {k:g} N/m' for k in (1e4, 2e4, 4e4, 8e4, 1.6e5)}
+
+
+def test_not_reached_is_an_arrow_up_from_the_top_of_its_curve_joined_to_it():
+    from matplotlib.colors import to_hex
+
+    # Soft seats (Kp < 5e4) not reached on C and D and the 0.1 m obstacle; the others cross;
+    # Kp 1.6e5 over the limit at the lowest speed on F.
+    def speed(k, c, terrain, x):
+        if k < 5e4 and x in (0.1,) or k < 5e4 and terrain == 'random' and x < 0.04:
+            return 'up'
+        if k > 1e5 and terrain == 'random' and x > 0.1:
+            return 'down'
+        return 70.0 - k / 1e4 - (x * 100 if terrain == 'random' else x * 50)
+
+    fig = figure(limit_table([1e4, 2e4, 8e4, 1.6e5], speed=speed))
+    random, obstacle = fig.axes
+    for ax, top_x in ((random, RandomRoad.from_class('D').rms_elevation_m), (obstacle, 0.1)):
+        drawn = curves(ax)
+        ups = [a for a in arrows(ax) if a[3]]
+        # One arrow per soft design, at the last not-reached vertex (where the curve leaves
+        # the top): its tail is that vertex of the curve of its colour, at the top speed.
+        assert len(ups) == 2
+        for x, y, colour, _ in ups:
+            assert (x, y) == (top_x, 90.0)
+            [line] = [line for (c, _), line in drawn.items() if c == colour]
+            vertices = list(zip(line.get_xdata(), line.get_ydata(), strict=True))
+            assert (x, y) in vertices                 # joined: the arrow starts on the curve
+            assert line.get_label() in ('Kp 10000 N/m', 'Kp 20000 N/m')   # the soft seats
+        assert {to_hex(c) for _, _, c, _ in ups} < {c for c, _ in drawn}
+    downs = [a for a in arrows(random) if not a[3]]
+    [(x, y, colour, _)] = downs
+    assert (x, y) == (RandomRoad.from_class('F').rms_elevation_m, 4.0)
+    # Each curve's end speed is written: F (the roughest road) and the 0.3 m obstacle.
+    f_road = 100 * RandomRoad.from_class('F').rms_elevation_m
+    assert end_labels(random) == sorted(['<4 km/h', *(f'{70 - k / 1e4 - f_road:.1f} km/h'
+                                                      for k in (1e4, 2e4, 8e4))])
+    assert end_labels(obstacle) == sorted(f'{70 - k / 1e4 - 15:.1f} km/h'
+                                          for k in (1e4, 2e4, 8e4, 1.6e5))
+
+
+def test_many_designs_are_faceted_by_the_axis_with_fewest_values():
+    fig = figure(limit_table([1e4, 2e4, 4e4, 8e4, 1.6e5], dampings=(400.0, 1600.0)))
+    assert len(fig.axes) == 4                         # 2 terrain kinds x 2 dampings
+    for ax in fig.axes:
+        assert len(curves(ax)) == 5 <= 8
+        assert ax.get_title().startswith(('Cp 400 N s/m', 'Cp 1600 N s/m'))
+
+
+def test_many_designs_of_one_axis_highlight_the_best_median_worst_and_the_rest_grey():
+    stiffnesses = [1e4 * (i + 1) for i in range(12)]
+    # The limit falls with Kp (random roads) and rises with it (obstacles): best and worst
+    # swap between the panels.
+    fig = figure(limit_table(stiffnesses, dampings=(400.0,), speed=lambda k, c, terrain, x: (
+        80.0 - k / 1e4 if terrain == 'random' else 10.0 + k / 1e4)))
+    random, obstacle = fig.axes
+    assert len(fig.axes) == 2
+    for ax, best, worst in ((random, 1e4, 1.2e5), (obstacle, 1.2e5, 1e4)):
+        drawn = curves(ax)
+        coloured = {key: line for key, line in drawn.items() if key[0] != '#b0b0b0'}
+        assert 3 <= len(coloured) <= 4 and len({c for c, _ in coloured}) == len(coloured)
+        grey = [line for line in ax.get_lines() if line.get_color() == '#b0b0b0'
+                and len(line.get_xdata()) >= 2]
+        assert len(grey) == 12 - len(coloured)
+        labels = sorted(line.get_label() for line in coloured.values())
+        assert f'best: Kp {best:g} N/m' in labels and f'worst: Kp {worst:g} N/m' in labels
+        assert any(label.startswith('median') for label in labels)
+        assert any("preset's seat: Kp 90000" in label for label in labels)   # plausible Kp
+        assert len(end_labels(ax)) == len(coloured)

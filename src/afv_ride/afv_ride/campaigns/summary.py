@@ -173,19 +173,21 @@ def summary_text(summary: dict) -> list[str]:
     widths = [max(6, len(col['label']), *(len(r[i]) for r in cells))
               for i, col in enumerate(columns)]
     kinds = [col['terrain'] for col in columns]
-    heading = {'random': 'random roads', 'obstacle': 'half-round obstacles'}
+    headings = {'random': ('random roads', 'roads'),
+                'obstacle': ('half-round obstacles', 'obstacles', 'obst.')}
     columns_are = {'random': ' (columns: ISO 8608 class at its geometric mean, or r.m.s. '
                              'elevation)', 'obstacle': ' (columns: height)'}
     lines = [f'ride-limiting speed (km/h; >{high:g}: not reached by the top of the scan, '
              f'<{low:g}: over the limit at its lowest speed)']
     for kind, phrase in summary['criteria'].items():
-        lines.append(f'  {heading[kind]}: {phrase}{columns_are[kind]}')
+        lines.append(f'  {headings[kind][0]}: {phrase}{columns_are[kind]}')
     groups, line = [], ' ' * width
     for kind in TERRAIN_KINDS:
         span = [w for w, k in zip(widths, kinds, strict=True) if k == kind]
         if span:
-            groups.append(heading[kind][:sum(span) + 2 * len(span) - 2].ljust(
-                sum(span) + 2 * len(span) - 2))
+            room = sum(span) + 2 * (len(span) - 1)
+            fits = [h for h in headings[kind] if len(h) <= room] or [headings[kind][-1]]
+            groups.append(fits[0][:room].ljust(room))
     lines.append(line + '  ' + ' | '.join(groups))
     lines.append(_row('seat design', [c['label'] for c in columns], width, widths, kinds))
     for row, texts in zip(rows, cells, strict=True):
@@ -196,7 +198,7 @@ def summary_text(summary: dict) -> list[str]:
         if len(names) == 1:
             who = names[0]
         elif len(names) == len(rows):
-            who = f'all {len(names)} designs'
+            who = 'both designs' if len(names) == 2 else f'all {len(names)} designs'
         else:
             who = (f'{len(names)} designs tie: {"; ".join(names[:3])}'
                    f'{"; ..." if len(names) > 3 else ""}')
