@@ -200,8 +200,8 @@ def summary_text(summary: dict) -> list[str]:
         elif len(names) == len(rows):
             who = 'both designs' if len(names) == 2 else f'all {len(names)} designs'
         else:
-            who = (f'{len(names)} designs tie: {"; ".join(names[:3])}'
-                   f'{"; ..." if len(names) > 3 else ""}')
+            who = (f'{len(names)} designs tie: {"; ".join(names[:2])}'
+                   f'{"; ..." if len(names) > 2 else ""}')
         if best['outcome'] == NOT_REACHED:
             speed = f'not reached by {high:g} km/h'
         elif best['outcome'] == AT_LOWEST:
