@@ -295,6 +295,7 @@ def test_map_has_a_panel_per_terrain_kind_with_units_and_a_title_naming_the_run(
         assert top.get_xlabel().endswith('(in)')
     title = fig._suptitle.get_text()
     assert 'map-test' in title and 'preset plausible' in title and '4-90 km/h' in title
+    assert 'absorbed power 6 W on random roads' in title and '2.5 g over obstacles' in title
 
 
 def test_map_styles_each_design_distinctly_when_there_are_few():

@@ -12,6 +12,7 @@ The speed where each highlighted curve ends is written at the right of its panel
 """
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -117,7 +118,12 @@ def mobility_map_figure(table: pa.Table, campaign: Campaign) -> Figure | None:
             if facet_axis is not None:
                 title = f'{design_label(group[0], [facet_axis])}: {title}'
             ax.set_title(title, fontsize=9)
-    fig.suptitle(_title(campaign, designs, facet_axis), fontsize=11)
+    criteria = '; '.join(f'{criterion_phrase(next(p.criterion for p in points if p.terrain == k))}'
+                         f' {"on random roads" if k == "random" else "over obstacles"}'
+                         for k in kinds)
+    lines = _title(campaign, designs, facet_axis, criteria).splitlines()
+    width = int(fig.get_figwidth() * 11)           # characters of 11 pt text a line holds
+    fig.suptitle('\n'.join(textwrap.fill(line, width) for line in lines), fontsize=11)
     return fig
 
 
@@ -130,7 +136,8 @@ def plot_mobility_map(table: pa.Table, path: str | Path, campaign: Campaign) -> 
     return True
 
 
-def _title(campaign: Campaign, designs: list[tuple], facet_axis: str | None) -> str:
+def _title(campaign: Campaign, designs: list[tuple], facet_axis: str | None,
+           criteria: str) -> str:
     presets = ', '.join(dict.fromkeys(Path(d[0]).stem for d in designs))
     modes = ', '.join(dict.fromkeys(d[1] for d in designs))
     limits = campaign.limits
@@ -139,7 +146,7 @@ def _title(campaign: Campaign, designs: list[tuple], facet_axis: str | None) -> 
         "the limiting speeds of a panel) and the preset's seat in colour, the others grey")
     return (f'{campaign.name}: ride-limiting speed of each seat design\n'
             f'vehicle preset {presets} (input {modes}); speed scan {limits.lowest_kmh:g}-'
-            f'{limits.highest_kmh:g} km/h{more}')
+            f'{limits.highest_kmh:g} km/h\ncriteria: {criteria}{more}')
 
 
 def _panel_title(kind: str, criterion: str, campaign: Campaign) -> str:
@@ -244,8 +251,15 @@ def _random_axes(ax, points: list[LimitPoint]) -> None:
 
 
 def _inches(ax, label: str) -> None:
-    from matplotlib.ticker import FuncFormatter
+    from matplotlib.ticker import LogFormatter
+
+    class Plain(LogFormatter):
+        # LogFormatter picks which minor ticks to label; the text is plain (0.6, not 6e-01).
+        def _num_to_string(self, x, vmin, vmax):
+            return f'{x:g}'
 
     top = ax.secondary_xaxis('top', functions=(lambda m: m / INCH, lambda inch: inch * INCH))
-    top.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f'{v:g}'))
+    if ax.get_xscale() == 'log':
+        top.xaxis.set_major_formatter(Plain(labelOnlyBase=False))
+        top.xaxis.set_minor_formatter(Plain(labelOnlyBase=False))
     top.set_xlabel(label)
