@@ -254,3 +254,112 @@ def test_summary_counts_a_validity_column_when_the_table_has_one(tmp_path, capsy
                         load_campaign(path).limits)
     assert summary['counts']['outside_linear_validity'] == 4     # 1 design x 4 terrains
     assert "outside the linear model's validity: 4" in summary_text(summary)[-1]
+
+
+# --scheduler against workers started here as `dask worker` processes: one whose Python
+# cannot import the project (a meta-path finder refuses afv_*), one that reports another
+# version of it, and two healthy ones, one of which is killed mid-campaign.
+WORKER = r'''
+import importlib.abc, importlib.metadata, sys
+mode, address = sys.argv[1:3]
+if mode == 'without-project':
+    class Refuse(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path=None, target=None):
+            if name.partition('.')[0].startswith('afv_'):
+                raise ModuleNotFoundError(f'No module named {name!r}')
+    sys.meta_path.insert(0, Refuse())
+elif mode == 'other-version':
+    real = importlib.metadata.version
+    importlib.metadata.version = lambda name: '0.0.1' if name == 'afv-ride' else real(name)
+sys.argv = ['dask-worker', address, '--nthreads', '1', '--no-nanny', '--host', '127.0.0.1',
+            '--no-dashboard']
+from distributed.cli.dask_worker import main
+main()
+'''
+
+
+@pytest.fixture
+def scheduler():
+    """A scheduler on the loopback (no workers of its own), a client on it, and a function
+    starting `dask worker` processes on it (waited for: the scheduler sees them).
+    """
+    from distributed import Client, LocalCluster
+    procs = []
+    with LocalCluster(n_workers=0, host='127.0.0.1', dashboard_address='127.0.0.1:0',
+                      silence_logs=50) as cluster, Client(cluster) as client:
+        def start(mode='healthy', count=1):
+            for _ in range(count):
+                procs.append(subprocess.Popen(
+                    [sys.executable, '-c', WORKER, mode, cluster.scheduler_address],
+                    env=dict(os.environ, OPENBLAS_NUM_THREADS='1'),
+                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+            client.wait_for_workers(len(procs), timeout=120)
+            return procs[-count:]
+        try:
+            yield cluster.scheduler_address, client, start
+        finally:
+            for proc in procs:
+                if proc.poll() is None:
+                    proc.kill()
+                proc.wait(timeout=30)
+
+
+@pytest.mark.parametrize('mode, says', [
+    ('without-project', 'has afv_interfaces not importable, this machine 0.1.0'),
+    ('other-version', 'has afv_ride 0.0.1, this machine 0.1.0'),
+])
+def test_scheduler_with_workers_of_other_packages_is_refused_before_any_case(
+        capsys, tmp_path, scheduler, mode, says):
+    address, client, start = scheduler
+    start('healthy')
+    start(mode)
+    path = write(tmp_path, CAMPAIGN)
+    out = tmp_path / 'o'
+    assert main(['sweep', str(path), '--scheduler', address, '--out', str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert '\n' not in err and err.startswith(f'afv-ride sweep: error: --scheduler {address}: '
+                                              'worker tcp://127.0.0.1:')
+    assert says in err and 'nothing was run' in err
+    assert not list((out / 'parts').glob('part-*'))          # no case ran
+    assert not (out / 'results.parquet').exists()
+
+
+def test_a_worker_killed_mid_campaign_is_said_and_survived(tmp_path, scheduler):
+    address, client, start = scheduler
+    workers = start('healthy', count=2)
+    pids = {pid: worker for worker, pid in client.run(os.getpid).items()}
+    # Obstacle limits, one case a batch: 36 tasks of 10-300 ms.
+    document = {'name': 'lost', 'axes': {'speed_kmh': [10, 20, 30, 40, 50, 60],
+                                         'obstacle_height_m': [0.15, 0.25, 0.35],
+                                         'seat_stiffness': [30000, 90000]},
+                'limits': {'step_kmh': 2.5}, 'run': {'batch_size': 1}}
+    path = write(tmp_path, document)
+    parts = tmp_path / 'remote' / 'parts'
+    proc = subprocess.Popen([sys.executable, '-m', 'afv_ride.cli.main', 'sweep', str(path),
+                             '--scheduler', address, '--out', str(tmp_path / 'remote')],
+                            env=dict(os.environ, PYTHONUNBUFFERED='1'),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120.0
+        while not (parts.is_dir() and list(parts.glob('part-*.parquet'))):
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, 'no part written in 120 s'
+            time.sleep(0.005)
+        victim = workers[0]
+        victim.kill()                                         # SIGKILL: no goodbye
+        victim.wait(timeout=30)
+        stdout, stderr = proc.communicate(timeout=300)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, stderr
+    assert 'campaign lost: 36 cases, 0 already in' in stdout
+    lost = [line for line in stderr.splitlines() if 'lost worker' in line]
+    assert lost == [f'afv-ride sweep: lost worker {pids[victim.pid]} '
+                    f'({lost[0].split("(")[1].split(" ")[0]} batch(es) in progress there run '
+                    'again on the others)'], stderr
+    one_pass = tmp_path / 'serial'
+    assert main(['sweep', str(path), '--serial', '--out', str(one_pass), '--json']) == 0
+    assert pq.read_table(tmp_path / 'remote' / 'results.parquet').equals(
+        pq.read_table(one_pass / 'results.parquet'))

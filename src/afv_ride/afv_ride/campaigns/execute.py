@@ -3,7 +3,9 @@
 Executors: ``serial`` (this process), a Dask ``LocalCluster`` of worker processes on this
 machine (one per core, one thread each, every port bound to 127.0.0.1, dashboard on
 127.0.0.1 at a free port), or an existing Dask scheduler (``tcp://HOST:PORT``; its workers
-must have the same packages: :meth:`distributed.Client.get_versions` with ``check=True``).
+must have the same packages: :func:`.workers.check_worker_packages`, before any case runs).
+A worker lost mid-campaign is said on stderr (:func:`.workers.report_lost_workers`); Dask
+runs its batches again on the others.
 Each task is a batch of consecutive cases (same vehicle and terrain mostly: one model, one
 limit): Dask costs about a millisecond a task, a frequency-domain case 2-3 ms, so a case per
 task would spend a third of the time on scheduling. The rows do not depend on the executor:
@@ -23,6 +25,7 @@ from threadpoolctl import threadpool_limits
 from .evaluate import run_batch
 from .spec import Campaign, CampaignError, SweepCase
 from .store import ResultStore
+from .workers import check_worker_packages, report_lost_workers
 
 if TYPE_CHECKING:  # dask.distributed is imported where a client is made (~1 s)
     from distributed import Client
@@ -137,13 +140,10 @@ def make_client(executor: str, workers: int | None, timings: dict,
                                 f'in {connect_timeout_s:g} s ({type(exc).__name__}); start it '
                                 'or tunnel to it, or run without --scheduler') from None
         try:
-            client.get_versions(check=True)
-        except ValueError as exc:
+            check_worker_packages(client, executor)
+        except CampaignError:
             client.close()
-            first = str(exc).strip().splitlines()[0]
-            raise CampaignError(f'--scheduler {executor}: the workers run other package '
-                                f'versions than this machine ({first}); install the same '
-                                'requirements.txt there') from None
+            raise
     timings['cluster_start_s'] = time.perf_counter() - t0
     return client
 
@@ -167,6 +167,7 @@ def _run_dask(batches, store: ResultStore, bar, executor: str, workers: int | No
 def _submit(client, batches, store: ResultStore, bar, timings: dict) -> int:
     from distributed import as_completed  # deferred, as in _client
 
+    report_lost_workers(client)
     t0 = time.perf_counter()
     # pure=False: each batch is its own task, even if two were equal.
     futures = client.map(run_batch, batches, pure=False)
