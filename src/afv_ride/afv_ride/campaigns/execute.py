@@ -4,7 +4,7 @@ Executors: ``serial`` (this process), a Dask ``LocalCluster`` of worker processe
 machine (one per core, one thread each, every port bound to 127.0.0.1, dashboard on
 127.0.0.1 at a free port), or an existing Dask scheduler (``tcp://HOST:PORT``; its workers
 must have the same packages: :func:`.workers.check_worker_packages`, before any case runs).
-A worker lost mid-campaign is said on stderr (:func:`.workers.report_lost_workers`); Dask
+A worker lost mid-campaign is said on stderr (:func:`.workers.reporting_lost_workers`); Dask
 runs its batches again on the others.
 Each task is a batch of consecutive cases (same vehicle and terrain mostly: one model, one
 limit): Dask costs about a millisecond a task, a frequency-domain case 2-3 ms, so a case per
@@ -25,7 +25,7 @@ from threadpoolctl import threadpool_limits
 from .evaluate import run_batch
 from .spec import Campaign, CampaignError, SweepCase
 from .store import ResultStore
-from .workers import check_worker_packages, report_lost_workers
+from .workers import check_worker_packages, reporting_lost_workers
 
 if TYPE_CHECKING:  # dask.distributed is imported where a client is made (~1 s)
     from distributed import Client
@@ -167,13 +167,13 @@ def _run_dask(batches, store: ResultStore, bar, executor: str, workers: int | No
 def _submit(client, batches, store: ResultStore, bar, timings: dict) -> int:
     from distributed import as_completed  # deferred, as in _client
 
-    report_lost_workers(client)
     t0 = time.perf_counter()
-    # pure=False: each batch is its own task, even if two were equal.
-    futures = client.map(run_batch, batches, pure=False)
-    index = {future.key: batch for future, batch in zip(futures, batches, strict=True)}
-    _store(((index[f.key], rows) for f, rows in as_completed(futures, with_results=True)),
-           store, bar)
+    with reporting_lost_workers(client):
+        # pure=False: each batch is its own task, even if two were equal.
+        futures = client.map(run_batch, batches, pure=False)
+        index = {future.key: batch for future, batch in zip(futures, batches, strict=True)}
+        _store(((index[f.key], rows) for f, rows in as_completed(futures, with_results=True)),
+               store, bar)
     timings['tasks_s'] = time.perf_counter() - t0
     return len(client.nthreads())
 

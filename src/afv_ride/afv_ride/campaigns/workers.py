@@ -5,12 +5,14 @@ of the packages a case's numbers depend on it can import (the project's own, num
 pyarrow, Dask's, Python), and refuses in one line naming the first worker and package that
 differ. Dask's own :meth:`distributed.Client.get_versions` only *warns* on a mismatch and
 does not look at the project at all: a worker without it would fail each task on unpickling
-its case. :func:`report_lost_workers` prints a line on stderr for each worker the scheduler
+its case. :func:`reporting_lost_workers` prints a line on stderr for each worker the scheduler
 removes unexpectedly (its tasks go to the others: the campaign goes on).
 """
 from __future__ import annotations
 
+import contextlib
 import sys
+from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from .spec import CampaignError
@@ -78,8 +80,13 @@ def check_worker_packages(client: Client, address: str) -> int:
     return len(answers)
 
 
-def report_lost_workers(client: Client, stream=None) -> None:
-    """From now on, a line on ``stream`` (stderr) for each worker lost unexpectedly."""
+@contextlib.contextmanager
+def reporting_lost_workers(client: Client, stream=None) -> Iterator[None]:
+    """While in the block, a line on ``stream`` (stderr) for each worker lost unexpectedly.
+
+    Unsubscribed on leaving, before the client closes (else the scheduler's last event,
+    the client's own removal, meets a closed comm and logs a traceback).
+    """
     def on_event(event) -> None:
         _, message = event
         if (isinstance(message, dict) and message.get('action') == 'remove-worker'
@@ -90,6 +97,10 @@ def report_lost_workers(client: Client, stream=None) -> None:
                   file=stream or sys.stderr, flush=True)
 
     client.subscribe_topic('all', on_event)
+    try:
+        yield
+    finally:
+        client.unsubscribe_topic('all')
 
 
-__all__ = ['PACKAGES', 'check_worker_packages', 'package_versions', 'report_lost_workers']
+__all__ = ['PACKAGES', 'check_worker_packages', 'package_versions', 'reporting_lost_workers']
