@@ -363,3 +363,13 @@ def test_a_worker_killed_mid_campaign_is_said_and_survived(tmp_path, scheduler):
     assert main(['sweep', str(path), '--serial', '--out', str(one_pass), '--json']) == 0
     assert pq.read_table(tmp_path / 'remote' / 'results.parquet').equals(
         pq.read_table(one_pass / 'results.parquet'))
+
+
+def test_a_campaign_without_limits_has_no_summary_and_no_map(capsys, tmp_path):
+    document = {'axes': {'speed_kmh': [30], 'road_class': ['D']}, 'run': {'points': 200}}
+    path = write(tmp_path, document)
+    result = sweep_json(capsys, path, '--serial', '--out', tmp_path / 'o')
+    assert result['summary'] is None and result['png'] is None
+    assert main(['sweep', str(path), '--serial', '--out', str(tmp_path / 'o')]) == 0
+    text = capsys.readouterr().out
+    assert 'no limits asked' in text and 'ride-limiting speed' not in text
