@@ -33,6 +33,15 @@ def sweep_json(capsys, *argv):
     return json.loads(capsys.readouterr().out)
 
 
+def wait_for_a_part(proc, parts, seconds):
+    """Until the running sweep ``proc`` has written a part in ``parts`` (the evidence)."""
+    deadline = time.monotonic() + seconds
+    while not (parts.is_dir() and list(parts.glob('part-*.parquet'))):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, f'no part written in {seconds:g} s'
+        time.sleep(0.005)
+
+
 def test_cli_writes_the_table_and_the_map(capsys, tmp_path):
     path = write(tmp_path, CAMPAIGN)
     out = tmp_path / 'out'
@@ -90,11 +99,7 @@ def test_killed_campaign_resumes_to_the_one_pass_table(capsys, tmp_path):
                              '--serial', '--out', str(out)], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
-        deadline = time.monotonic() + 60.0
-        while not (parts.is_dir() and list(parts.glob('part-*.parquet'))):
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, 'no part written in 60 s'
-            time.sleep(0.005)
+        wait_for_a_part(proc, parts, 60.0)
         proc.send_signal(signal.SIGKILL)
         proc.communicate(timeout=30)
     finally:
@@ -340,11 +345,7 @@ def test_a_worker_killed_mid_campaign_is_said_and_survived(tmp_path, scheduler):
                             env=dict(os.environ, PYTHONUNBUFFERED='1'),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 120.0
-        while not (parts.is_dir() and list(parts.glob('part-*.parquet'))):
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, 'no part written in 120 s'
-            time.sleep(0.005)
+        wait_for_a_part(proc, parts, 120.0)
         victim = workers[0]
         victim.kill()                                         # SIGKILL: no goodbye
         victim.wait(timeout=30)
