@@ -1,4 +1,4 @@
-"""Benchmark of the DAQ import (afv_ride.daq.import_recording): throughput and bounded memory.
+"""Benchmark of the DAQ import (afv_data.daq.import_recording): throughput and bounded memory.
 
 Generates, in a temp dir, two seeded ASCII accelerometer files in the paper's format
 (``#`` header lines, then ``time_s acceleration_m_s2`` at 100 kHz, ``%.5f %.6e``, as
@@ -6,7 +6,7 @@ Generates, in a temp dir, two seeded ASCII accelerometer files in the paper's fo
 default 100 MB). Each measurement runs in a fresh subprocess (this script with ``--child``)
 that reads its own peak RSS (``VmHWM`` of /proc/self/status, else ``ru_maxrss``), so the
 peak belongs to that one run. Every child loads the same modules first (numpy, scipy,
-pyarrow.csv, tqdm, afv_ride.daq and the rosbags ROS 2 Jazzy type store), so the
+pyarrow.csv, tqdm, afv_data.daq and the rosbags ROS 2 Jazzy type store), so the
 interpreter + library floor is the same in all of them; what loading them costs once per
 ``afv-ride daq import`` is measured on its own ("start-up") and is not in the MB/s.
 
@@ -99,12 +99,11 @@ def _peak_rss_bytes() -> int:
 
 def _load_modules() -> None:
     """What every child loads before it is timed (the floor)."""
+    import afv_data.daq  # noqa: F401
     import pyarrow.csv  # noqa: F401
     import scipy.signal  # noqa: F401
     import tqdm  # noqa: F401
-
-    import afv_ride.daq  # noqa: F401
-    from afv_ride.bags.writer import jazzy_typestore
+    from afv_data.bags.writer import jazzy_typestore
     jazzy_typestore()
 
 
@@ -112,7 +111,7 @@ def child(kind: str, path: str, bag: str) -> None:
     t0 = time.perf_counter()
     _load_modules()
     out: dict = {'kind': kind, 'startup_s': time.perf_counter() - t0}
-    from afv_ride.daq import ImportOptions, import_recording
+    from afv_data.daq import ImportOptions, import_recording
     t0, cpu0 = time.perf_counter(), time.process_time()
     if kind == 'import':
         report = import_recording(path, bag, ImportOptions(
@@ -120,18 +119,18 @@ def child(kind: str, path: str, bag: str) -> None:
         out.update(samples=report.sample_count, published=report.published_count,
                    rate=report.sample_rate_hz)
     elif kind == 'scan':
-        from afv_ride.daq import ascii_file
+        from afv_data.daq import ascii_file
         with tempfile.TemporaryFile(dir=os.path.dirname(bag)) as spill:
             scan = ascii_file.scan_file(path, time_column=True, value_limit=None,
                                         on_values=lambda x: spill.write(np.ascontiguousarray(x)))
         out.update(samples=scan.sample_count)
     elif kind == 'condition':
-        from afv_ride.daq import ImportOptions
-        from afv_ride.daq.conditioning import Conditioning, condition_blocks
+        from afv_data.daq import ImportOptions
+        from afv_data.daq.conditioning import Conditioning, condition_blocks
         n, step = int(bag), ImportOptions().block_samples
         x = np.random.default_rng(5).standard_normal(n)      # made before the clock starts
         c = Conditioning(RATE_HZ, 100.0, 4, 1000.0, 0.0)
-        from afv_ride.daq.importer import CONDITION_WORKERS
+        from afv_data.daq.importer import CONDITION_WORKERS
         t0, cpu0 = time.perf_counter(), time.process_time()
         out.update(published=sum(len(b) for b in condition_blocks(
             (x[i:i + step] for i in range(0, n, step)), c, step=step,
@@ -154,7 +153,7 @@ def child(kind: str, path: str, bag: str) -> None:
             n += len(batch.column(1).to_numpy())
         out.update(samples=n)
     elif kind == 'inmemory':
-        from afv_ride.daq.conditioning import Conditioning, condition
+        from afv_data.daq.conditioning import Conditioning, condition
         data = np.loadtxt(path, comments='#')
         x = data[:, 1]
         rate = (len(x) - 1) / (data[-1, 0] - data[0, 0])
@@ -252,7 +251,7 @@ def main() -> None:
         print(f'{"run":<14} {"file MB":>8} {"rows":>9} {"wall s":>7} {"MB/s":>7} {"cpu s":>6} '
               f'{"peak RSS MB":>11} {"above floor":>11}')
         print(f'{"floor":<14} {"-":>8} {"-":>9} {"-":>7} {"-":>7} {"-":>6} {floor / MB:>11.1f} '
-              f'{0.0:>11.1f}   (python + numpy, scipy, pyarrow, afv_ride.daq, type store)')
+              f'{0.0:>11.1f}   (python + numpy, scipy, pyarrow, afv_data.daq, type store)')
         for label, (size, r) in result.items():
             mbs = f'{size / MB / r["seconds"]:>7.1f}' if label != 'condition' else '      -'
             print(f'{label:<14} {size / MB:>8.1f} {r["samples"]:>9} {r["seconds"]:>7.2f} {mbs} '

@@ -12,7 +12,7 @@ per ride, in the same run:
 2. memory against duration: the zstd ride again at ``--short-s``; peak RSS long / short
    (flat when nothing grows with the ride).
 3. the end-of-run read-back alone, on the long zstd bag, each in a fresh process: streamed
-   (``afv_ride.end_of_run.summarise_ride``, what `ride` does) against the former way (both
+   (``afv_data.end_of_run.summarise_ride``, what `ride` does) against the former way (both
    topics read whole with ``read_series``, then the figures of the arrays): peak RSS and
    wall time.
 
@@ -45,14 +45,14 @@ import json, resource, sys, time
 mode, bag = sys.argv[1], sys.argv[2]
 start = time.perf_counter()
 if mode == 'streamed':
-    from afv_ride.end_of_run import BagCollector, plot_ride, summarise_ride
+    from afv_data.end_of_run import BagCollector, plot_ride, summarise_ride
     summary = summarise_ride(BagCollector(bag), 1000.0)
     plot_ride(sys.argv[3], summary.plot_series, 'read-back bench')
     seat = summary.figures['seat']['weighted_rms_m_s2']
 else:
     import numpy as np
-    from afv_ride.bags import read_series
-    from afv_ride.end_of_run import RIDE_OUTPUTS
+    from afv_data.bags import read_series
+    from afv_data.end_of_run import RIDE_OUTPUTS
     from afv_ride.runs import plot_run, run_figures
     series = {}
     for label, topic in RIDE_OUTPUTS.items():

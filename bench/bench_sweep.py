@@ -28,7 +28,7 @@ Part 2, limit cases per second, serial (one process):
   Where the time of a frequency-domain evaluation goes: seat response (modal product and
   lags), the weightings K(f) and Wk(f) at the speed's frequencies, the integrals.
 
-Part 3, campaign cases per second (afv_ride.campaigns, the README's 1000-case example
+Part 3, campaign cases per second (afv_mobility.campaigns, the README's 1000-case example
 docs/campaigns/mobility-1000.yaml, limits included), its frequency-domain cases (random
 roads) and its time-domain cases (obstacles) apart: serial (this process) vs a 2-worker
 LocalCluster on 127.0.0.1 (one cluster for all runs), and the ratio. Where the time goes:
@@ -51,6 +51,14 @@ if '--blas-threads' in sys.argv:
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 import numpy as np  # noqa: E402
+from afv_mobility.ride_limits import (  # noqa: E402
+    ObstacleCase,
+    RandomRoad,
+    RandomRoadCase,
+    VehicleSpec,
+    ride_limit,
+)
+from afv_mobility.ride_limits.random_road import spatial_grid  # noqa: E402
 from scipy import signal  # noqa: E402
 from timing import best_time as _best_time  # noqa: E402  (bench/timing.py)
 
@@ -61,14 +69,6 @@ from afv_dynamics.comfort import (  # noqa: E402
 )
 from afv_dynamics.model import DOF_NAMES, build_model, load_preset  # noqa: E402
 from afv_dynamics.model.freqresp import FrequencyResponse  # noqa: E402
-from afv_ride.ride_limits import (  # noqa: E402
-    ObstacleCase,
-    RandomRoad,
-    RandomRoadCase,
-    VehicleSpec,
-    ride_limit,
-)
-from afv_ride.ride_limits.random_road import spatial_grid  # noqa: E402
 from afv_terrain.wheels import speed_from_kmh  # noqa: E402
 
 FREQ = np.geomspace(0.1, 100.0, 2000)
@@ -199,10 +199,9 @@ def cases_per_second(cases: int) -> None:
 def campaign_part(path: str, batch_sizes: tuple[int, ...]) -> None:
     import tempfile
 
+    from afv_mobility.campaigns import SERIAL, load_campaign, run_campaign
+    from afv_mobility.campaigns.execute import noop
     from distributed import Client, get_task_stream
-
-    from afv_ride.campaigns import SERIAL, load_campaign, run_campaign
-    from afv_ride.campaigns.execute import noop
 
     base = load_campaign(path)
     kinds = {
@@ -218,7 +217,7 @@ def campaign_part(path: str, batch_sizes: tuple[int, ...]) -> None:
                 dashboard_address='127.0.0.1:0', silence_logs=50) as client:
         started = time.perf_counter() - t0
         t0 = time.perf_counter()
-        client.run(lambda: __import__('afv_ride.campaigns.evaluate'))
+        client.run(lambda: __import__('afv_mobility.campaigns.evaluate'))
         warm_imports = time.perf_counter() - t0
         empty = list(range(400))
         t0 = time.perf_counter()

@@ -13,7 +13,7 @@ SYNTHETIC: it is the model's own output seen through a made-up sensor, not a mea
    white noise (``--noise-rms`` at 100 kHz, seeded) and 50 Hz mains hum.
 3. Writes it in the ASCII recording format (``#`` header lines carrying the metadata and
    the word SYNTHETIC, then ``time_s acceleration_m_s2`` rows at 100 kHz, ``--duration`` s).
-4. Imports it with ``afv_ride.daq.import_recording`` (zero-phase 100 Hz low-pass, 1 kHz) into
+4. Imports it with ``afv_data.daq.import_recording`` (zero-phase 100 Hz low-pass, 1 kHz) into
    ``<out>/bag`` (``/daq/seat/imu``), and writes ``truth.json`` and ``README.md``.
 
 Reproducible: the same arguments (and seed) give the same files. Run from the repository:
@@ -122,7 +122,7 @@ def truth(args, ascii_path: Path, report) -> dict:
                      '(before the delay)',
         'ascii_file': ascii_path.name, 'bag': BAG_NAME, 'topic': report.topic,
         'bag_rate_hz': report.publish_rate_hz, 'recording_start_ns': report.recording_start_ns,
-        'import': 'afv_ride.daq.import_recording: offset removal, zero-phase Butterworth '
+        'import': 'afv_data.daq.import_recording: offset removal, zero-phase Butterworth '
                   'low-pass order 4 at 100 Hz, resample_poly to the bag rate',
     }
 
@@ -139,7 +139,7 @@ Made by `scripts/make_synthetic_daq.py` (seeded, reproducible):
 | file | what |
 |---|---|
 | `{info['ascii_file']}` | ASCII, `#` header lines (metadata, the word SYNTHETIC), then `time_s acceleration_m_s2` at {info['sample_rate_hz']:g} Hz, {info['record_length_s']:g} s ({ascii_size / 1e6:.1f} MB) |
-| `bag/` | the file imported with `afv_ride.daq` (zero-phase 100 Hz low-pass, {info['bag_rate_hz']:g} Hz), `sensor_msgs/Imu` on `{info['topic']}`, stamps from 2024-01-01T00:00:00Z |
+| `bag/` | the file imported with `afv_data.daq` (zero-phase 100 Hz low-pass, {info['bag_rate_hz']:g} Hz), `sensor_msgs/Imu` on `{info['topic']}`, stamps from 2024-01-01T00:00:00Z |
 | `truth.json` | the truth below, machine-readable |
 
 Truth:
@@ -164,7 +164,7 @@ one with the same seed. Regenerate with `.venv/bin/python scripts/make_synthetic
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    from afv_ride.daq import ImportOptions, import_recording
+    from afv_data.daq import ImportOptions, import_recording
 
     out: Path = args.out
     if out.exists():

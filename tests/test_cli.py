@@ -156,13 +156,13 @@ def test_ride_stopped_by_ctrl_c_leaves_a_readable_bag(tmp_path):
     from pathlib import Path
 
     import rclpy
+    from afv_data.bags import bag_info
     from mcap.reader import make_reader
     from sensor_msgs.msg import Imu
 
     from afv_interfaces import names
     from afv_interfaces.qos import SIMULATION_CHAIN
     from afv_interfaces.testing import executor_with, ros_context, spin_until
-    from afv_ride.bags import bag_info
     bag = tmp_path / 'stopped'
     proc = subprocess.Popen([str(Path(sys.executable).parent / 'afv-ride'), 'ride', '--realtime',
                              '--duration-s', '30', '--record', str(bag)],

@@ -1,21 +1,21 @@
 """One source for every DAQ default: the import options, the conditioning, the replay.
 
-``afv-ride daq import`` takes each default from :class:`afv_ride.daq.options.ImportOptions`
-(which :class:`afv_ride.daq.conditioning.Conditioning` follows too), and ``afv-ride daq
-replay`` and the ``daq_replay`` node from :class:`afv_ride.daq.replay_settings.
+``afv-ride daq import`` takes each default from :class:`afv_data.daq.options.ImportOptions`
+(which :class:`afv_data.daq.conditioning.Conditioning` follows too), and ``afv-ride daq
+replay`` and the ``daq_replay`` node from :class:`afv_data.daq.replay_settings.
 ReplaySettings`. Each default is followed to where users meet it and must be the very
 object the source holds (``is``): a second copy of a default on the way fails here.
 """
 import dataclasses
 
 import pytest
+from afv_data.daq.conditioning import Conditioning
+from afv_data.daq.options import ImportOptions
+from afv_data.daq.replay_settings import ReplaySettings
 
 from afv_interfaces.specs import fields
 from afv_ride.cli.daq import import_options, replay_settings
 from afv_ride.cli.main import build_parser
-from afv_ride.daq.conditioning import Conditioning
-from afv_ride.daq.options import ImportOptions
-from afv_ride.daq.replay_settings import ReplaySettings
 
 #: ``daq import`` option dest -> the ImportOptions field it sets
 IMPORT_OPTIONS = {'units': 'units', 'cutoff_hz': 'cutoff_hz', 'order': 'order',
@@ -75,12 +75,12 @@ def test_replay_node_defaults_are_the_spec_objects(tmp_path):
     """The parameters the node declares and the settings it runs with are the spec's objects
     (only the bag is given).
     """
+    from afv_data.bags import BagWriter
+    from afv_data.bags.messages import imu_bytes
     from rclpy.parameter import Parameter
 
     from afv_interfaces.ros_parameters import current
     from afv_interfaces.testing import ros_context
-    from afv_ride.bags import BagWriter
-    from afv_ride.bags.messages import imu_bytes
     from afv_ride.nodes.daq_replay_node import DaqReplayNode
     with BagWriter(tmp_path / 'daq') as writer:
         writer.add_topic('/daq/seat/imu', 'sensor_msgs/msg/Imu')

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from afv_data.bags import jazzy_typestore
 from mcap.reader import make_reader
 from mcap.records import Schema as McapSchema
 from mcap_ros2.decoder import DecoderFactory
@@ -30,7 +31,6 @@ from afv_interfaces.testing import (
     ros_context,
     spin_until,
 )
-from afv_ride.bags import jazzy_typestore
 from afv_ride.live import LiveServer
 from afv_ride.live.testing import FoxgloveTestClient
 

@@ -10,6 +10,8 @@ the declared type, per name.
 from __future__ import annotations
 
 import pytest
+from afv_data.bags import BagWriter
+from afv_data.bags.messages import imu_bytes
 from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters
 from rclpy.node import Node
@@ -17,8 +19,6 @@ from rclpy.parameter import Parameter
 
 from afv_dynamics.nodes.dynamics_node import DynamicsNode
 from afv_interfaces.testing import executor_with, ros_context, spin_until
-from afv_ride.bags import BagWriter
-from afv_ride.bags.messages import imu_bytes
 from afv_ride.nodes.daq_replay_node import DaqReplayNode
 from afv_ride.nodes.recorder_node import RecorderNode
 from afv_seat_opt.nodes.seat_optimiser_node import SeatOptimiserNode

@@ -119,7 +119,10 @@ ALLOWED = {'afv_interfaces': set(),
            'afv_terrain': {'afv_interfaces'},
            'afv_dynamics': {'afv_interfaces'},
            'afv_seat_opt': {'afv_interfaces', 'afv_dynamics', 'afv_terrain'},
-           'afv_ride': {'afv_interfaces', 'afv_dynamics', 'afv_terrain', 'afv_seat_opt'}}
+           'afv_data': {'afv_interfaces', 'afv_dynamics'},
+           'afv_mobility': {'afv_interfaces', 'afv_dynamics', 'afv_terrain', 'afv_seat_opt'},
+           'afv_ride': {'afv_interfaces', 'afv_dynamics', 'afv_terrain', 'afv_seat_opt',
+                        'afv_data', 'afv_mobility'}}
 
 
 @pytest.mark.parametrize('package', PACKAGES)

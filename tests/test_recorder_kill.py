@@ -20,6 +20,10 @@ import time
 from pathlib import Path
 
 import pytest
+from afv_data.bags import BagTruncatedError, read_messages
+from afv_data.bags.messages import imu_bytes
+from afv_data.bags.testing import MCAP_MAGIC, messages_in_whole_chunks
+from afv_data.bags.writer import DEFAULT_CHUNK_SIZE_BYTES
 from mcap.reader import make_reader
 from rclpy.node import Node
 from rosbags.rosbag2 import Reader
@@ -27,10 +31,6 @@ from sensor_msgs.msg import Imu
 
 from afv_interfaces.qos import SIMULATION_CHAIN
 from afv_interfaces.testing import LoggedProcess, ros_context
-from afv_ride.bags import BagTruncatedError, read_messages
-from afv_ride.bags.messages import imu_bytes
-from afv_ride.bags.testing import MCAP_MAGIC, messages_in_whole_chunks
-from afv_ride.bags.writer import DEFAULT_CHUNK_SIZE_BYTES
 
 pytestmark = pytest.mark.ros
 

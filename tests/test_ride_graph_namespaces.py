@@ -12,12 +12,12 @@ import time
 
 import numpy as np
 import pytest
+from afv_data.bags import bag_info
 
 from afv_interfaces import names
-from afv_ride.bags import bag_info
+from afv_interfaces.namespaces import NamespaceError, check_namespace
 from afv_ride.cli.main import main
 from afv_ride.graph import Graph, GraphError, GraphSettingError, run_graph
-from afv_ride.namespace import NamespaceError, check_namespace
 from afv_ride.runs import RunSpec, run_offline
 
 SPECS = {'/vehicle_1': RunSpec.of(preset='paper', profile='paper-track', speed_kmh=30.0,

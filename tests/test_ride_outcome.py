@@ -8,6 +8,7 @@ incomplete in the bag. Counts are compared with the test's own (the samples it d
 import json
 
 import pytest
+from afv_data.bags import read_messages
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.serialization import deserialize_message
 
@@ -15,7 +16,6 @@ from afv_dynamics.nodes import dynamics_node
 from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_values, stamp_to_ns
 from afv_interfaces.names import absolute
-from afv_ride.bags import read_messages
 from afv_ride.cli.main import main
 from afv_ride.cli.ride import EXIT_INCOMPLETE
 

@@ -114,9 +114,10 @@ def test_the_other_commands_share_the_run_defaults():
     """
     import inspect
 
+    from afv_mobility.campaigns.spec import Axes
+    from afv_mobility.ride_limits import SpeedScan, VehicleSpec
+
     from afv_dynamics.model import load_preset
-    from afv_ride.campaigns.spec import Axes
-    from afv_ride.ride_limits import SpeedScan, VehicleSpec
     preset = fields(ModelSettings)[0]
     assert preset.name == 'preset'
     mode = [f for f in fields(ModelSettings) if f.name == 'input_mode'][0]

@@ -9,10 +9,10 @@ import io
 import json
 
 import pytest
+from afv_mobility.ride_limits.seat_settings import AFV_RIDE_REQUEST_TYPES, RideLimitRequest
 
 from afv_interfaces.specs import field, fields
 from afv_ride.cli.main import build_parser, main
-from afv_ride.ride_limits.seat_settings import AFV_RIDE_REQUEST_TYPES, RideLimitRequest
 from afv_seat_opt.settings import REQUEST_TYPES, ComfortRequest
 
 PNG_MAGIC = b'\x89PNG\r\n\x1a\n'
@@ -106,7 +106,7 @@ def test_cli_defaults_are_the_settings_objects_and_share_the_comfort_limits():
         assert field(RideLimitRequest, name).default is field(ComfortRequest, name).default
         assert field(RideLimitRequest, name).spec is field(ComfortRequest, name).spec
     # the scan's defaults are the ride-limit core's own objects
-    from afv_ride.ride_limits.scan import SpeedScan
+    from afv_mobility.ride_limits.scan import SpeedScan
     for name in ('lowest_kmh', 'step_kmh', 'tolerance_kmh'):
         assert field(RideLimitRequest, name).default is getattr(SpeedScan(), name), name
     # afv-ride runs it; the seat_optimiser node (afv_seat_opt) cannot, and does not offer it

@@ -9,8 +9,8 @@ import time
 import pyarrow.parquet as pq
 import pytest
 import yaml
+from afv_mobility.campaigns import FIGURE_COLUMNS
 
-from afv_ride.campaigns import FIGURE_COLUMNS
 from afv_ride.cli.main import main
 
 CAMPAIGN = {
@@ -247,9 +247,8 @@ def test_summary_is_the_parquet_tables_limits(capsys, tmp_path):
 
 def test_summary_counts_a_validity_column_when_the_table_has_one(tmp_path, capsys):
     import pyarrow as pa
-
-    from afv_ride.campaigns import load_campaign
-    from afv_ride.campaigns.summary import VALIDITY_COLUMN, summarise, summary_text
+    from afv_mobility.campaigns import load_campaign
+    from afv_mobility.campaigns.summary import VALIDITY_COLUMN, summarise, summary_text
     path = write(tmp_path, SUMMARY_CAMPAIGN)
     sweep_json(capsys, path, '--serial', '--out', tmp_path / 'out')
     table = pq.read_table(tmp_path / 'out' / 'results.parquet')
@@ -275,7 +274,7 @@ if mode == 'without-project':
     sys.meta_path.insert(0, Refuse())
 elif mode == 'other-version':
     real = importlib.metadata.version
-    importlib.metadata.version = lambda name: '0.0.1' if name == 'afv-ride' else real(name)
+    importlib.metadata.version = lambda name: '0.0.1' if name == 'afv-mobility' else real(name)
 sys.argv = ['dask-worker', address, '--nthreads', '1', '--no-nanny', '--host', '127.0.0.1',
             '--no-dashboard']
 from distributed.cli.dask_worker import main
@@ -311,7 +310,7 @@ def scheduler():
 
 @pytest.mark.parametrize('mode, says', [
     ('without-project', 'has afv_interfaces not importable, this machine 0.1.0'),
-    ('other-version', 'has afv_ride 0.0.1, this machine 0.1.0'),
+    ('other-version', 'has afv_mobility 0.0.1, this machine 0.1.0'),
 ])
 def test_scheduler_with_workers_of_other_packages_is_refused_before_any_case(
         capsys, tmp_path, scheduler, mode, says):

@@ -3,7 +3,7 @@
 <package format="3">
   <name>afv_ride</name>
   <version>0.1.0</version>
-  <description>Bring-up of the AFV Ride graph: the afv-ride command-line tool, the composed graph, bag recorder, DAQ import/replay and comparison.</description>
+  <description>Bring-up of the AFV Ride graph: the afv-ride command-line tool, the composed graph, its nodes (recorder, DAQ replay, live view) and the Foxglove live view; the numerics it drives live in afv_data and afv_mobility.</description>
   <maintainer email="afv-ride@example.com">AFV Ride developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,8 @@
   <exec_depend>afv_dynamics</exec_depend>
   <exec_depend>afv_terrain</exec_depend>
   <exec_depend>afv_seat_opt</exec_depend>
+  <exec_depend>afv_data</exec_depend>
+  <exec_depend>afv_mobility</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
@@ -20,21 +22,10 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-
   <exec_depend>python3-rosbags-pip</exec_depend>
-  <exec_depend>python3-mcap-pip</exec_depend>
-  <exec_depend>python3-mcap-ros2-support-pip</exec_depend>
   <exec_depend>python3-foxglove-sdk-pip</exec_depend>
-  <exec_depend>python3-pyarrow-pip</exec_depend>
-  <exec_depend>python3-distributed-pip</exec_depend>
-  <exec_depend>python3-threadpoolctl</exec_depend>
-  <exec_depend>python3-ruamel.yaml</exec_depend>
-  <exec_depend>python3-zstandard</exec_depend>
-  <exec_depend>python3-backports-zstd-pip</exec_depend>
   <exec_depend>python3-websockets</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

@@ -21,7 +21,8 @@ setup(
     maintainer='AFV Ride developers',
     maintainer_email='afv-ride@example.com',
     description='Bring-up of the AFV Ride graph: the afv-ride command-line tool, the composed '
-                'graph, bag recorder, DAQ import/replay and comparison.',
+                'graph, its nodes (recorder, DAQ replay, live view) and the Foxglove live view; '
+                'the numerics it drives live in afv_data and afv_mobility.',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

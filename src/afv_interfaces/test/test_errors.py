@@ -15,7 +15,7 @@ PACKAGES = tuple(sorted(manifest.parent.name for manifest in
                         Path(__file__).resolve().parents[2].glob('*/package.xml')))
 #: Not errors of the project: a stop by signal is an interrupt (Ctrl-C semantics), and a
 #: warning is a warning.
-NOT_ERRORS = {'afv_ride.daq.errors.ImportInterrupted', 'afv_ride.daq.errors.DaqWarning'}
+NOT_ERRORS = {'afv_data.daq.errors.ImportInterrupted', 'afv_data.daq.errors.DaqWarning'}
 
 
 def project_exception_classes() -> dict[str, type]:

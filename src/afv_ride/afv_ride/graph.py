@@ -19,7 +19,7 @@ simulation (real-time mode only), restamped on the node clock from its first mes
 recorder keeps both streams. They start at different instants (the replay once the recorder
 subscribes, the terrain once the whole graph is connected), so a comparison lines up their
 first samples before correlating (``afv-ride ride --compare-with``,
-:func:`afv_ride.compare.compare_sources` with ``stamps='start'``).
+:func:`afv_data.compare.compare_sources` with ``stamps='start'``).
 
 Namespaces: ``Graph(namespace='/vehicle_1')`` runs every node under it (``--ros-args -r
 __ns:=/vehicle_1`` in the graph's own context) and remaps the global topics /clock and
@@ -56,10 +56,10 @@ from afv_interfaces import names
 from afv_interfaces.errors import AfvRideError, InputError
 from afv_interfaces.executables import StopRequest
 from afv_interfaces.messages import stamp_to_ns
+from afv_interfaces.namespaces import check_namespace
 from afv_interfaces.qos import SIMULATION_CHAIN
 from afv_interfaces.ros_parameters import to_parameters
 from afv_interfaces.runner import localhost_only
-from afv_ride.namespace import check_namespace
 from afv_ride.runs import RunSpec
 from afv_terrain.nodes.terrain_node import TerrainNode
 from afv_terrain.pacing import MODES
@@ -125,7 +125,7 @@ class Collector:
                  seat_topic: str = names.absolute(names.SEAT_IMU),
                  head_topic: str = names.absolute(names.HEAD_IMU)) -> Collector:
         """The seat and head accelerations recorded in a bag (on these resolved topics)."""
-        from afv_ride.bags import read_series
+        from afv_data.bags import read_series
         collector = cls()
         for where, topic in (('seat', seat_topic), ('head', head_topic)):
             stamps, values = read_series(bag_path, topic, 'linear_acceleration.z',
@@ -497,8 +497,8 @@ class Graph:
             self.recorder.close()
             recorded = self.recorder.message_counts
             # nothing is read back here: the end-of-run figures stream the bag block by
-            # block (afv_ride.end_of_run), so memory does not grow with the ride
-            from afv_ride.end_of_run import BagCollector
+            # block (afv_data.end_of_run), so memory does not grow with the ride
+            from afv_data.end_of_run import BagCollector
             collector = BagCollector(self.recorder.bag_path, {
                 'seat': self.topic(names.SEAT_IMU), 'head': self.topic(names.HEAD_IMU)})
         samples = expected
@@ -593,7 +593,7 @@ def run_graph(spec: RunSpec, bag_path: str | None = None, **options: Any) -> Gra
     the same for the recorder, e.g. ``{'chunk_compression': 'none'}``.
 
     ``replay_accept_partial``: play ``replay_bag`` even if it is marked as partial (an
-    interrupted import; see :mod:`afv_ride.bags.completeness`).
+    interrupted import; see :mod:`afv_data.bags.completeness`).
 
     ``extra_nodes(ctx)`` may return more nodes to spin in the same executor (probes).
 

@@ -1,8 +1,7 @@
 """Bag errors tell the user the command to type, not a Python call."""
 import pytest
-
-from afv_ride.bags import BagTruncatedError, BagWriter, bag_info, read_custom_data
-from afv_ride.bags.messages import imu_bytes
+from afv_data.bags import BagTruncatedError, BagWriter, bag_info, read_custom_data
+from afv_data.bags.messages import imu_bytes
 
 
 def _killed_bag(tmp_path):

@@ -12,12 +12,12 @@ from __future__ import annotations
 import shutil
 
 import pytest
+from afv_data.bags import BagError, BagWriter, recover_bag
+from afv_data.bags.messages import imu_bytes, string_bytes
+from afv_data.bags.testing import MCAP_MAGIC, mcap_records, messages_in_whole_chunks
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 
-from afv_ride.bags import BagError, BagWriter, recover_bag
-from afv_ride.bags.messages import imu_bytes, string_bytes
-from afv_ride.bags.testing import MCAP_MAGIC, mcap_records, messages_in_whole_chunks
 from afv_ride.cli.main import main
 
 IMU = 'sensor_msgs/msg/Imu'

@@ -6,9 +6,9 @@ import warnings
 
 import numpy as np
 import pytest
+from afv_data.bags import BagWriter
+from afv_data.bags.messages import IMU_TYPE, imu_bytes
 
-from afv_ride.bags import BagWriter
-from afv_ride.bags.messages import IMU_TYPE, imu_bytes
 from afv_ride.cli.main import main
 
 RATE = 1000.0
@@ -164,8 +164,9 @@ def test_a_huge_value_is_refused_in_one_line(tmp_path, capsys, kind):
 def test_compare_option_defaults_are_the_comparison_s_own():
     import inspect
 
+    from afv_data.compare.comparison import compare_signals
+
     from afv_ride.cli.main import build_parser
-    from afv_ride.compare.comparison import compare_signals
     args = build_parser().parse_args(['compare', 'a.csv', 'b.csv'])
     keywords = inspect.signature(compare_signals).parameters
     assert args.stamps is keywords['stamps'].default

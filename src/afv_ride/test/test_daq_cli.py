@@ -5,8 +5,8 @@ import json
 
 import numpy as np
 import pytest
+from afv_data.bags import bag_info, read_imu_series
 
-from afv_ride.bags import bag_info, read_imu_series
 from afv_ride.cli.main import main
 
 
@@ -40,7 +40,7 @@ def test_import_cli_error_names_file_and_line(tmp_path, capsys):
 
 
 def test_recover_cli_on_complete_bag(tmp_path, capsys):
-    from afv_ride.bags import BagWriter
+    from afv_data.bags import BagWriter
     with BagWriter(tmp_path / 'b') as writer:
         writer.add_topic('/x', 'std_msgs/msg/String')
     assert main(['daq', 'recover', str(tmp_path / 'b'), '--json']) == 0
@@ -92,8 +92,8 @@ def test_import_help_says_how_the_acceleration_column_is_chosen(tmp_path, capsys
 
 
 def test_recover_cli_on_intact_bag_reports_its_messages(tmp_path, capsys):
-    from afv_ride.bags import BagWriter
-    from afv_ride.bags.messages import string_bytes
+    from afv_data.bags import BagWriter
+    from afv_data.bags.messages import string_bytes
     with BagWriter(tmp_path / 'b') as writer:
         writer.add_topic('/x', 'std_msgs/msg/String')
         writer.add_topic('/y', 'std_msgs/msg/String')

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from afv_data.bags import read_custom_data, read_imu_series
+from afv_data.daq import ascii_file, importer
 
-from afv_ride.bags import read_custom_data, read_imu_series
 from afv_ride.cli.main import main
-from afv_ride.daq import ascii_file, importer
 
 RATE_HZ = 1000.0
 N = 20_000

@@ -19,12 +19,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from afv_data.bags import BagWriter, read_custom_data, recover_bag
+from afv_data.bags.messages import imu_bytes
+from afv_data.daq import importer
 from mcap.reader import make_reader
 
-from afv_ride.bags import BagWriter, read_custom_data, recover_bag
-from afv_ride.bags.messages import imu_bytes
 from afv_ride.cli.main import main
-from afv_ride.daq import importer
 
 RATE_HZ = 1000.0
 LINES = 400_000              # 400 s at 1 kHz: minutes of writing; the test stops it early
@@ -143,7 +143,7 @@ def _replay_and_compare_refuse_then_accept(bag: Path, stamps: list[int], capsys)
 
 
 def test_ride_compare_with_refuses_a_partial_recording_before_the_graph(tmp_path, capsys):
-    from afv_ride.daq import ImportInterrupted, ImportOptions, import_recording
+    from afv_data.daq import ImportInterrupted, ImportOptions, import_recording
     src = tmp_path / 'rec.txt'
     np.savetxt(src, 0.5 * np.sin(2 * np.pi * 5.0 * np.arange(5000) / RATE_HZ), fmt='%.9g')
     bag = tmp_path / 'partial'
@@ -160,7 +160,7 @@ def test_ride_compare_with_refuses_a_partial_recording_before_the_graph(tmp_path
 
 def test_stop_between_messages_gives_exact_counts(tmp_path):
     """The library path, stopped at a known message: the bag holds exactly those."""
-    from afv_ride.daq import ImportInterrupted, ImportOptions, import_recording
+    from afv_data.daq import ImportInterrupted, ImportOptions, import_recording
     src = tmp_path / 'rec.txt'
     np.savetxt(src, np.sin(np.arange(3000) * 0.01), fmt='%.9g')
     options = ImportOptions(sample_rate_hz=RATE_HZ, progress=False, recording_start_ns=0)
@@ -185,9 +185,9 @@ def test_stop_between_messages_gives_exact_counts(tmp_path):
 
 def test_a_killed_import_recovers_as_unfinished(tmp_path, capsys):
     """SIGKILL leaves no chance to mark the bag; the mark written first says 'unfinished'."""
-    from afv_ride.bags import BagIncompleteError, require_complete
+    from afv_data.bags import BagIncompleteError, require_complete
     bag = tmp_path / 'killed'
-    writer = BagWriter(bag, custom_data={'importer': 'afv_ride.daq.importer',
+    writer = BagWriter(bag, custom_data={'importer': 'afv_data.daq.importer',
                                          'topic': '/daq/seat/imu', 'completeness': 'unfinished',
                                          'samples_expected': '5000', 'samples_written': ''})
     writer.add_topic('/daq/seat/imu', 'sensor_msgs/msg/Imu')
@@ -206,7 +206,7 @@ def test_a_killed_import_recovers_as_unfinished(tmp_path, capsys):
 
 
 def test_bags_without_a_mark_are_complete(tmp_path):
-    from afv_ride.bags import require_complete
+    from afv_data.bags import require_complete
     with BagWriter(tmp_path / 'plain') as writer:
         writer.add_topic('/x', 'std_msgs/msg/String')
     assert require_complete(tmp_path / 'plain').complete
@@ -217,10 +217,10 @@ def test_bags_without_a_mark_are_complete(tmp_path):
 
 
 def test_replay_node_refuses_a_partial_bag_unless_accept_partial(tmp_path):
+    from afv_data.daq import ImportInterrupted, ImportOptions, import_recording
     from rclpy.parameter import Parameter
 
     from afv_interfaces.testing import executor_with, ros_context, spin_until
-    from afv_ride.daq import ImportInterrupted, ImportOptions, import_recording
     from afv_ride.nodes.daq_replay_node import DaqReplayNode
     src = tmp_path / 'rec.txt'
     np.savetxt(src, np.sin(np.arange(2000) * 0.01), fmt='%.9g')

@@ -11,6 +11,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from afv_data.bags import bag_info
+from afv_data.bags.messages import imu_bytes, string_bytes
 from mcap.reader import make_reader
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -22,8 +24,6 @@ from afv_interfaces import names
 from afv_interfaces.names import absolute
 from afv_interfaces.qos import LATCHED, SIMULATION_CHAIN, STATUS
 from afv_interfaces.testing import LoggedProcess, executor_with, ros_context, spin_until
-from afv_ride.bags import bag_info
-from afv_ride.bags.messages import imu_bytes, string_bytes
 from afv_ride.nodes.recorder_node import RecorderNode, compatible_qos, message_class
 
 VENV_BIN = Path(sys.executable).parent

@@ -6,6 +6,8 @@ from __future__ import annotations
 import struct
 
 import pytest
+from afv_data.bags.messages import imu_bytes
+from afv_data.bags.testing import mcap_records
 from mcap.reader import make_reader
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -13,8 +15,6 @@ from sensor_msgs.msg import Imu
 
 from afv_interfaces.qos import SIMULATION_CHAIN
 from afv_interfaces.testing import executor_with, ros_context, spin_until
-from afv_ride.bags.messages import imu_bytes
-from afv_ride.bags.testing import mcap_records
 from afv_ride.nodes.recorder_node import RecorderNode
 
 TOPIC = '/compression_test/seat/imu'

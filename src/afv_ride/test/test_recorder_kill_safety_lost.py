@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import pytest
 import rclpy
+from afv_data.bags import BagWriter
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Log
 from rclpy.parameter import Parameter
@@ -11,7 +12,6 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from afv_interfaces import names
 from afv_interfaces.qos import STATUS
 from afv_interfaces.testing import executor_with, ros_context, spin_until
-from afv_ride.bags import BagWriter
 from afv_ride.nodes import recorder_node
 from afv_ride.nodes.recorder_node import RecorderNode
 

@@ -4,6 +4,8 @@ The recorder's ``topics`` are names of afv_interfaces.names (relative): resolved
 node's namespace, as the graph's publishers resolve theirs. A talker of the same relative
 topic in another namespace is not recorded; a global name stays global.
 """
+from afv_data.bags import bag_info
+from afv_data.bags.messages import imu_bytes
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu
@@ -11,8 +13,6 @@ from sensor_msgs.msg import Imu
 from afv_interfaces import names
 from afv_interfaces.qos import SIMULATION_CHAIN
 from afv_interfaces.testing import executor_with, ros_context, spin_until
-from afv_ride.bags import bag_info
-from afv_ride.bags.messages import imu_bytes
 from afv_ride.nodes.recorder_node import RecorderNode
 
 N = 20

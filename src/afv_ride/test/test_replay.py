@@ -5,6 +5,8 @@ import struct
 import time
 
 import pytest
+from afv_data.bags import BagWriter, read_messages
+from afv_data.bags.messages import imu_bytes
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -16,8 +18,6 @@ from afv_interfaces import names
 from afv_interfaces.names import absolute
 from afv_interfaces.qos import SIMULATION_CHAIN, STATUS
 from afv_interfaces.testing import executor_with, ros_context, spin_until
-from afv_ride.bags import BagWriter, read_messages
-from afv_ride.bags.messages import imu_bytes
 from afv_ride.nodes.daq_replay_node import DaqReplayNode
 
 T0 = 1_700_000_000_000_000_000
@@ -195,7 +195,7 @@ def test_bag_corrupt_mid_data_fails_while_playing_and_node_stays_alive(tmp_path)
 
 
 def test_wrong_message_type_on_daq_topic(tmp_path):
-    from afv_ride.bags.messages import string_bytes
+    from afv_data.bags.messages import string_bytes
     path = tmp_path / 'wrong_type'
     with BagWriter(path) as writer:
         writer.add_topic(absolute(names.DAQ_IMU), 'std_msgs/msg/String')

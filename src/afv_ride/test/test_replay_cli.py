@@ -10,6 +10,8 @@ import time
 from pathlib import Path
 
 import pytest
+from afv_data.bags import BagWriter, read_messages
+from afv_data.bags.messages import imu_bytes
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
@@ -17,8 +19,6 @@ from afv_interfaces import names
 from afv_interfaces.names import absolute
 from afv_interfaces.qos import SIMULATION_CHAIN
 from afv_interfaces.testing import LoggedProcess, executor_with, ros_context
-from afv_ride.bags import BagWriter, read_messages
-from afv_ride.bags.messages import imu_bytes
 from afv_ride.cli.main import main
 
 T0 = 1_700_000_000_000_000_000

@@ -13,14 +13,14 @@ import sys
 from pathlib import Path
 
 import pytest
+from afv_data.bags.messages import IMU_TYPE, imu_bytes
+from afv_data.bags.testing import Rosbag2Topic, write_rosbag2_bag
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
 from afv_interfaces.testing import LoggedProcess, executor_with, ros_context, spin_until
-from afv_ride.bags.messages import IMU_TYPE, imu_bytes
-from afv_ride.bags.testing import Rosbag2Topic, write_rosbag2_bag
 from afv_ride.cli.main import main
 from afv_ride.nodes.daq_replay_node import DaqReplayNode
 

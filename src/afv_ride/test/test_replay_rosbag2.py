@@ -1,6 +1,6 @@
 """DAQ replay (node and `afv-ride daq replay`) of bags written the way rosbag2 writes them.
 
-Bags from :mod:`afv_ride.bags.testing`: `ros2 bag record -a` bags (/rosout,
+Bags from :mod:`afv_data.bags.testing`: `ros2 bag record -a` bags (/rosout,
 /parameter_events beside the data; metadata version 4), split bags with many messages
 sharing one receive time, a topic whose type is not installed. The expectation is the
 generator's record of what it wrote, per topic and in the bag's order.
@@ -11,6 +11,14 @@ import json
 import struct
 
 import pytest
+from afv_data.bags.messages import IMU_TYPE, imu_bytes
+from afv_data.bags.testing import (
+    PARAMETER_EVENTS_TOPIC,
+    ROSOUT_TOPIC,
+    Rosbag2Topic,
+    record_all_bag,
+    write_rosbag2_bag,
+)
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Log, ParameterEvent
 from rclpy.node import Node
@@ -23,14 +31,6 @@ from sensor_msgs.msg import Imu
 from afv_interfaces import names
 from afv_interfaces.qos import CLOCK_QOS, SIMULATION_CHAIN, STATUS
 from afv_interfaces.testing import executor_with, ros_context, spin_until
-from afv_ride.bags.messages import IMU_TYPE, imu_bytes
-from afv_ride.bags.testing import (
-    PARAMETER_EVENTS_TOPIC,
-    ROSOUT_TOPIC,
-    Rosbag2Topic,
-    record_all_bag,
-    write_rosbag2_bag,
-)
 from afv_ride.cli.main import main
 from afv_ride.nodes import daq_replay_node
 from afv_ride.nodes.daq_replay_node import DaqReplayNode, StartOffsetError

@@ -1,6 +1,6 @@
 """Bags written the way ``ros2 bag record`` writes them: read, read_series, recover, compare.
 
-The bags come from :mod:`afv_ride.bags.testing` (several files, metadata.yaml versions
+The bags come from :mod:`afv_data.bags.testing` (several files, metadata.yaml versions
 4 to 9, /rosout and /parameter_events with their QoS, many messages sharing one
 receive time). Every expectation is the generator's own record of what it wrote;
 counts and values are checked again with a second reader, the ``mcap`` library with
@@ -13,12 +13,7 @@ import shutil
 
 import numpy as np
 import pytest
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
-from rosbags.highlevel import AnyReader
-from ruamel.yaml import YAML
-
-from afv_ride.bags import (
+from afv_data.bags import (
     BagError,
     BagTruncatedError,
     BagWriter,
@@ -28,8 +23,8 @@ from afv_ride.bags import (
     read_series,
     recover_bag,
 )
-from afv_ride.bags.messages import IMU_TYPE, imu_bytes
-from afv_ride.bags.testing import (
+from afv_data.bags.messages import IMU_TYPE, imu_bytes
+from afv_data.bags.testing import (
     DISCOVERED_DATA_QOS,
     LOG_TYPE,
     METADATA_VERSIONS,
@@ -43,7 +38,12 @@ from afv_ride.bags.testing import (
     record_all_bag,
     write_rosbag2_bag,
 )
-from afv_ride.bags.writer import jazzy_typestore
+from afv_data.bags.writer import jazzy_typestore
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+from ruamel.yaml import YAML
+
 from afv_ride.cli.main import main
 
 T0 = 1_700_000_000_000_000_000

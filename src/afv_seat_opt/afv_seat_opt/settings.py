@@ -8,7 +8,7 @@ names:
 * :class:`ComfortRequest`, ``comfort``: ISO 2631-1 comfort of the 14-dof model;
 
 The ``ride-limit`` method of ``afv-ride seat-opt`` builds on these classes but lives in
-afv_ride (:mod:`afv_ride.ride_limits.seat_settings`): it needs the ride-limit core, which
+afv_ride (:mod:`afv_mobility.ride_limits.seat_settings`): it needs the ride-limit core, which
 afv_seat_opt may not import; the node and the request schema do not know it.
 
 Each field owns its default, unit, range and description; the paper's values come from

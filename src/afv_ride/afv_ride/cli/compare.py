@@ -47,7 +47,7 @@ def register(sub: Subparsers) -> None:
     parser.add_argument('--text-rate-hz', type=float, metavar='HZ',
                         help='sample rate of one-column text files whose header gives none')
     # The defaults are compare_signals' own (one source).
-    from afv_ride.compare.comparison import (
+    from afv_data.compare.comparison import (
         DEFAULT_HIGHPASS_ORDER,
         DEFAULT_WEIGHTING,
         STAMP_MODES,
@@ -125,8 +125,8 @@ def _print_text(result) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from afv_ride.bags import require_complete
-    from afv_ride.compare import compare_sources, save_comparison_png
+    from afv_data.bags import require_complete
+    from afv_data.compare import compare_sources, save_comparison_png
 
     partial = [mark for mark in (require_complete(source, accept_partial=args.accept_partial)
                                  for source in (args.a, args.b)) if mark and not mark.complete]

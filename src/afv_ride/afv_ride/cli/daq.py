@@ -18,10 +18,11 @@ import argparse
 import sys
 import warnings
 
+from afv_data.daq.options import UNITS, ImportOptions
+from afv_data.daq.replay_settings import ReplaySettings
+
 from afv_interfaces.specs import SpecError, add_options, fields, from_options
 from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json
-from afv_ride.daq.options import UNITS, ImportOptions
-from afv_ride.daq.replay_settings import ReplaySettings
 
 
 def register(sub: Subparsers) -> None:
@@ -125,7 +126,7 @@ def import_options(args: argparse.Namespace) -> ImportOptions:
 
 
 def run_import(args: argparse.Namespace) -> int:
-    """Import; SIGINT/SIGTERM stop it between two messages (afv_ride.daq.stopping).
+    """Import; SIGINT/SIGTERM stop it between two messages (afv_data.daq.stopping).
 
     A first column detected as time is said in one line on stderr (and in the bag), and so
     is the acceleration column taken from a file of three or more columns without
@@ -135,7 +136,7 @@ def run_import(args: argparse.Namespace) -> int:
     printed too), exit status 130 for SIGINT and SIGTERM alike (one convention for every
     afv-ride command that a signal stopped).
     """
-    from afv_ride.daq import DaqWarning, ImportInterrupted, StopSignals, import_recording
+    from afv_data.daq import DaqWarning, ImportInterrupted, StopSignals, import_recording
     options = import_options(args)
     interrupted = None
     with warnings.catch_warnings(), StopSignals() as signals:
@@ -180,7 +181,8 @@ def _check_replay_bag(args: argparse.Namespace):
     not installed (without ``--skip-unknown-types``). Raises (one line, exit 2); returns
     ``(info, topics to play, skipped (topic, type))``.
     """
-    from afv_ride.bags import bag_info, require_complete
+    from afv_data.bags import bag_info, require_complete
+
     from afv_ride.nodes.daq_replay_node import select_topics, start_offset_error
     info = bag_info(args.bag)      # BagNotFoundError / BagTruncatedError name the bag
     mark = require_complete(args.bag, accept_partial=args.accept_partial)
@@ -336,7 +338,7 @@ def _replay(args: argparse.Namespace, settings: ReplaySettings, info, selected: 
 
 
 def run_recover(args: argparse.Namespace) -> int:
-    from afv_ride.bags import bag_completeness, bag_info, recover_bag
+    from afv_data.bags import bag_completeness, bag_info, recover_bag
     report = recover_bag(args.bag)
     mark = bag_completeness(report.path)     # an intact file may still hold part of the data
     partial = mark is not None and not mark.complete

@@ -10,10 +10,11 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from afv_ride.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
+from afv_data.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
+
+from afv_interfaces.namespaces import check_namespace
 from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json, print_table
 from afv_ride.cli.live import add_live_options, start_live
-from afv_ride.namespace import check_namespace
 from afv_ride.runs import (
     FIGURE_HEADER,
     add_run_options,
@@ -80,8 +81,9 @@ def check_daq_bag(path: str, accept_partial: bool = False) -> None:
     """Refuse, before the graph starts, a bag that is not a seat-accelerometer recording
     (or, unless ``accept_partial``, one marked as partial: an interrupted import).
     """
+    from afv_data.bags import bag_info, require_complete
+
     from afv_interfaces import names
-    from afv_ride.bags import bag_info, require_complete
     info = bag_info(path)
     mark = require_complete(path, accept_partial=accept_partial)
     if mark is not None and not mark.complete:
@@ -161,8 +163,9 @@ def run(args: argparse.Namespace) -> int:
         return 130
     comparison = None
     if args.compare_with and not result.incomplete:
+        from afv_data.compare import compare_sources
+
         from afv_interfaces import names
-        from afv_ride.compare import compare_sources
         # The two streams start at different wall times (the replay when the recorder
         # subscribes, the terrain after its start delay): line up their first samples,
         # then the cross-correlation lag is that of the content.
@@ -172,7 +175,7 @@ def run(args: argparse.Namespace) -> int:
                                      ).to_dict(include_spectra=False)
     # The bag is read back block by block (figures accumulated, the plot from a min/max
     # envelope per pixel): memory does not grow with the ride's duration.
-    from afv_ride.end_of_run import plot_ride, summarise_ride
+    from afv_data.end_of_run import plot_ride, summarise_ride
     summary = summarise_ride(result.collector, spec.sample_rate_hz)
     figures, png = summary.figures, None
     if figures:                 # an incomplete run may have too little to show

@@ -6,7 +6,7 @@ reaches the limit, computed in the frequency domain (exact for a stationary Gaus
 and the linear model). Discrete obstacle (``--obstacle-height-m``): the speed at which the
 low-passed peak seat acceleration over a half-round reaches 2.5 g, by time-domain runs.
 Both scan a speed grid and bisect the first crossing to 0.1 km/h
-(:mod:`afv_ride.ride_limits`).
+(:mod:`afv_mobility.ride_limits`).
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json, 
 from afv_ride.runs import OPTION_NAMES, check_output_file, settings_from_args
 
 if TYPE_CHECKING:  # the ride-limit core is imported when the subcommand runs
-    from afv_ride.ride_limits import ObstacleCase, RandomRoadCase
+    from afv_mobility.ride_limits import ObstacleCase, RandomRoadCase
 
 #: Option names of the case fields, for the errors (VehicleSpec's seat fields are named as
 #: ModelParams.with_seat names them).
@@ -35,7 +35,7 @@ OBSTACLE_ONLY = (('lowpass_hz', '--lowpass-hz'), ('lowpass_order', '--lowpass-or
 
 
 def register(sub: Subparsers) -> None:
-    from afv_ride.ride_limits.random_road import DEFAULT_ROAD_CLASS
+    from afv_mobility.ride_limits.random_road import DEFAULT_ROAD_CLASS
     parser = sub.add_parser(
         'ride-limit', help="ride-limiting speed: NRMM's 6 W absorbed power on random terrain, "
                            '2.5 g peak over a half-round obstacle',
@@ -59,7 +59,7 @@ def register(sub: Subparsers) -> None:
                         help='absorbed-power[:W] (default on random terrain, 6 W), aw[:m/s2] '
                              '(default 0.8), peak-g[:g] (obstacle, default 2.5 g)')
     # The scan's defaults are SpeedScan's own (one source).
-    from afv_ride.ride_limits import SpeedScan
+    from afv_mobility.ride_limits import SpeedScan
     parser.add_argument('--lowest-kmh', type=float, default=SpeedScan.lowest_kmh,
                         help='lowest speed (km/h)')
     parser.add_argument('--highest-kmh', type=float, default=SpeedScan.highest_kmh,
@@ -83,7 +83,7 @@ def register(sub: Subparsers) -> None:
 
 def build_case(args: argparse.Namespace) -> RandomRoadCase | ObstacleCase:
     """The case the options describe, validated (errors name the options)."""
-    from afv_ride.ride_limits import (
+    from afv_mobility.ride_limits import (
         ObstacleCase,
         PeakFilter,
         RandomRoad,
@@ -92,7 +92,8 @@ def build_case(args: argparse.Namespace) -> RandomRoadCase | ObstacleCase:
         VehicleSpec,
         parse_criterion,
     )
-    from afv_ride.ride_limits.random_road import DEFAULT_POINTS
+    from afv_mobility.ride_limits.random_road import DEFAULT_POINTS
+
     from afv_terrain.profiles.iso8608 import ROAD_CLASSES
 
     model = settings_from_args(ModelSettings, args)
@@ -117,7 +118,7 @@ def build_case(args: argparse.Namespace) -> RandomRoadCase | ObstacleCase:
     if args.rms_elevation_m is not None:
         road = RandomRoad.from_rms(args.rms_elevation_m, label='--rms-elevation-m')
     else:
-        from afv_ride.ride_limits.random_road import DEFAULT_ROAD_CLASS
+        from afv_mobility.ride_limits.random_road import DEFAULT_ROAD_CLASS
         letter = str(args.road_class or DEFAULT_ROAD_CLASS).strip().upper()
         if letter not in ROAD_CLASSES:
             raise CliError(f'--road-class: expected an ISO 8608 class, one of '
@@ -130,7 +131,7 @@ def build_case(args: argparse.Namespace) -> RandomRoadCase | ObstacleCase:
 
 
 def run(args: argparse.Namespace) -> int:
-    from afv_ride.ride_limits import ride_limit
+    from afv_mobility.ride_limits import ride_limit
 
     case = build_case(args)
     check_output_file(args.png, '--png')

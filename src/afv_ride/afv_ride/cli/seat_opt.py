@@ -29,8 +29,8 @@ static sag (m_occupant + m_seat) g / Kp of the seat suspension, imposed as the l
 Kp >= (m_occupant + m_seat) g / limit; ``--travel-limit-m`` bounds the dynamic seat-to-floor
 stroke. The cushion sag m_occupant g / Kth is reported, not limited.
 
-``ride-limit`` (:mod:`afv_ride.ride_limits.seat_design`; its settings are
-:class:`~afv_ride.ride_limits.seat_settings.RideLimitRequest`, outside the node's
+``ride-limit`` (:mod:`afv_mobility.ride_limits.seat_design`; its settings are
+:class:`~afv_mobility.ride_limits.seat_settings.RideLimitRequest`, outside the node's
 ``REQUEST_TYPES``, since afv_seat_opt may not import the ride-limit code): the seat
 suspension Kp, Cp that maximise the ride-limiting speed on a random road (``--road-class``
 or ``--rms-elevation-m``, one or the other; ``--criterion``) under the same two limits, the
@@ -50,9 +50,10 @@ import time
 from collections.abc import Callable
 from typing import Any, TextIO
 
+from afv_mobility.ride_limits.seat_settings import AFV_RIDE_REQUEST_TYPES, RideLimitRequest
+
 from afv_interfaces.specs import add_options, fields, from_options
 from afv_ride.cli.common import Subparsers, add_json_flag, emit_json, print_table
-from afv_ride.ride_limits.seat_settings import AFV_RIDE_REQUEST_TYPES, RideLimitRequest
 from afv_seat_opt.settings import REQUEST_TYPES
 
 DESCRIPTION = (
@@ -323,7 +324,7 @@ def _print_comfort(result: dict) -> None:
               + (' (before/after above, Pareto front below)' if result.get('pareto') else ''))
 
 
-# -- ride-limit (its core is afv_ride.ride_limits.seat_design) ------------------------------
+# -- ride-limit (its core is afv_mobility.ride_limits.seat_design) ------------------------------
 
 def ride_limit_request(args: argparse.Namespace) -> RideLimitRequest:
     """The settings of ``seat-opt ride-limit``'s options (a road option not given keeps the
@@ -336,7 +337,8 @@ def ride_limit_request(args: argparse.Namespace) -> RideLimitRequest:
 
 def run_ride_limit(args: argparse.Namespace) -> int:
     """``seat-opt ride-limit``: errors name the options (``--criterion``, ``--highest-kmh``)."""
-    from afv_ride.ride_limits.seat_design import RideLimitSeatProblem, optimise_ride_limit
+    from afv_mobility.ride_limits.seat_design import RideLimitSeatProblem, optimise_ride_limit
+
     from afv_ride.runs import check_output_file
     from afv_seat_opt.progress import Monitor
     request = ride_limit_request(args)

@@ -5,7 +5,7 @@ elevation / obstacle height, preset, seat stiffness, damping and position, input
 case gets its figures (Wk a_w, VDV over obstacles, absorbed power, peak) and, when the file
 has a ``limits`` section, the ride-limiting speed of its vehicle and terrain. Results: one
 Parquet table (a row per case) and a mobility map PNG in ``--out``. Cases already in
-``--out`` are not run again (:mod:`afv_ride.campaigns`).
+``--out`` are not run again (:mod:`afv_mobility.campaigns`).
 """
 from __future__ import annotations
 
@@ -50,10 +50,11 @@ def register(sub: Subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from afv_ride.campaigns import LOCAL, MAP, SERIAL, load_campaign, run_campaign
-    from afv_ride.campaigns.execute import check_scheduler
-    from afv_ride.campaigns.mobility_map import plot_mobility_map
-    from afv_ride.campaigns.summary import summarise, summary_text
+    from afv_mobility.campaigns import LOCAL, MAP, SERIAL, load_campaign, run_campaign
+    from afv_mobility.campaigns.execute import check_scheduler
+    from afv_mobility.campaigns.mobility_map import plot_mobility_map
+    from afv_mobility.campaigns.summary import summarise, summary_text
+
     from afv_ride.runs import check_output_file
 
     if args.workers is not None and args.workers < 1:

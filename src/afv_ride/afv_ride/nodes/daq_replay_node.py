@@ -43,7 +43,7 @@ normal end of file. A ``start_offset_s`` beyond the bag's last message is refuse
 start (:class:`StartOffsetError`: the executable prints one line and exits 2).
 
 The timing (anchor, rate changes, loop shifts, catch-up, start offset) is a pure scheduler,
-:class:`afv_ride.daq.replay_schedule.ReplaySchedule`; this node reads the bag, asks it at
+:class:`afv_data.daq.replay_schedule.ReplaySchedule`; this node reads the bag, asks it at
 each tick which messages go out and with which stamps, and publishes them.
 
 Status: ``diagnostic_msgs/DiagnosticArray`` on ``names.DAQ_STATUS`` (progress,
@@ -60,6 +60,21 @@ import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
+from afv_data.bags import (
+    BagError,
+    BagInfo,
+    BagTopicError,
+    BagTruncatedError,
+    bag_info,
+    read_messages,
+    require_complete,
+)
+from afv_data.daq.replay_schedule import (  # noqa: F401 - FAST_BATCH: the node's batch
+    FAST_BATCH,
+    Release,
+    ReplaySchedule,
+)
+from afv_data.daq.replay_settings import ReplaySettings
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
@@ -75,21 +90,6 @@ from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_array, diagnostic_status
 from afv_interfaces.qos import SIMULATION_CHAIN, qos_for
 from afv_interfaces.ros_parameters import declare
-from afv_ride.bags import (
-    BagError,
-    BagInfo,
-    BagTopicError,
-    BagTruncatedError,
-    bag_info,
-    read_messages,
-    require_complete,
-)
-from afv_ride.daq.replay_schedule import (  # noqa: F401 - FAST_BATCH: the node's batch
-    FAST_BATCH,
-    Release,
-    ReplaySchedule,
-)
-from afv_ride.daq.replay_settings import ReplaySettings
 from afv_ride.nodes.recorder_node import message_class
 
 TICK_S = 0.002              # steady timer period

@@ -35,6 +35,8 @@ import sys
 from datetime import UTC, datetime
 
 import rclpy.logging
+from afv_data.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
+from afv_data.bags import BagError, BagWriter
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import (
     FloatingPointRange,
@@ -59,8 +61,6 @@ from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_array, diagnostic_status
 from afv_interfaces.qos import qos_for
 from afv_interfaces.ros_parameters import declare_empty_array
-from afv_ride.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
-from afv_ride.bags import BagError, BagWriter
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
 #: BagWriter.small_chunks false: the installed rosbags lacks what the bag's kill safety uses.

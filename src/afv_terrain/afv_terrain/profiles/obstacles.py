@@ -6,7 +6,7 @@ z(x) = sqrt(h^2 - (x - x_c)^2) for |x - x_c| <= h, else 0, centred at x_c = star
 
 Its slope -(x - x_c) / z is unbounded at both edges (the ground turns vertical there), so
 a road *velocity* sampled point by point cannot represent it: drive a model with the
-displacement only (:func:`afv_ride.ride_limits.obstacle.obstacle_record` removes the
+displacement only (:func:`afv_mobility.ride_limits.obstacle.obstacle_record` removes the
 velocity input by a change of state). ``slope`` gives the exact slope inside the open
 interval and 0 on flat ground and at the two edge points themselves.
 """

@@ -1,0 +1,48 @@
+"""rosbag2 MCAP bags written and read with rosbags (no rclpy).
+
+* :class:`BagWriter` writes serialized CDR messages by topic and type, with custom data.
+* :func:`read_messages`, :func:`read_series`, :func:`read_imu_series`, :func:`bag_info` read,
+  also bags that ``ros2 bag record`` wrote (split over several files, metadata versions
+  4 to 9); every message or an error that says how many were read of how many.
+* :func:`recover_bag` repairs a bag whose writer was killed; a split bag is re-indexed
+  (``metadata.yaml`` rebuilt, like ``ros2 bag reindex``).
+* :mod:`afv_data.bags.testing` writes bags the way rosbag2 does, for tests.
+* :func:`require_complete` refuses a bag marked as partial (an interrupted import).
+"""
+from afv_data.bags.completeness import (
+    BagIncompleteError,
+    Completeness,
+    bag_completeness,
+    require_complete,
+)
+from afv_data.bags.errors import (
+    BagError,
+    BagExistsError,
+    BagNotFoundError,
+    BagTopicError,
+    BagTruncatedError,
+)
+from afv_data.bags.reader import (
+    IMU_TYPE,
+    BagInfo,
+    BagReader,
+    TopicSummary,
+    bag_info,
+    open_bag,
+    read_custom_data,
+    read_imu_series,
+    read_messages,
+    read_series,
+    storage_files,
+)
+from afv_data.bags.recover import RecoveryReport, recover_bag
+from afv_data.bags.writer import CUSTOM_DATA_SIDE_FILE, BagWriter, jazzy_typestore
+
+__all__ = [
+    'BagError', 'BagExistsError', 'BagNotFoundError', 'BagTopicError', 'BagTruncatedError',
+    'IMU_TYPE', 'BagInfo', 'BagReader', 'TopicSummary', 'bag_info', 'open_bag', 'read_custom_data',
+    'read_imu_series', 'storage_files',
+    'read_messages', 'read_series', 'RecoveryReport', 'recover_bag', 'CUSTOM_DATA_SIDE_FILE',
+    'BagWriter', 'jazzy_typestore', 'BagIncompleteError', 'Completeness', 'bag_completeness',
+    'require_complete',
+]
