@@ -41,6 +41,7 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 from ruamel.yaml import YAML, YAMLError
 
+from afv_ride.bags.cdr_fields import field_layout, gather
 from afv_ride.bags.errors import BagError, BagNotFoundError, BagTopicError, BagTruncatedError
 from afv_ride.bags.writer import jazzy_typestore
 
@@ -333,6 +334,11 @@ class BagReader:
     def deserialize(self, raw: bytes, msgtype: str) -> object:
         return self._reader.deserialize(raw, msgtype)
 
+    @property
+    def typestore(self):
+        """The type store rosbags built from the bag's own message definitions."""
+        return self._reader.typestore
+
 
 def _tagged(index: int, stream) -> Iterator[tuple[int, object, int, bytes]]:
     for conn, t_ns, raw in stream:
@@ -394,16 +400,6 @@ def _field_getter(field_path: str):
 
 #: Messages per block of :func:`iter_series_blocks` (a block's arrays are 16 B per message).
 SERIES_BLOCK_MESSAGES = 8192
-#: CDR encapsulation headers of little-endian plain CDR (ROS 2's, and XCDR1 as Fast DDS sends)
-_CDR_LITTLE_ENDIAN = (b'\x00\x01', b'\x00\x03')
-#: ``sensor_msgs/msg/Imu`` in little-endian CDR: header.stamp sec i32 and nanosec u32 at
-#: bytes 4-12 (after the 4-byte encapsulation header); after the frame_id string the
-#: fixed part (quaternion, 3 x 9 covariances, 2 vectors: 37 float64, 8-aligned) ends the
-#: message, so linear_acceleration.z is the float64 80 bytes before the end.
-_IMU_FIXED_FIELDS = {'linear_acceleration.z': 80, 'linear_acceleration.y': 88,
-                     'linear_acceleration.x': 96}
-
-
 @dataclass(frozen=True)
 class SeriesBlock:
     """Consecutive values of one topic's field: ``stamps_ns`` (int64) and ``values`` (float)."""
@@ -416,8 +412,11 @@ class SeriesBlock:
 class _SeriesDecoder:
     """Turns a topic's raw messages into (stamps, values), a block at a time.
 
-    Imu accelerations by header stamp are read straight from the CDR bytes (fixed offsets,
-    one numpy view per block); anything else is deserialised message by message.
+    A numeric field at a place the message definition fixes (and the header stamp) is read
+    straight from the CDR bytes of the whole block with numpy
+    (:mod:`afv_ride.bags.cdr_fields`: the place derived from the bag's own definition, the
+    one rosbags deserialises with); anything else, or a block with a big-endian or
+    malformed message, is deserialised message by message.
     """
 
     def __init__(self, reader: BagReader, topic: str, msgtype: str, field: str,
@@ -425,13 +424,17 @@ class _SeriesDecoder:
         self.reader, self.topic, self.msgtype, self.field, self.stamp = (
             reader, topic, msgtype, field, stamp)
         self.getter = _field_getter(field)
-        self.fixed = (_IMU_FIXED_FIELDS.get(field) if msgtype == IMU_TYPE and stamp == 'header'
-                      else None)
+        store = reader.typestore
+        layouts = [field_layout(store, msgtype, field)]
+        if stamp == 'header':
+            layouts += [field_layout(store, msgtype, 'header.stamp.sec'),
+                        field_layout(store, msgtype, 'header.stamp.nanosec')]
+        self.layouts = layouts if all(layouts) else None
         self.decoded = 0
 
     def decode(self, raws: list[bytes], receive_ns: list[int]) -> SeriesBlock:
-        if self.fixed is not None:
-            block = self._fixed(raws)
+        if self.layouts is not None:
+            block = self._gathered(raws, receive_ns)
             if block is not None:
                 self.decoded += len(raws)
                 return block
@@ -442,17 +445,16 @@ class _SeriesDecoder:
             self.decoded += 1
         return SeriesBlock(self.topic, stamps, values)
 
-    def _fixed(self, raws: list[bytes]) -> SeriesBlock | None:
-        size = len(raws[0])
-        if size < 4 + 12 + 296 or any(len(r) != size or r[:2] not in _CDR_LITTLE_ENDIAN
-                                      for r in raws):
-            return None         # mixed sizes, big-endian, malformed: the general path
-        table = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(len(raws), size)
-        sec = table[:, 4:8].copy().view('<i4').reshape(-1).astype(np.int64)
-        nanosec = table[:, 8:12].copy().view('<u4').reshape(-1).astype(np.int64)
-        at = size - self.fixed
-        values = table[:, at:at + 8].copy().view('<f8').reshape(-1).astype(float)
-        return SeriesBlock(self.topic, sec * 1_000_000_000 + nanosec, values)
+    def _gathered(self, raws: list[bytes], receive_ns: list[int]) -> SeriesBlock | None:
+        columns = [gather(raws, layout) for layout in self.layouts]
+        if any(column is None for column in columns):
+            return None         # big-endian or malformed: the general path
+        if self.stamp == 'header':
+            sec, nanosec = (c.astype(np.int64) for c in columns[1:])
+            stamps = sec * 1_000_000_000 + nanosec
+        else:
+            stamps = np.asarray(receive_ns, dtype=np.int64)
+        return SeriesBlock(self.topic, stamps, columns[0].astype(float))
 
     def _one(self, raw: bytes, t_ns: int) -> tuple[int, float]:
         path, topic = self.reader.path, self.topic

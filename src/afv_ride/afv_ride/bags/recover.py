@@ -20,10 +20,10 @@ from pathlib import Path
 from mcap.exceptions import EndOfFile, McapError
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
-from rosbags.rosbag2.metadata import parse_qos  # type: ignore[attr-defined]
 from zstandard import ZstdError  # the mcap library's zstd decoder
 
 from afv_ride.bags.errors import BagError, BagNotFoundError
+from afv_ride.bags.qos import QosParseError, parse_qos
 from afv_ride.bags.writer import CHUNK_COMPRESSIONS, CUSTOM_DATA_SIDE_FILE, BagWriter
 
 INCOMPLETE_SUFFIX = '.incomplete'
@@ -80,7 +80,7 @@ def _qos_profiles(channel: Channel) -> list:
         return []
     try:
         return parse_qos(text)
-    except Exception:  # noqa: BLE001 - QoS is advisory; a bad entry must not block recovery
+    except QosParseError:       # QoS is advisory; a bad entry must not block recovery
         return []
 
 

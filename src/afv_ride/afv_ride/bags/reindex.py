@@ -22,10 +22,10 @@ from typing import TYPE_CHECKING
 
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from rosbags.rosbag2.metadata import dump_qos_v9, parse_qos  # type: ignore[attr-defined]
 from ruamel.yaml import YAML, YAMLError
 
 from afv_ride.bags.errors import BagError
+from afv_ride.bags.qos import QosParseError, parse_qos, qos_dicts
 from afv_ride.bags.reader import _mcap_intact, storage_files
 from afv_ride.bags.writer import CUSTOM_DATA_SIDE_FILE
 
@@ -106,8 +106,8 @@ def _qos_list(text: str) -> list:
     if not str(text).strip():
         return []
     try:
-        return dump_qos_v9(parse_qos(text))
-    except Exception:  # noqa: BLE001 - QoS is advisory; a bad entry must not block the index
+        return qos_dicts(parse_qos(text))
+    except QosParseError:       # QoS is advisory; a bad entry must not block the index
         return []
 
 
