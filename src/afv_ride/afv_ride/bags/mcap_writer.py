@@ -105,22 +105,26 @@ def message_index_record(channel_id: int, log_times: list[int], offsets: list[in
 
 
 class _OpenChunk:
-    """The records of the chunk being filled, and their index."""
+    """The records of the chunk being filled (pieces joined when it is written), and
+    their index.
+    """
 
     def __init__(self) -> None:
-        self.records = bytearray()
+        self.pieces: list[bytes | memoryview] = []
+        self.size = 0
         self.index: dict[int, tuple[list[int], list[int]]] = {}
         self.start_ns = 2**64
         self.end_ns = -1
 
-    def add(self, channel_id: int, log_times: list[int], offsets: list[int],
-            records: bytes) -> None:
+    def add(self, channel_id: int, log_times: list[int], offsets: range,
+            records: bytes | memoryview) -> None:
         times, at = self.index.setdefault(channel_id, ([], []))
         times.extend(log_times)
         at.extend(offsets)
         self.start_ns = min(self.start_ns, min(log_times))
         self.end_ns = max(self.end_ns, max(log_times))
-        self.records += records
+        self.pieces.append(records)
+        self.size += len(records)
 
 
 class McapFileWriter:
@@ -141,6 +145,8 @@ class McapFileWriter:
         self.path = Path(path)
         self._chunk_size = int(chunk_size)
         self._compression = compression
+        # one context for every chunk (the same frames as zstd.compress, its tables reused)
+        self._zstd = zstd.ZstdCompressor(options=_ZSTD_OPTIONS)
         self._file = self.path.open('xb', buffering=0)
         self._schemas: dict[int, Schema] = {}
         self._channels: dict[int, Channel] = {}
@@ -189,7 +195,8 @@ class McapFileWriter:
         """One message (sequence 0, publish time = log time)."""
         record = _record(Message(channel_id=channel_id, sequence=0, log_time=log_time,
                                  publish_time=log_time, data=bytes(data)))
-        self._add(channel_id, [log_time], [len(self._chunk.records)], record)
+        start = self._chunk.size
+        self._add(channel_id, [log_time], range(start, start + 1), record)
 
     def add_messages(self, channel_id: int, log_times: np.ndarray, data: bytes | memoryview,
                      size: int) -> None:
@@ -198,26 +205,25 @@ class McapFileWriter:
         """
         times = np.asarray(log_times, dtype=np.int64).reshape(-1)
         record = _MESSAGE_HEAD + size
+        blob = memoryview(message_records(channel_id, times, data, size))
+        stamps = times.tolist()
         i, n = 0, len(times)
         while i < n:            # fill the open chunk to its end, close it, go on
-            room = self._chunk_size - len(self._chunk.records)
-            k = min(n - i, max(1, -(-room // record)))
-            start = len(self._chunk.records)
-            self._add(channel_id, times[i:i + k].tolist(),
-                      list(range(start, start + k * record, record)),
-                      message_records(channel_id, times[i:i + k],
-                                      data[i * size:(i + k) * size], size))
+            start = self._chunk.size
+            k = min(n - i, max(1, -(-(self._chunk_size - start) // record)))
+            self._add(channel_id, stamps[i:i + k], range(start, start + k * record, record),
+                      blob[i * record:(i + k) * record])
             i += k
 
-    def _add(self, channel_id: int, log_times: list[int], offsets: list[int],
-             records: bytes) -> None:
+    def _add(self, channel_id: int, log_times: list[int], offsets: range,
+             records: bytes | memoryview) -> None:
         if channel_id not in self._channels:
             raise ValueError(f'channel {channel_id} was not added')
         self._chunk.add(channel_id, log_times, offsets, records)
         self._counts[channel_id] += len(log_times)
         self._start_ns = min(self._start_ns, self._chunk.start_ns)
         self._end_ns = max(self._end_ns, self._chunk.end_ns)
-        if len(self._chunk.records) >= self._chunk_size:
+        if self._chunk.size >= self._chunk_size:
             self.flush()
 
     def flush(self) -> None:
@@ -225,8 +231,9 @@ class McapFileWriter:
         chunk, self._chunk = self._chunk, _OpenChunk()
         if not chunk.index:
             return
-        raw = bytes(chunk.records)
-        data = zstd.compress(raw, options=_ZSTD_OPTIONS) if self._compression == 'zstd' else raw
+        raw = b''.join(chunk.pieces)
+        data = (self._zstd.compress(raw, mode=zstd.ZstdCompressor.FLUSH_FRAME)
+                if self._compression == 'zstd' else raw)
         record = _record(Chunk(message_start_time=chunk.start_ns,
                                message_end_time=chunk.end_ns, uncompressed_size=len(raw),
                                uncompressed_crc=zlib.crc32(raw),

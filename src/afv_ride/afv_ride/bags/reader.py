@@ -323,11 +323,11 @@ class BagReader:
         # one stream per file, in the bag's file order; heapq.merge is stable, so messages
         # of equal time keep the file order (and each file its own record order)
         streams = []
-        for index, sub in enumerate(self._reader.readers):
-            storage = sub.storage
-            mine = [c for c in connections if c.owner is storage]
+        for index, sub in enumerate(self._reader.readers):     # rosbags' rosbag2 Readers
+            own = {id(c) for c in sub.connections}
+            mine = [c for c in connections if id(c) in own]
             if mine:
-                streams.append(_tagged(index, storage.messages(mine)))
+                streams.append(_tagged(index, sub.messages(connections=mine)))
         for _, conn, t_ns, raw in heapq.merge(*streams, key=lambda item: item[2]):
             yield conn, int(t_ns), bytes(raw)
 

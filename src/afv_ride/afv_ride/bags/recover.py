@@ -19,7 +19,7 @@ from pathlib import Path
 
 from mcap.exceptions import EndOfFile, McapError
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
-from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 from zstandard import ZstdError  # the mcap library's zstd decoder
 
 from afv_ride.bags.errors import BagError, BagNotFoundError
@@ -189,7 +189,9 @@ def recover_bag(bag: str | Path) -> RecoveryReport:
                 for record in reader.records:
                     if isinstance(record, (DataEnd, Footer)):
                         break
-                    inner = breakup_chunk(record) if isinstance(record, Chunk) else [record]
+                    # a chunk's CRC (when it has one) refuses a damaged chunk
+                    inner = (breakup_chunk(record, validate_crc=True) if isinstance(record, Chunk)
+                             else [record])
                     for rec in inner:
                         if isinstance(rec, Schema):
                             schemas[rec.id] = rec
@@ -213,7 +215,9 @@ def recover_bag(bag: str | Path) -> RecoveryReport:
                         chunks += 1
             except EndOfFile:
                 pass  # end of the complete records; the rest is reported as bytes_lost
-            except (McapError, ZstdError, RuntimeError) as exc:   # RuntimeError: lz4's
+            # RuntimeError: lz4's; CRCValidationError: a chunk whose records are not the
+            # ones written
+            except (McapError, CRCValidationError, ZstdError, RuntimeError) as exc:
                 raise BagError(f'bag {path}: {mcap.name} is damaged before its end: '
                                f'{exc}') from None
         finally:
