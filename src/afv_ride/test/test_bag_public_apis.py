@@ -273,7 +273,8 @@ def test_field_places_give_what_deserialize_cdr_gives(msgtype):
         if layout is None:
             continue
         placed += 1
-        got = gather(raws, layout)
+        (got,) = gather(raws, [layout])
+        assert np.array_equal(gather(raws[:1] * 3, [layout])[0], np.array([got[0]] * 3))
         want = [_get(store.deserialize_cdr(raw, msgtype), path) for raw in raws]
         np.testing.assert_array_equal(got, np.array(want, dtype=kind), err_msg=path)
     assert placed > 0 or msgtype == 'diagnostic_msgs/msg/KeyValue'
@@ -295,9 +296,15 @@ def test_big_endian_or_short_messages_have_no_place():
     raw = imu_bytes(10**9, 1.5, 'seat')
     msg = store.deserialize_cdr(raw, IMU)
     assert gather([raw, bytes(store.serialize_cdr(msg, IMU, little_endian=False))],
-                  layout) is None
-    assert gather([raw, raw[:40]], layout) is None
-    assert gather([raw], layout).tolist() == [1.5]
+                  [layout]) is None
+    assert gather([raw, raw[:40]], [layout]) is None
+    assert gather([raw[:40]] * 2, [layout]) is None
+    assert gather([raw[:3]], [layout]) is None
+    assert gather([raw], [layout])[0].tolist() == [1.5]
+    # one length, strings of two lengths (the padding after them evens it out)
+    a, b = imu_bytes(10**9, 2.5, 'a'), imu_bytes(10**9, 3.5, 'abc')
+    assert len(a) == len(b)
+    assert gather([a, b, a], [layout])[0].tolist() == [2.5, 3.5, 2.5]
 
 
 def test_the_series_of_an_imu_topic_are_read_without_deserialising(tmp_path, monkeypatch):

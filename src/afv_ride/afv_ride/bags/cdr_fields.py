@@ -34,9 +34,9 @@ PRIMITIVES = {'bool': '<u1', 'byte': '<u1', 'char': '<u1', 'octet': '<u1', 'int8
               'uint8': '<u1', 'int16': '<i2', 'uint16': '<u2', 'int32': '<i4',
               'uint32': '<u4', 'int64': '<i8', 'uint64': '<u8', 'float32': '<f4',
               'float64': '<f8'}
-#: representation identifiers of little-endian plain CDR (ROS 2's, and XCDR1 as Fast DDS
-#: sends it)
-LITTLE_ENDIAN = (b'\x00\x01', b'\x00\x03')
+#: representation identifiers (big-endian u16) of little-endian plain CDR: ROS 2's, and
+#: XCDR1 as Fast DDS sends it
+LITTLE_ENDIAN_IDS = (0x0001, 0x0003)
 _ENCAPSULATION = 4
 _PART = re.compile(r'^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$')
 
@@ -120,28 +120,44 @@ def field_layout(store: Typestore, msgtype: str, field: str) -> FieldLayout | No
     return None
 
 
-def gather(raws: list[bytes], layout: FieldLayout) -> np.ndarray | None:
-    """``layout``'s field of every message of ``raws`` (all little-endian), or None if
-    a message is not little-endian CDR or too short for it (the caller deserialises).
+def gather(raws: list[bytes], layouts: list[FieldLayout]) -> list[np.ndarray] | None:
+    """Each layout's field of every message of ``raws``, or None if a message is not
+    little-endian CDR or too short for one of them (the caller deserialises).
+
+    The messages are joined once; when they all have one length and their strings one
+    length too (the usual block: one frame id), each field is a column of that table.
     """
-    if any(raw[:2] not in LITTLE_ENDIAN for raw in raws):
+    n = len(raws)
+    lengths = np.fromiter(map(len, raws), dtype=np.int64, count=n)
+    if n == 0 or np.any(lengths < _ENCAPSULATION):
         return None
-    lengths = np.fromiter(map(len, raws), dtype=np.int64, count=len(raws))
-    starts = np.concatenate(([0], np.cumsum(lengths)[:-1]))
     buffer = np.frombuffer(b''.join(raws), dtype=np.uint8)
-    size = np.dtype(layout.dtype).itemsize
-    at = np.full(len(raws), layout.offset, dtype=np.int64)
-    if layout.string_at is not None:
-        if np.any(lengths < layout.string_at + 4):
-            return None
-        length = _take(buffer, starts + layout.string_at, '<u4').astype(np.int64)
-        end = layout.string_at - _ENCAPSULATION + 4 + length    # from the header's end
-        at += _ENCAPSULATION + -(-end // layout.align) * layout.align
-    if np.any(at + size > lengths):
+    same = bool(np.all(lengths == lengths[0]))
+    table = buffer.reshape(n, int(lengths[0])) if same else None
+    starts = None if same else np.concatenate(([0], np.cumsum(lengths)[:-1]))
+
+    def column(at: np.ndarray | int, dtype: str) -> np.ndarray:
+        size = np.dtype(dtype).itemsize
+        if table is not None and np.ndim(at) == 0:
+            return table[:, int(at):int(at) + size].copy().view(dtype).reshape(-1)
+        first = (np.arange(n) * int(lengths[0]) if table is not None else starts) + at
+        return buffer[first[:, None] + np.arange(size)].copy().view(dtype).reshape(-1)
+
+    identifier = column(0, '>u2')
+    if not np.all(np.isin(identifier, LITTLE_ENDIAN_IDS)):
         return None
-    return _take(buffer, starts + at, layout.dtype)
-
-
-def _take(buffer: np.ndarray, at: np.ndarray, dtype: str) -> np.ndarray:
-    size = np.dtype(dtype).itemsize
-    return buffer[at[:, None] + np.arange(size)].copy().view(dtype).reshape(-1)
+    out = []
+    for layout in layouts:
+        at: np.ndarray | int = layout.offset
+        if layout.string_at is not None:
+            if np.any(lengths < layout.string_at + 4):
+                return None
+            length = column(layout.string_at, '<u4').astype(np.int64)
+            end = layout.string_at - _ENCAPSULATION + 4 + length    # from the header's end
+            at = layout.offset + _ENCAPSULATION + -(-end // layout.align) * layout.align
+            if np.all(at == at[0]):
+                at = int(at[0])
+        if np.any(at + np.dtype(layout.dtype).itemsize > lengths):
+            return None
+        out.append(column(at, layout.dtype))
+    return out

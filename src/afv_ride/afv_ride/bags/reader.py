@@ -446,8 +446,8 @@ class _SeriesDecoder:
         return SeriesBlock(self.topic, stamps, values)
 
     def _gathered(self, raws: list[bytes], receive_ns: list[int]) -> SeriesBlock | None:
-        columns = [gather(raws, layout) for layout in self.layouts]
-        if any(column is None for column in columns):
+        columns = gather(raws, self.layouts)
+        if columns is None:
             return None         # big-endian or malformed: the general path
         if self.stamp == 'header':
             sec, nanosec = (c.astype(np.int64) for c in columns[1:])

@@ -137,14 +137,14 @@ class BagWriter:
         except FileExistsError:
             raise BagExistsError(f'bag {self.path} exists already; refusing to overwrite it '
                                  '(choose another output path or remove it)') from None
-        for key, value in (custom_data or {}).items():
-            self._check_custom(key, value)
-            self._custom[key] = value
-        self._write_side_file()
         # the MCAP header is on disk from here on: a killed bag is recoverable
         self._mcap: McapFileWriter | None = McapFileWriter(
             self.path / f'{self.path.name}.mcap', chunk_size=int(chunk_size_bytes),
             compression=compression, profile='ros2', library=MCAP_LIBRARY)
+        for key, value in (custom_data or {}).items():
+            self._check_custom(key, value)
+            self._custom[key] = value
+        self._write_side_file()
 
     # --- metadata ---------------------------------------------------------
     def _check_custom(self, key: object, value: object) -> None:
@@ -231,11 +231,14 @@ class BagWriter:
         if not n:
             return
         known = self._topic(topic)
-        low, high = int(stamps.min()), int(stamps.max())
-        if low < 0:
-            raise BagError(f'bag {self.path}: topic {topic}: negative timestamp {low} ns')
+        negative = np.flatnonzero(stamps < 0)
+        if len(negative):       # as write() one by one: the messages before it, then the error
+            first = int(negative[0])
+            self.write_block(topic, stamps[:first], data[:first * size], size)
+            raise BagError(f'bag {self.path}: topic {topic}: negative timestamp '
+                           f'{int(stamps[first])} ns')
         mcap.add_messages(known.channel_id, stamps, data, size)
-        self._counted(topic, n, low, high)
+        self._counted(topic, n, int(stamps.min()), int(stamps.max()))
 
     def _counted(self, topic: str, n: int, low: int, high: int) -> None:
         self._counts[topic] += n
