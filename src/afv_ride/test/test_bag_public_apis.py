@@ -26,7 +26,7 @@ from rosbags.interfaces import QosDurability, QosHistory
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 
 from afv_ride.bags import BagError, BagTruncatedError, BagWriter, read_messages, recover_bag
-from afv_ride.bags.cdr_fields import _members, field_layout, gather
+from afv_ride.bags.cdr_fields import field_layout, gather, members
 from afv_ride.bags.mcap_writer import message_index_record, message_records
 from afv_ride.bags.messages import imu_bytes, string_bytes
 from afv_ride.bags.qos import parse_qos, qos_text
@@ -268,7 +268,7 @@ def test_field_places_give_what_deserialize_cdr_gives(msgtype):
     msgs = _random_messages(store, msgtype, rng)
     raws = [bytes(store.serialize_cdr(m, msgtype)) for m in msgs]
     placed = 0
-    for path, kind in _members(store, msgtype):
+    for path, kind in members(store, msgtype):
         layout = field_layout(store, msgtype, path)
         if layout is None:
             continue

@@ -59,9 +59,9 @@ class _Variable(Exception):
     """A member of variable length that is not a single string."""
 
 
-def _members(store: Typestore, msgtype: str, prefix: str = ''):
+def members(store: Typestore, msgtype: str, prefix: str = ''):
     """``(path, kind)`` of every member in CDR order; kind a numpy dtype, 'string', or
-    'variable' (a sequence or a non-string variable member: the walk ends there).
+    'variable' (a sequence: nothing after it has a fixed place).
     """
     for name, (node, arg) in store.fielddefs[msgtype][1]:
         path = prefix + name
@@ -74,7 +74,7 @@ def _member(store: Typestore, path: str, node: int, arg):
         yield path, PRIMITIVES.get(kind, 'string' if kind in ('string', 'wstring') else
                                    'variable')
     elif node == Nodetype.NAME:
-        yield from _members(store, arg, path + '.')
+        yield from members(store, arg, path + '.')
     elif node == Nodetype.ARRAY:
         (sub_node, sub_arg), length = arg
         for i in range(length):
@@ -96,7 +96,7 @@ def field_layout(store: Typestore, msgtype: str, field: str) -> FieldLayout | No
     pos = 0                     # counted from the end of the encapsulation header
     string_at: int | None = None
     align = 1
-    for path, kind in _members(store, msgtype):
+    for path, kind in members(store, msgtype):
         if kind == 'variable' or (kind == 'string' and string_at is not None):
             return None         # everything after it has no fixed place
         if kind == 'string':

@@ -72,10 +72,9 @@ def _record(record) -> bytes:
 
 
 def message_records(channel_id: int, log_times: np.ndarray, data: bytes | memoryview,
-                    size: int, *, publish_times: np.ndarray | None = None) -> bytes:
-    """Message records of ``len(log_times)`` messages of ``size`` bytes each, end to end.
-
-    Sequence 0; ``publish_times`` default to the log times (as rosbag2 writes them).
+                    size: int) -> bytes:
+    """Message records of ``len(log_times)`` messages of ``size`` bytes each, end to end:
+    sequence 0, publish time = log time (as rosbag2 writes them).
     """
     n = len(log_times)
     record = _MESSAGE_HEAD + size
@@ -85,8 +84,7 @@ def message_records(channel_id: int, log_times: np.ndarray, data: bytes | memory
     table[:, 9:11] = np.array([channel_id], dtype='<u2').view(np.uint8)
     log = np.asarray(log_times, dtype='<u8').view(np.uint8).reshape(n, 8)
     table[:, 15:23] = log
-    table[:, 23:31] = (log if publish_times is None else
-                       np.asarray(publish_times, dtype='<u8').view(np.uint8).reshape(n, 8))
+    table[:, 23:31] = log
     table[:, 31:] = np.frombuffer(data, dtype=np.uint8).reshape(n, size)
     return table.tobytes()
 
@@ -165,10 +163,6 @@ class McapFileWriter:
         while view:
             view = view[self._file.write(view):]
 
-    @property
-    def closed(self) -> bool:
-        return self._file.closed
-
     # --- definitions --------------------------------------------------------------------
     def add_schema(self, name: str, encoding: str, data: bytes) -> int:
         schema = Schema(id=len(self._schemas) + 1, name=name, encoding=encoding, data=data)
@@ -187,10 +181,6 @@ class McapFileWriter:
         return channel.id
 
     # --- messages -----------------------------------------------------------------------
-    @property
-    def chunk_has_messages(self) -> bool:
-        return bool(self._chunk.index)
-
     def add_message(self, channel_id: int, log_time: int, data: bytes) -> None:
         """One message (sequence 0, publish time = log time)."""
         record = _record(Message(channel_id=channel_id, sequence=0, log_time=log_time,
@@ -293,8 +283,4 @@ class McapFileWriter:
         footer = _record(Footer(summary_start=summary_start, summary_offset_start=offset_start,
                                 summary_crc=zlib.crc32(footer_head, zlib.crc32(summary))))
         self._write(bytes(summary) + footer + MCAP_MAGIC)
-        self._file.close()
-
-    def abort(self) -> None:
-        """Close the file as it is (no summary: a killed writer's file, for recovery)."""
         self._file.close()
