@@ -118,6 +118,23 @@ def test_the_bag_is_the_one_rosbags_writer_writes(tmp_path, compression):
     assert sorted(p.name for p in ours.iterdir()) == sorted(p.name for p in theirs.iterdir())
 
 
+def test_an_empty_bag_is_the_one_rosbags_writer_writes(tmp_path):
+    """No messages: the times rosbag2 and rosbags write for an empty bag (2**63 - 1)."""
+    for root, with_topic in (('none', False), ('topic', True)):
+        with BagWriter(tmp_path / root / 'ours' / 'bag', compression='none') as writer:
+            if with_topic:
+                writer.add_topic('/note', STRING)
+        theirs = Writer(tmp_path / root / 'rosbags' / 'bag', version=9,
+                        storage_plugin=StoragePlugin.MCAP)
+        theirs.open()
+        if with_topic:
+            theirs.add_connection('/note', STRING, typestore=jazzy_typestore())
+        theirs.close()
+        texts = [(tmp_path / root / who / 'bag' / 'metadata.yaml').read_text()
+                 for who in ('ours', 'rosbags')]
+        assert texts[0] == texts[1] and '9223372036854775807' in texts[0]
+
+
 def test_the_channels_name_their_type_hash_as_rosbag2_does(tmp_path):
     _write_ours(tmp_path / 'b', 'zstd')
     store = jazzy_typestore()
