@@ -57,8 +57,8 @@ def test_namespaced_processes_publish_under_their_namespace_with_their_file(tmp_
 
         def on_diagnostics(array):
             stepped.extend(int(diagnostic_values(s)['samples']) for s in array.status
-                           if s.hardware_id == names.NODE_DYNAMICS and 'samples' in
-                           diagnostic_values(s))
+                           if s.hardware_id == f'{NAMESPACE}/{names.NODE_DYNAMICS}'
+                           and 'samples' in diagnostic_values(s))
         probe.create_subscription(DiagnosticArray, names.DIAGNOSTICS, on_diagnostics, STATUS)
         dynamics_file = SRC / 'afv_dynamics' / 'config' / 'dynamics.yaml'
         n = int(DURATION_S * RATE_HZ)
@@ -89,7 +89,8 @@ def _check_the_namespaced_graph(probe, n, wheels, seat, status, stepped):
     assert float(started[0]['speed_kmh']) == SPEED_KMH
     assert float(started[0]['sample_rate_hz']) == RATE_HZ
     assert started[0]['samples'] == str(n)
-    assert started[0]['_name'] == started[0]['_hw'] == names.NODE_TERRAIN
+    assert started[0]['_name'] == names.NODE_TERRAIN
+    assert started[0]['_hw'] == f'{NAMESPACE}/{names.NODE_TERRAIN}'   # fully qualified
     # who publishes what: the graph as the middleware sees it
     for topic, node in ((wheel_topic, names.NODE_TERRAIN), (seat_topic, names.NODE_DYNAMICS)):
         info = probe.get_publishers_info_by_topic(topic)

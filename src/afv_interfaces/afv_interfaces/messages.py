@@ -71,7 +71,9 @@ def diagnostic_text(value: object) -> str:
 
 def diagnostic_status(name: str, hardware_id: str, level: bytes, message: str,
                       values: Mapping[str, object]) -> DiagnosticStatus:
-    """One status; ``hardware_id`` is the publishing node's name (afv_interfaces.names)."""
+    """One status; ``hardware_id`` is the publishing node's fully qualified name
+    (``/dynamics``, ``/vehicle_1/dynamics``: a namespaced recorder keeps its own by it).
+    """
     return DiagnosticStatus(level=level, name=name, message=message, hardware_id=hardware_id,
                             values=[KeyValue(key=k, value=diagnostic_text(v))
                                     for k, v in values.items()])

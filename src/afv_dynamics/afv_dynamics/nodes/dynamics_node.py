@@ -402,9 +402,10 @@ class DynamicsNode(Node):
         else:
             message = 'run ended' if final else 'running'
         lag = self.lag.summary()
+        hardware_id = self.get_fully_qualified_name()
         self.diag_pub.publish(diagnostic_array(stamp_ns, [
-            diagnostic_status(STREAM_STATUS, self.get_name(), level, message, values),
-            diagnostic_status(LAG_STATUS, self.get_name(),
+            diagnostic_status(STREAM_STATUS, hardware_id, level, message, values),
+            diagnostic_status(LAG_STATUS, hardware_id,
                               DiagnosticStatus.WARN if lag.behind else DiagnosticStatus.OK,
                               lag.describe(), lag.as_dict())]))
         if comfort:
@@ -414,7 +415,7 @@ class DynamicsNode(Node):
                 label, comfort_level = 'incomplete', DiagnosticStatus.WARN
             else:
                 label, comfort_level = 'final', DiagnosticStatus.OK
-            statuses = [diagnostic_status(f'dynamics: ISO 2631-1 Wk {where}', self.get_name(),
+            statuses = [diagnostic_status(f'dynamics: ISO 2631-1 Wk {where}', hardware_id,
                                           comfort_level, label, {**figures, **run.as_dict()})
                         for where, figures in comfort.items()]
             self.comfort_pub.publish(diagnostic_array(stamp_ns, statuses))

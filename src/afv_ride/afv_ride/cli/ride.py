@@ -6,11 +6,14 @@ import json
 import math
 import sys
 import uuid
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from afv_ride.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
+from afv_ride.bag_options import (
+    CHUNK_COMPRESSIONS,
+    DEFAULT_CHUNK_COMPRESSION,
+    fresh_bag_path,
+)
 from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json, print_table
 from afv_ride.cli.live import add_live_options, start_live
 from afv_ride.namespace import check_namespace
@@ -25,7 +28,6 @@ from afv_ride.runs import (
 if TYPE_CHECKING:  # the graph (rclpy) is imported when the ride runs
     from afv_ride.graph import GraphRun
 
-DEFAULT_BAG_DIR = Path('bags') / 'runs'
 #: Exit status of a run that ended short of its announced samples (figures of the part seen).
 EXIT_INCOMPLETE = 1
 
@@ -41,7 +43,8 @@ def register(sub: Subparsers) -> None:
                     'seat and head acceleration vs time. DDS stays on the loopback.')
     add_run_options(parser)      # --preset and the model options too
     parser.add_argument('--record', metavar='bags/NAME',
-                        help='bag directory to write (default bags/runs/ride_<UTC time>)')
+                        help='bag directory to write (default: a fresh '
+                             'bags/runs/ride_<UTC time>[_<namespace>])')
     parser.add_argument('--no-record', action='store_true', help='do not write a bag')
     parser.add_argument('--bag-compression', choices=CHUNK_COMPRESSIONS,
                         default=DEFAULT_CHUNK_COMPRESSION,
@@ -99,16 +102,16 @@ def check_daq_bag(path: str, accept_partial: bool = False) -> None:
                        f'{daq_imu})')
 
 
-def _bag_path(args) -> Path | None:
+def _bag_path(args, namespace: str) -> Path | None:
     """The bag directory the run will write (nothing is created here: the recorder makes it
-    when the graph starts, so a run refused before that leaves nothing behind).
+    when the graph starts, so a run refused before that leaves nothing behind); without
+    ``--record`` a fresh one, named as the recorder names its own (``fresh_bag_path``).
     """
     if args.no_record:
         if args.record:
             raise CliError('--record and --no-record: give one of them')
         return None
-    stamp = datetime.now(UTC).strftime('%Y%m%d_%H%M%S')
-    bag = Path(args.record) if args.record else DEFAULT_BAG_DIR / f'ride_{stamp}'
+    bag = Path(args.record or fresh_bag_path(namespace))
     if bag.exists():
         raise CliError(f'--record: {bag} exists already; give a new bag directory (a bag is '
                        'never overwritten)')
@@ -118,7 +121,8 @@ def _bag_path(args) -> Path | None:
 def run(args: argparse.Namespace) -> int:
     # Everything is checked before rclpy is imported and any node or bag exists.
     spec = spec_from_args(args)
-    bag = _bag_path(args)
+    namespace = check_namespace(args.namespace, '--namespace')
+    bag = _bag_path(args, namespace)
     if args.compare_with and bag is None:
         raise CliError('--compare-with records both streams: it cannot be used with --no-record')
     if args.sensor_highpass_hz is not None:
@@ -130,7 +134,6 @@ def run(args: argparse.Namespace) -> int:
             raise CliError(f'--sensor-highpass-hz: expected 0 < cutoff < {nyquist:g} Hz (half the '
                            f'--sample-rate-hz), got {args.sensor_highpass_hz:g}')
     check_output_file(args.png, '--png')
-    namespace = check_namespace(args.namespace, '--namespace')
     if args.compare_with:
         check_daq_bag(args.compare_with, args.accept_partial)
     # run_id: bags of this run (recorded here or by other recorders given the same metadata)

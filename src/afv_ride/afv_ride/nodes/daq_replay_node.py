@@ -431,7 +431,7 @@ class DaqReplayNode(Node):
                               if self.total else '0',
                   'end_of_file': str(self._state == 'end of file').lower()}
         status = diagnostic_status(
-            self.get_name(), self.get_name(),
+            self.get_name(), self.get_fully_qualified_name(),
             DiagnosticStatus.ERROR if self.error else DiagnosticStatus.OK,
             f'error: {self.error}' if self.error else self._state, values)
         self._status_pub.publish(diagnostic_array(self.get_clock().now().nanoseconds, [status]))

@@ -6,9 +6,14 @@ only if every publisher is), the message class is imported from its type name, a
 each message is written as received (CDR bytes) with the receive time of the node
 clock (simulation time when ``use_sim_time``).
 
-Parameters: ``bag_path`` (output directory, default ``bags/ride_<UTC>``), ``topics``
-(names, relative ones in the node's namespace as the graph's topics are; empty = every
-topic discovered, except ``/rosout`` and ``/parameter_events``),
+Parameters: ``bag_path`` (output directory; ``''``, the default, is a fresh
+``bags/runs/ride_<UTC time>[_<namespace>]``, so that a ``ros2 param dump`` of a recorder
+loads again with ``--params-file``: the path in use is in the log line ``recording into``
+and in every status), ``topics`` (names, relative ones in the node's namespace as the
+graph's topics are; empty = the graph of the node's namespace, see
+:mod:`afv_ride.recording_scope`: in ``/`` every topic discovered, except ``/rosout`` and
+``/parameter_events``; in ``/vehicle_1`` its topics, the global ones its nodes alone
+publish such as ``/clock``, and its own nodes' statuses on ``/diagnostics``),
 ``discovery_period_s`` (graph polling and chunk flush period, on the steady clock even
 with ``use_sim_time``), ``run_metadata`` (a JSON object, stored in the bag's custom data
 under ``run_metadata``), ``chunk_compression`` (``zstd``, the default, or ``none``: how
@@ -30,9 +35,7 @@ from __future__ import annotations
 
 import importlib
 import json
-import os
 import sys
-from datetime import UTC, datetime
 
 import rclpy.logging
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -46,6 +49,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -59,10 +63,10 @@ from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_array, diagnostic_status
 from afv_interfaces.qos import qos_for
 from afv_interfaces.ros_parameters import declare_empty_array
-from afv_ride.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
-from afv_ride.bags import BagError, BagWriter
+from afv_ride import recording_scope
+from afv_ride.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION, fresh_bag_path
+from afv_ride.bags import BagError, BagExistsError, BagWriter
 
-IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
 #: BagWriter.small_chunks false: the installed rosbags lacks what the bag's kill safety uses.
 KILL_SAFETY_LOST = ('kill safety lost: this rosbags version does not expose its MCAP chunks, '
                     'so after a SIGKILL everything since rosbags last wrote a chunk is lost '
@@ -70,8 +74,18 @@ KILL_SAFETY_LOST = ('kill safety lost: this rosbags version does not expose its 
 SUBSCRIPTION_DEPTH = 5000     # as qos.SIMULATION_CHAIN: absorbs bursts of fast replays
 
 
-def default_bag_path() -> str:
-    return os.path.join('bags', 'runs', 'ride_' + datetime.now(UTC).strftime('%Y%m%dT%H%M%SZ'))
+def own_statuses_only(data: bytes, namespace: str) -> bytes | None:
+    """A serialized DiagnosticArray with only the statuses of ``namespace``'s nodes (the
+    bytes as received when they all are; None when none is).
+    """
+    array = deserialize_message(data, DiagnosticArray)
+    keep = recording_scope.own_statuses([s.hardware_id for s in array.status], namespace)
+    if all(keep):
+        return data if keep else None
+    if not any(keep):
+        return None
+    array.status = [s for s, k in zip(array.status, keep, strict=True) if k]
+    return serialize_message(array)
 
 
 def message_class(type_name: str) -> type:
@@ -119,13 +133,15 @@ class RecorderNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__(names.NODE_RECORDER, **kwargs)
         self.add_on_set_parameters_callback(self._validate)
-        self.declare_parameter('bag_path', default_bag_path(), ParameterDescriptor(
-            description='Output bag directory (must not exist; never overwritten)',
+        self.declare_parameter('bag_path', '', ParameterDescriptor(
+            description="Output bag directory (must not exist; never overwritten); '': a "
+                        'fresh bags/runs/ride_<UTC time>[_<namespace>]',
             read_only=True))
         declare_empty_array(self, 'topics', ParameterDescriptor(
             type=ParameterType.PARAMETER_STRING_ARRAY,
-            description='Topics to record; empty = every topic discovered. New names are '
-                        'picked up at the next discovery.'))
+            description="Topics to record; empty = the graph of the node's namespace "
+                        '(in /: every topic discovered). New names are picked up at the '
+                        'next discovery.'))
         self.declare_parameter('discovery_period_s', 0.5, ParameterDescriptor(
             description='Period of graph discovery and of flushing the open bag chunk [s]',
             read_only=True,
@@ -140,15 +156,15 @@ class RecorderNode(Node):
             read_only=True))
         self._wanted = self._topic_list(self.get_parameter('topics').value)
         self.add_post_set_parameters_callback(self._apply)
-        path = self.get_parameter('bag_path').value
-        metadata = self.get_parameter('run_metadata').value
-        self._writer: BagWriter | None = BagWriter(
-            path, custom_data={'run_metadata': metadata, 'recorder': 'afv_ride'},
-            compression=self.get_parameter('chunk_compression').value)
+        self._writer: BagWriter | None = self._open_bag()
         self.bag_path = self._writer.path
         self._clock_handle = self.get_clock().handle
         self._recording: dict[str, object] = {}
         self._failed: set[str] = set()
+        #: Default ``topics`` only: topics recorded as a whole although outside the
+        #: namespace (their publishers are the namespace's nodes), and /diagnostics.
+        self._outside: set[str] = set()
+        self._status_filtered: set[str] = set()
         self._counts: dict[str, int] = {}
         #: Called with (topic, bytes) after each message is written: the composed graph's live
         #: view takes what the recorder receives instead of subscribing a second time.
@@ -162,7 +178,8 @@ class RecorderNode(Node):
             # stands still until /clock flows, which may wait for this very recorder.
             self._discovery_timer = self.create_timer(
                 period, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
-            what = ', '.join(self._wanted) if self._wanted else 'all topics'
+            what = (', '.join(self._wanted) if self._wanted else 'all topics'
+                    if self.get_namespace() == '/' else f'the graph of {self.get_namespace()}')
             self.get_logger().info(f'recording into {self.bag_path} ({what})')
             if not self._writer.small_chunks:   # said once here, and in every status
                 self.get_logger().warning(f'{self.bag_path}: {KILL_SAFETY_LOST}')
@@ -202,14 +219,25 @@ class RecorderNode(Node):
                 return SetParametersResult(successful=False, reason=(
                     f'chunk_compression: {p.value!r} is unknown; expected '
                     f'{" or ".join(CHUNK_COMPRESSIONS)}'))
-            elif p.name == 'bag_path' and not str(p.value).strip():
-                return SetParametersResult(successful=False, reason='bag_path is empty')
         return SetParametersResult(successful=True)
 
     def _apply(self, params: list[Parameter]) -> None:
         for p in params:
             if p.name == 'topics':
                 self._wanted = self._topic_list(p.value)
+
+    def _open_bag(self) -> BagWriter:
+        """The bag writer on ``bag_path`` ('' or blank: a fresh path)."""
+        path = self.get_parameter('bag_path').value.strip() or fresh_bag_path(
+            self.get_namespace())
+        metadata = self.get_parameter('run_metadata').value
+        try:
+            return BagWriter(path, custom_data={'run_metadata': metadata, 'recorder': 'afv_ride'},
+                             compression=self.get_parameter('chunk_compression').value)
+        except BagExistsError as exc:
+            # e.g. a `ros2 param dump` of the recorder that wrote it, loaded again
+            raise BagExistsError(f"bag_path: {exc}; give another bag_path, or bag_path '' "
+                                 'for a fresh one under bags/runs') from None
 
     # --- discovery and recording -----------------------------------------
     def discover(self) -> None:
@@ -223,12 +251,43 @@ class RecorderNode(Node):
                 continue
             if self._wanted and topic not in self._wanted:
                 continue
-            if not self._wanted and topic in IGNORED_TOPICS:
-                continue
+            if not self._wanted:
+                scope = recording_scope.default_scope(
+                    topic, self.get_namespace(),
+                    lambda t=topic: self._publisher_names(t))
+                if scope is None:
+                    continue
+                self._mark_scope(topic, scope)
             publishers = self.get_publishers_info_by_topic(topic)
             if not publishers:
                 continue        # only subscribers so far: no offered QoS to match yet
             self._subscribe(topic, types, publishers)
+
+    def _publisher_names(self, topic: str) -> list[tuple[str, str]]:
+        return [(p.node_namespace, p.node_name)
+                for p in self.get_publishers_info_by_topic(topic)]
+
+    def _mark_scope(self, topic: str, scope: str) -> None:
+        """Remember how a topic of the default selection is recorded (recording_scope)."""
+        if scope == recording_scope.OWN_STATUSES:
+            self._status_filtered.add(topic)
+        elif not recording_scope.in_namespace(topic, self.get_namespace()):
+            self._outside.add(topic)
+
+    def _drop_shared_topics(self) -> None:
+        """Stop recording a topic outside the namespace once a node of another namespace
+        publishes it too (another vehicle's /clock): its messages cannot be told apart.
+        """
+        for topic in sorted(self._outside & set(self._recording)):
+            foreign = recording_scope.foreign_publishers(self._publisher_names(topic),
+                                                         self.get_namespace())
+            if foreign:
+                self.destroy_subscription(self._recording.pop(topic))
+                self._failed.add(topic)
+                self.get_logger().warning(
+                    f'no longer recording {topic}: {", ".join(foreign)} (outside '
+                    f'{self.get_namespace()}) publishes it too (remap it into the namespace, '
+                    f'e.g. -r {topic}:={self.get_namespace()}{topic}, or name it in topics)')
 
     def matched_publishers(self, topic: str) -> int:
         """Publishers matched by the subscription to ``topic`` (a resolved name; 0 while it
@@ -242,6 +301,7 @@ class RecorderNode(Node):
             return
         self._writer.flush()
         self._publish_status()
+        self._drop_shared_topics()
         self.discover()
 
     def _subscribe(self, topic: str, types: list[str], publishers) -> None:
@@ -270,6 +330,10 @@ class RecorderNode(Node):
     def _on_message(self, topic: str, data: bytes) -> None:
         if self._writer is None:
             return
+        if topic in self._status_filtered:
+            data = own_statuses_only(data, self.get_namespace())
+            if data is None:
+                return          # only other namespaces' statuses
         try:
             # The clock handle's get_now() is the node clock (sim time with use_sim_time)
             # without building an rclpy Time per message.
@@ -290,7 +354,7 @@ class RecorderNode(Node):
             level, values['kill_safety'] = DiagnosticStatus.WARN, KILL_SAFETY_LOST
         self._status_pub.publish(diagnostic_array(
             self._clock_handle.get_now().nanoseconds, [diagnostic_status(
-                f'{self.get_name()}: bag', self.get_name(), level,
+                f'{self.get_name()}: bag', self.get_fully_qualified_name(), level,
                 f'{message} in {self.bag_path}', values)]))
 
     # --- results and shutdown ---------------------------------------------

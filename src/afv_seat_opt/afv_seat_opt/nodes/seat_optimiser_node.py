@@ -371,8 +371,9 @@ class SeatOptimiserNode(Node):
                       **progress.as_dict()}
             message = (f'{state}: {progress.stage}, {progress.evaluations} evaluations, '
                        f'{progress.elapsed_s:.1f} s')
-            status = diagnostic_status(f'{NODE_NAME}: run {run_id}', NODE_NAME,
-                                       _LEVELS[state], message, values)
+            status = diagnostic_status(f'{NODE_NAME}: run {run_id}',
+                                       self.get_fully_qualified_name(), _LEVELS[state],
+                                       message, values)
             try:
                 self._progress.publish(diagnostic_array(self.get_clock().now().nanoseconds,
                                                         [status]))

@@ -323,9 +323,12 @@ class TerrainNode(Node):
             self._clock_publisher.publish(ClockMsg(clock=ns_to_stamp(stamp_ns)))
 
     def _status(self, stamp_ns: int, message: str, values: dict) -> DiagnosticArray:
-        """A DiagnosticArray with one OK status of this node (name = hardware_id = node name)."""
+        """A DiagnosticArray with one OK status of this node (name: the node name;
+        hardware_id: its fully qualified name, as every node of the graph says).
+        """
         return diagnostic_array(stamp_ns, [diagnostic_status(
-            self.get_name(), self.get_name(), DiagnosticStatus.OK, message, values)],
+            self.get_name(), self.get_fully_qualified_name(), DiagnosticStatus.OK, message,
+            values)],
             frame_id=names.FRAME_CHASSIS)
 
     def _finish(self) -> None:
