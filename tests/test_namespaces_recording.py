@@ -21,13 +21,12 @@ from pathlib import Path
 import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
 
 from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_values
 from afv_interfaces.qos import STATUS
 from afv_interfaces.testing import LoggedProcess, executor_with, ros_context, spin_until
+from afv_ride.bags.testing import decoded_messages
 
 VENV_BIN = Path(sys.executable).parent
 SRC = Path(__file__).resolve().parents[1] / 'src'
@@ -43,15 +42,6 @@ RUNS = {'/vehicle_1': {'mode': 'fast', 'duration_s': 3.0, 'speed_kmh': 30.0,
 def _samples(ns: str) -> int:
     return round(RUNS[ns]['duration_s'] * RUNS[ns]['sample_rate_hz'])
 
-
-def _decoded(bag: Path) -> dict[str, list]:
-    (path,) = bag.glob('*.mcap')
-    found: dict[str, list] = {}
-    with path.open('rb') as f:
-        for _, channel, _, msg in make_reader(
-                f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
-            found.setdefault(channel.topic, []).append(msg)
-    return found
 
 
 def _terrain_file(tmp_path: Path, ns: str) -> Path:
@@ -108,7 +98,7 @@ def test_two_namespaced_graphs_of_processes_each_record_only_their_own(tmp_path)
         for recorder in recorders.values():
             assert recorder.wait(timeout=60) == 0, recorder.text
     for ns in RUNS:
-        _check_own_bag(ns, _decoded(bags[ns]))
+        _check_own_bag(ns, decoded_messages(bags[ns]))
 
 
 def _check_own_bag(ns: str, recorded: dict[str, list]) -> None:

@@ -7,8 +7,6 @@ topic in another namespace is not recorded; a global name stays global. With the
 """
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
@@ -20,6 +18,7 @@ from afv_interfaces.qos import SIMULATION_CHAIN, STATUS, qos_for
 from afv_interfaces.testing import executor_with, ros_context, spin_until
 from afv_ride.bags import bag_info
 from afv_ride.bags.messages import imu_bytes
+from afv_ride.bags.testing import decoded_messages
 from afv_ride.nodes.recorder_node import RecorderNode
 
 N = 20
@@ -52,16 +51,6 @@ def test_relative_topics_are_recorded_in_the_recorders_namespace(tmp_path):
 def _statuses(*hardware_ids: str, name: str = 'status') -> DiagnosticArray:
     return DiagnosticArray(status=[DiagnosticStatus(name=name, hardware_id=h)
                                    for h in hardware_ids])
-
-
-def _decoded(bag) -> dict[str, list]:
-    (path,) = bag.glob('*.mcap')
-    found: dict[str, list] = {}
-    with path.open('rb') as f:
-        for _, channel, _, msg in make_reader(
-                f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
-            found.setdefault(channel.topic, []).append(msg)
-    return found
 
 
 def test_default_topics_record_the_namespaces_graph_only(tmp_path):
@@ -118,7 +107,7 @@ def test_default_topics_record_the_namespaces_graph_only(tmp_path):
             assert recorder.recorded_topics == sorted([ours, names.CLOCK, names.DIAGNOSTICS])
             recorder.close()
             explicit.close()
-    recorded = _decoded(bag)
+    recorded = decoded_messages(bag)
     assert sorted(recorded) == sorted([ours, names.CLOCK, names.DIAGNOSTICS])
     assert [m.clock.sec for m in recorded[names.CLOCK]] == list(range(N))
     kept = [(a.status[0].name, [s.hardware_id for s in a.status])
@@ -151,4 +140,4 @@ def test_a_global_topic_stops_being_recorded_when_another_namespace_publishes_it
             theirs.publish(Clock(clock=Time(sec=1000)))
             clock.publish(Clock(clock=Time(sec=N)))
             recorder.close()
-    assert [m.clock.sec for m in _decoded(bag)[names.CLOCK]] == list(range(N))
+    assert [m.clock.sec for m in decoded_messages(bag)[names.CLOCK]] == list(range(N))

@@ -70,3 +70,13 @@ def test_one_default_bag_name_for_ride_and_the_recorder(tmp_path, monkeypatch):
         f'{DEFAULT_BAG_DIR}/ride_20261224T020304Z_fleet_vehicle_1')
     (tmp_path / DEFAULT_BAG_DIR / 'ride_20261224T020304Z').mkdir(parents=True)
     assert fresh_bag_path('/', now) == f'{DEFAULT_BAG_DIR}/ride_20261224T020304Z_2'
+
+
+def test_ride_names_its_default_bag_as_the_recorder_does(tmp_path, monkeypatch):
+    from argparse import Namespace
+
+    from afv_ride.cli import ride
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(ride, 'fresh_bag_path', lambda ns: f'fresh{ns}')
+    assert str(ride._bag_path(Namespace(no_record=False, record=None), '/v1')) == 'fresh/v1'
+    assert str(ride._bag_path(Namespace(no_record=False, record='mine'), '/v1')) == 'mine'

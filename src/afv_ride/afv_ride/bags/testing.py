@@ -456,3 +456,13 @@ def messages_in_whole_chunks(data: bytes) -> int:
             assert name == '', f'chunk compression {name!r} is not counted here'
         count += sum(1 for op, _ in mcap_records(MCAP_MAGIC + records) if op == MCAP_MESSAGE)
     return count
+
+
+def decoded_messages(bag: str | Path) -> dict[str, list]:
+    """Every message of a bag, decoded (rosbags' Jazzy types), per topic in the bag's order."""
+    from afv_ride.bags.reader import read_messages
+    store = jazzy_typestore()
+    found: dict[str, list] = {}
+    for topic, msgtype, _, raw in read_messages(bag):
+        found.setdefault(topic, []).append(store.deserialize_cdr(raw, msgtype))
+    return found
