@@ -1,4 +1,4 @@
-"""Every ``ros2 param set`` the README and docs show works on a Jazzy install.
+"""Every ``ros2 param set`` and ``--ros-args -p`` the README and docs show works on Jazzy.
 
 ``ros2 param set NODE NAME VALUE`` turns VALUE into a parameter value with
 ``rclpy.parameter.get_parameter_value`` (ros2/ros2cli, ros2param/ros2param/verb/set.py
@@ -10,7 +10,9 @@ request fails in serialization (``TypeError: bad argument type for built-in oper
 ros2cli ends with a traceback. Here each documented command is split as the shell splits
 it, its value goes through that same function and is serialized as the SetParameters
 request serializes it, and the node it names (built in-process) must accept the parameter
-so typed, the commands of one node applied in the order the docs give them.
+so typed, the commands of one node applied in the order the docs give them. Each
+documented ``-p NAME:=VALUE`` goes through rcl itself (``rclpy.init`` with those
+arguments) and every node of the graph that declares NAME must start with it.
 """
 from __future__ import annotations
 
@@ -106,3 +108,70 @@ def test_every_documented_param_set_is_accepted_by_its_node(tmp_path):
             finally:
                 getattr(node, 'close', lambda: None)()
                 node.destroy_node()
+
+
+# --ros-args -p NAME:=VALUE: rcl reads VALUE as YAML itself (rcl_yaml_param_parser; a
+# mapping, e.g. an unquoted JSON object, is refused: "Unknown YAML event"). In an inline
+# code span with -p, or a command line of a code block.
+RULE_SPANS = re.compile(r'`([^`]*-p [^`]*)`|^\s*((?:\.venv/bin/|ros2 )\S+ .*--ros-args .*)$',
+                        re.MULTILINE)
+
+
+def _documented_overrides() -> list[tuple[str, str]]:
+    """(file, NAME:=VALUE as the shell passes it) of every documented ``-p``."""
+    found = []
+    for path in DOCS:
+        for match in RULE_SPANS.finditer(path.read_text()):
+            argv = shlex.split(match.group(1) or match.group(2))
+            found += [(path.name, rule) for flag, rule in zip(argv, argv[1:], strict=False)
+                      if flag == '-p' and ':=' in rule]
+    return found
+
+
+def _executables(tmp_path) -> dict:
+    """Node classes of the graph's executables, built as ``--ros-args`` would build them."""
+    from types import SimpleNamespace
+
+    from afv_ride.nodes.live_view_node import LiveViewNode
+    classes = _node_classes()
+    # the live view without a server of its own (none is bound in this test)
+    server = SimpleNamespace(host='127.0.0.1', url='ws://127.0.0.1:0')
+    return {**{name.strip('/'): cls for name, cls in classes.items()},
+            names.NODE_LIVE_VIEW: lambda **kw: LiveViewNode(server=server, **kw)}
+
+
+def test_every_documented_ros_args_parameter_is_taken_by_the_nodes_that_declare_it(
+        tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)          # a recorder writes its bag under bags/runs here
+    import rclpy
+    from rclpy.context import Context
+
+    from afv_interfaces.testing import domain_id
+    overrides = _documented_overrides()
+    assert any(rule.startswith('run_metadata:=') for _, rule in overrides), overrides
+    factories = _executables(tmp_path)
+    declared = {}
+    with ros_context() as ctx:
+        for key, factory in factories.items():
+            node = factory(context=ctx)
+            declared[key] = set(node._parameters)
+            getattr(node, 'close', lambda: None)()
+            node.destroy_node()
+    for where, rule in overrides:
+        name = rule.partition(':=')[0]
+        takers = [key for key, params in declared.items() if name in params]
+        assert takers, f'{where}: -p {rule}: no node of the graph declares {name!r}'
+        for key in takers:
+            ctx = Context()
+            try:       # exactly what `<executable> --ros-args -p RULE` does, in-process
+                rclpy.init(args=['--ros-args', '-p', rule], context=ctx, domain_id=domain_id())
+            except Exception as exc:          # rclpy's RCLError: the rule does not parse
+                pytest.fail(f'{where}: -p {rule}: rcl refuses it: {exc}')
+            try:
+                node = factories[key](context=ctx)
+                getattr(node, 'close', lambda: None)()
+                node.destroy_node()
+            except Exception as exc:
+                pytest.fail(f'{where}: -p {rule}: {key} refuses it: {exc}')
+            finally:
+                ctx.try_shutdown()
