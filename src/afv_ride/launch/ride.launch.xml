@@ -18,7 +18,7 @@
   (topics /vehicle_2/terrain/wheel_inputs, ...; /clock and /diagnostics stay global).
 -->
 <launch>
-  <arg name="bag_path" default="bags/runs/launched" description="bag directory to write (must not exist)"/>
+  <arg name="bag_path" default="" description="bag directory to write (must not exist); empty: a fresh bags/runs/ride_&lt;UTC time&gt;[_&lt;namespace&gt;]"/>
   <arg name="mode" default="realtime" description="terrain pacing: realtime or fast (owns /clock)"/>
 
   <node pkg="afv_ride" exec="recorder_node" name="recorder" output="screen">
