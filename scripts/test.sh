@@ -18,6 +18,9 @@ phase_done setup
 # Lint first (ruff.toml: pycodestyle, pyflakes, import order, pep257, in the spirit of
 # ament_flake8/ament_pep257): zero findings or the run stops here.
 .venv/bin/ruff check --no-cache .
+# The architecture as import contracts (.importlinter: packages depend one way, the core
+# needs no ROS 2, no import cycles inside a package).
+.venv/bin/lint-imports --no-cache
 phase_done lint
 # DDS stays on the loopback: the project's Fast DDS profile unless the caller set one
 # (afv_interfaces.executables.localhost_only, which every test and executable applies too);

@@ -23,6 +23,7 @@ types read this way.
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,11 +56,7 @@ class FieldLayout:
     align: int = 1
 
 
-class _Variable(Exception):
-    """A member of variable length that is not a single string."""
-
-
-def members(store: Typestore, msgtype: str, prefix: str = ''):
+def members(store: Typestore, msgtype: str, prefix: str = '') -> Iterator[tuple[str, object]]:
     """``(path, kind)`` of every member in CDR order; kind a numpy dtype, 'string', or
     'variable' (a sequence: nothing after it has a fixed place).
     """
@@ -68,7 +65,7 @@ def members(store: Typestore, msgtype: str, prefix: str = ''):
         yield from _member(store, path, node, arg)
 
 
-def _member(store: Typestore, path: str, node: int, arg):
+def _member(store: Typestore, path: str, node: int, arg: object) -> Iterator[tuple[str, object]]:
     if node == Nodetype.BASE:
         kind = arg[0]
         yield path, PRIMITIVES.get(kind, 'string' if kind in ('string', 'wstring') else

@@ -22,8 +22,10 @@ from rosbags.interfaces import (
 )
 from ruamel.yaml import YAML, YAMLError
 
+from afv_data.bags.errors import BagError
 
-class QosParseError(ValueError):
+
+class QosParseError(BagError):
     """The text is not a list of rosbag2 QoS profiles."""
 
 

@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
+from rosbags.typesys.store import Typestore
 from ruamel.yaml import YAML, YAMLError
 
 from afv_data.bags.cdr_fields import field_layout, gather
@@ -335,7 +336,7 @@ class BagReader:
         return self._reader.deserialize(raw, msgtype)
 
     @property
-    def typestore(self):
+    def typestore(self) -> Typestore:
         """The type store rosbags built from the bag's own message definitions."""
         return self._reader.typestore
 

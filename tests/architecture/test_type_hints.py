@@ -30,7 +30,7 @@ import pytest
 
 #: Every package of the project (a folder of src/ with a package.xml).
 PACKAGES = tuple(sorted(manifest.parent.name for manifest in
-                        (Path(__file__).resolve().parents[1] / 'src').glob('*/package.xml')))
+                        (Path(__file__).resolve().parents[2] / 'src').glob('*/package.xml')))
 
 
 def _is_public_module(name: str) -> bool:

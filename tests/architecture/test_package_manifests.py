@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / 'src'
 #: Every package of the project (a folder of src/ with a package.xml).
 PACKAGES = sorted(manifest.parent.name for manifest in SRC.glob('*/package.xml'))

@@ -12,7 +12,7 @@ from afv_interfaces.errors import AfvRideError, InputError, check_positive
 
 #: Every package of the project (a folder of src/ with a package.xml).
 PACKAGES = tuple(sorted(manifest.parent.name for manifest in
-                        Path(__file__).resolve().parents[2].glob('*/package.xml')))
+                        (Path(__file__).resolve().parents[2] / 'src').glob('*/package.xml')))
 #: Not errors of the project: a stop by signal is an interrupt (Ctrl-C semantics), and a
 #: warning is a warning.
 NOT_ERRORS = {'afv_data.daq.errors.ImportInterrupted', 'afv_data.daq.errors.DaqWarning'}
