@@ -28,8 +28,34 @@ SUBCOMMAND_MODULES = (
 )
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """A parser whose errors are one line, ``afv-ride CMD: error: ...; see afv-ride CMD
+    --help``, exit 2 (argparse would print the whole usage block first). The subcommands'
+    parsers are of this class too (``add_subparsers`` makes them of the parent's class).
+    """
+
+    #: The innermost parser of the command line being parsed (it names the command).
+    innermost: OneLineParser | None = None
+
+    def parse_known_args(self, args=None, namespace=None):
+        OneLineParser.innermost = self      # a subcommand's parser starts after its parent's
+        return super().parse_known_args(args, namespace)
+
+    def error(self, message: str):
+        self.exit(2, f'{self.prog}: error: {message}; see {self.prog} --help\n')
+
+
+def parse_command_line(parser: argparse.ArgumentParser,
+                       argv: list[str] | None) -> argparse.Namespace:
+    """``parser.parse_args``, an unknown option named by the command it was given to."""
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        (OneLineParser.innermost or parser).error(f'unrecognized arguments: {" ".join(extra)}')
+    return args
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog='afv-ride',
         description='AFV Ride: ride dynamics of an armoured fighting vehicle and its crew '
                     '(14-dof vehicle-occupant model, ROS 2 graph, DAQ replay, seat optimisation).',
@@ -52,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
 def _run(argv: list[str] | None) -> int:
     from afv_interfaces.errors import AfvRideError
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parse_command_line(parser, argv)
     try:
         return int(args.func(args) or 0)
     # AfvRideError: the project's own (CliError, GraphError, every InputError); ValueError
