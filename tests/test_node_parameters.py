@@ -1,11 +1,12 @@
-"""Every declared parameter of every node has a value that `ros2 param get/dump` can show.
+"""Every declared parameter of every node is one that `ros2 param get/dump` can show.
 
 `ros2 param dump NODE` asks ``NODE/list_parameters`` for the names, then
 ``NODE/get_parameters`` for all of them at once; `ros2 param get NODE NAME` asks
 ``get_parameters`` for one. A parameter declared with a type but no value makes rclpy
 answer the whole request with nothing (`ros__parameters: {}`, "Parameter not set"), so
-here a client calls both services of each node the same way and needs one value, of
-the declared type, per name.
+here a client calls both services of each node the same way and needs one value per name:
+of the declared type, or, for an optional setting (``float | None``: the preset's seat,
+the default duration), no value (NOT_SET) of a dynamically typed parameter.
 """
 from __future__ import annotations
 
@@ -25,6 +26,23 @@ from afv_seat_opt.nodes.seat_optimiser_node import SeatOptimiserNode
 from afv_terrain.nodes.terrain_node import TerrainNode
 
 pytestmark = pytest.mark.ros
+
+
+def _optional(cls, prefix: str = '') -> list[str]:
+    from afv_interfaces.specs import fields
+    return [prefix + f.name for f in fields(cls) if f.optional]
+
+
+def _optional_parameters() -> dict[str, list[str]]:
+    """The parameters of each node declared without a value: its optional settings."""
+    from afv_dynamics.settings import ModelSettings
+    from afv_seat_opt.settings import REQUEST_TYPES, parameter_prefix
+    return {'dynamics': _optional(ModelSettings),
+            'seat_optimiser': [n for cls in REQUEST_TYPES.values()
+                               for n in _optional(cls, parameter_prefix(cls))]}
+
+
+OPTIONAL = _optional_parameters()
 
 
 def _call(ex, client, request, timeout=20.0):
@@ -66,12 +84,16 @@ def test_every_declared_parameter_has_a_value_through_the_services(tmp_path):
                 values = _call(ex, client.create_client(
                     GetParameters, f'{name}/get_parameters'),
                     GetParameters.Request(names=names)).values
-                unset = [n for n, v in zip(names, values, strict=False)
-                         if v.type == ParameterType.PARAMETER_NOT_SET]
-                assert len(values) == len(names) and not unset, (name, len(values), unset)
+                assert len(values) == len(names), (name, len(values), len(names))
                 described = _call(ex, client.create_client(
                     DescribeParameters, f'{name}/describe_parameters'),
                     DescribeParameters.Request(names=names)).descriptors
+                # unset: only the optional settings, declared dynamically typed
+                unset = [n for n, v, d in zip(names, values, described, strict=True)
+                         if v.type == ParameterType.PARAMETER_NOT_SET]
+                assert set(unset) == set(OPTIONAL.get(node.get_name(), ())), (name, unset)
+                assert all(d.dynamic_typing for n, d in zip(names, described, strict=True)
+                           if n in unset), name
                 # each value has the type its descriptor declares (statically typed)
                 wrong = [(n, v.type, d.type)
                          for n, v, d in zip(names, values, described, strict=True)

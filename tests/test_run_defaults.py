@@ -8,7 +8,6 @@ or dynamics node declares and the settings it runs with, and the overrides the c
 graph hands the nodes. Each is the very object the spec holds (``is``), so a second copy
 of a default anywhere on the way fails here.
 """
-import math
 
 import pytest
 
@@ -23,9 +22,8 @@ RUN_FIELDS = [(cls, f) for cls in (TerrainSettings, ModelSettings) for f in fiel
 
 
 def _same(value, default) -> bool:
-    """``value`` is ``default`` itself (None travels as NaN in a ROS parameter)."""
-    return value is default or (default is None and isinstance(value, float)
-                                and math.isnan(value))
+    """``value`` is ``default`` itself (None: a ROS parameter declared without a value)."""
+    return value is default
 
 
 def test_the_run_defaults_are_the_papers_case():
@@ -83,7 +81,9 @@ def test_node_defaults_are_the_spec_objects():
     overrides = {p.name: p.value for p in _terrain_overrides(RunSpec(), 'fast')
                  + _dynamics_overrides(RunSpec(), sim_time=True)}
     for _, f in RUN_FIELDS:
-        assert _same(overrides[f.name], f.default), f.name
+        # None is no override: the parameter stays unset
+        assert _same(overrides.get(f.name), f.default), f.name
+        assert (f.name in overrides) is (f.default is not None), f.name
 
 
 def test_the_optimiser_shares_the_run_defaults():

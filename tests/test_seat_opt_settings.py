@@ -50,8 +50,8 @@ def test_cli_node_and_core_defaults_are_the_same_objects():
                     assert getattr(core, f.name) is f.default, where
                     assert getattr(in_force, f.name) is f.default, where
                     declared = node.get_parameter(prefix + f.name).value
-                    # None has no ROS parameter value: it is declared as NaN
-                    assert declared is f.default or (f.default is None and math.isnan(declared))
+                    # None: declared without a value
+                    assert declared is f.default
         finally:
             node.destroy_node()
 

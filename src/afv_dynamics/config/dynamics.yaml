@@ -3,9 +3,10 @@
   ros__parameters:
     preset: plausible           # paper | plausible | path to a YAML parameter file
     input_mode: full            # full (road displacement + velocity) | paper (printed B)
-    seat_x_m: .nan              # seat position Xp ahead of the c.g. (m); NaN = preset value
-    seat_stiffness_n_per_m: .nan      # seat suspension Kp (N/m); NaN = preset value
-    seat_damping_n_s_per_m: .nan      # seat suspension Cp (N s/m); NaN = preset value
+    # Seat overrides: left out (not set), the preset's value; NaN is refused.
+    # seat_x_m: 0.9                  # seat position Xp ahead of the c.g. (m)
+    # seat_stiffness_n_per_m: 20000.0  # seat suspension Kp (N/m)
+    # seat_damping_n_s_per_m: 1000.0   # seat suspension Cp (N s/m)
     gap_factor: 1.5             # steps longer than this many nominal periods are gaps
     state_divisor: 10           # state and body accelerations every N samples
     comfort_period_s: 1.0       # comfort and diagnostics period (s of input time)

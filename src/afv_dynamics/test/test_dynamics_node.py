@@ -1,5 +1,4 @@
 """dynamics_node in-process: outputs equal the batch model; bad input is reported, not used."""
-import math
 
 import numpy as np
 import pytest
@@ -156,9 +155,9 @@ def test_optimiser_result_is_picked_up_when_asked(graph):
         assert spin_until(ex, lambda: any(log_text in m for m in logs[seen:]), 10.0), logs
 
     deliver(json.dumps({'status': 'error', 'seat_stiffness': 1.0}), "status 'error'")
-    # an error carries no seat: still the preset's (NaN, none set)
-    assert math.isnan(before)
-    assert math.isnan(dyn.get_parameter('seat_stiffness_n_per_m').value)
+    # an error carries no seat: still the preset's (not set)
+    assert before is None
+    assert dyn.get_parameter('seat_stiffness_n_per_m').value is None
     pub.publish(String(data=json.dumps({'status': 'done', 'seat_stiffness': 42000.0,
                                         'seat_damping': 900.0})))
     assert spin_until(
@@ -192,23 +191,25 @@ def test_same_inputs_give_bit_identical_outputs_whatever_the_timing(graph):
 
 
 def test_config_file_holds_the_declared_defaults():
-    import math
     from pathlib import Path
 
     import yaml
+
+    from afv_dynamics.settings import ModelSettings
+    from afv_interfaces.specs import fields
     path = Path(__file__).resolve().parents[1] / 'config' / 'dynamics.yaml'
     values = yaml.safe_load(path.read_text())['/**']['ros__parameters']
+    optional = [f.name for f in fields(ModelSettings) if f.optional]
+    assert optional and not set(optional) & set(values)     # left out: the preset's value
     with ros_context() as ctx:
         node = DynamicsNode(context=ctx)
         try:
-            declared = {name: node.get_parameter(name).value for name in values}
+            declared = {name: node.get_parameter(name).value for name in [*values, *optional]}
         finally:
             node.destroy_node()
     for name, value in values.items():
-        if isinstance(value, float) and math.isnan(value):
-            assert math.isnan(declared[name]), name
-        else:
-            assert declared[name] == value, name
+        assert declared[name] == value, name
+    assert all(declared[name] is None for name in optional)      # declared without a value
 
 
 def _expected_seat(preset_params, stamps, disp, vel):

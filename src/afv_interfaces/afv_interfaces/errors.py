@@ -7,7 +7,8 @@ one line naming the input and exit status 2. Per area (callers catch these):
 
 * ``afv_dynamics``: ``ParameterFileError`` (model YAML), ``ComfortError`` (signals and
   weightings), ``BatchInputError``, ``WheelInputError``, ``StampError``;
-* ``afv_interfaces``: ``SpecError`` (a setting outside its spec);
+* ``afv_interfaces``: ``SpecError`` (a setting outside its spec), ``StartParameterError``
+  (start parameters a node does not take, under ``strict_parameters``);
 * ``afv_terrain``: ``ProfileError`` (road profiles and files), ``SamplingError``,
   ``SettingError`` (a run's settings);
 * ``afv_seat_opt``: ``SeatOptError``;

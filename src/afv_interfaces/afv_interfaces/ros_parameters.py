@@ -7,6 +7,15 @@ the whole settings, so cross-field checks hold too); :func:`current` reads them 
 :func:`to_parameters` turns settings values into typed parameters (for a pre-set callback).
 Every function takes a ``prefix`` (``'comfort.'``): the settings then live under
 ``comfort.travel_limit_m`` and so on, as nested keys of a parameter file.
+
+An optional setting (``float | None``: None is "not given", e.g. the preset's value) is a
+parameter declared without a value (NOT_SET; ``ros2 param get`` says "Parameter not set").
+It is dynamically typed in rclpy's terms, because rclpy answers a GetParameters request
+that names a statically typed unset parameter with no values at all (``ros2 param dump``
+would show nothing); its type is checked here instead (a number; NaN is refused). YAML's
+``null``, which rcl reads as the text 'null' (a dump of an unset parameter writes it), is
+"not given" too. Once given it cannot be unset again in a running node: rclpy would delete
+a parameter set to no value, so that is refused.
 """
 from __future__ import annotations
 
@@ -26,6 +35,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from afv_interfaces.specs import Field, Settings, SpecError, fields, help_text
+from afv_interfaces.start_parameters import ANY, TYPE_NAMES
 
 S = TypeVar('S', bound=Settings)
 
@@ -45,11 +55,21 @@ _PARAMETER_TYPES = {ParameterType.PARAMETER_DOUBLE: Parameter.Type.DOUBLE,
                     ParameterType.PARAMETER_STRING_ARRAY: Parameter.Type.STRING_ARRAY}
 
 
+#: YAML's null as rcl reads it in a parameter file or a ``-p`` value: a text.
+YAML_NULLS = frozenset({'null', 'Null', 'NULL', '~'})
+
+
 def descriptor(f: Field, prefix: str = '') -> ParameterDescriptor:
     """The descriptor ``ros2 param describe`` shows for setting ``f``."""
     d = ParameterDescriptor(name=prefix + f.name, type=_TYPES[(f.kind, f.sequence)],
                             description=help_text(f), read_only=f.spec.read_only)
     s = f.spec
+    if f.optional:
+        # declared without a value: rclpy would answer GetParameters with nothing for a
+        # statically typed unset parameter; the type is checked with the settings
+        d.type = ParameterType.PARAMETER_NOT_SET
+        d.dynamic_typing = True
+        d.additional_constraints = f'{f.expectation()} (not set: none)'
     if s.choices is not None:
         d.additional_constraints = 'one of: ' + ', '.join(str(c) for c in s.choices)
     if f.kind in (int, float) and not f.sequence and not f.optional:
@@ -70,30 +90,32 @@ def descriptor(f: Field, prefix: str = '') -> ParameterDescriptor:
     return d
 
 
-def to_parameter_value(f: Field, value: Any) -> Any:
-    """A settings value as the ROS parameter holds it.
-
-    None travels as NaN; a tuple stays the same object (rclpy takes it as an array), so that
-    a declared default is the spec's own object.
-    """
-    if f.optional and value is None:
-        return math.nan
-    return value
-
-
 def to_parameters(cls: type[Settings], values: Mapping[str, Any],
                   prefix: str = '') -> list[Parameter]:
     """Typed parameters for the settings ``values`` (names without ``prefix``).
 
     Each has the type of its declaration (an empty list too); the values are not checked.
+    An optional setting's None is left out: its parameter then stays unset (a parameter set
+    to no value would be deleted by rclpy).
     """
     names = {f.name: f for f in fields(cls)}
     out = []
     for name, value in values.items():
         f = names[name]
+        if f.optional and value is None:
+            continue
         out.append(Parameter(prefix + name, _PARAMETER_TYPES[_TYPES[(f.kind, f.sequence)]],
-                             to_parameter_value(f, value)))
+                             value))
     return out
+
+
+def declared_types(node: Node) -> dict[str, str]:
+    """Every parameter ``node`` declares, with its type as the parameter table spells it
+    (:data:`afv_interfaces.start_parameters.TYPE_NAMES`; 'any': dynamically typed).
+    """
+    names = sorted(node.list_parameters([], 0).names)      # depth 0: every name
+    return {name: ANY if d.dynamic_typing else TYPE_NAMES.get(d.type, str(d.type))
+            for name, d in zip(names, node.describe_parameters(names), strict=True)}
 
 
 def declare_empty_array(node: Node, name: str, descriptor: ParameterDescriptor) -> None:
@@ -123,11 +145,12 @@ def declare(node: Node, cls: type[S], skip: Iterable[str] = (), prefix: str = ''
             continue
         name = prefix + f.name
         d = descriptor(f, prefix)
-        default = to_parameter_value(f, f.default)
-        if f.sequence and not default:
+        if f.optional and f.default is not None:
+            raise TypeError(f'{cls.__name__}.{f.name}: an optional setting defaults to None')
+        if f.sequence and not f.default:
             declare_empty_array(node, name, d)
         else:
-            node.declare_parameter(name, default, d)
+            node.declare_parameter(name, f.default, d)   # None: declared without a value
     return current(node, cls, skip=skipped, prefix=prefix)
 
 
@@ -139,10 +162,30 @@ def current(node: Node, cls: type[S], skip: Iterable[str] = (), prefix: str = ''
     return cls(**values)
 
 
+def settings_from_values(cls: type[S], values: Mapping[str, Any]) -> S:
+    """``cls`` from parameter values by setting name (a NOT_SET or null optional: None)."""
+    names = {f.name: f for f in fields(cls)}
+    return cls(**{name: _from_parameter(names[name], value) for name, value in values.items()})
+
+
 def _from_parameter(f: Field, value: Any) -> Any:
     if f.sequence and value is not None:
         return tuple(value)
+    if f.optional and isinstance(value, str) and value in YAML_NULLS:
+        return None
     return value
+
+
+def unset_refusal(node: Node, parameters: Sequence[Parameter]) -> SetParametersResult | None:
+    """The refusal of a set that would leave a declared parameter without a value (rclpy
+    deletes a parameter set to NOT_SET), or None. Declarations (not yet declared) pass.
+    """
+    for p in parameters:
+        if p.type_ == Parameter.Type.NOT_SET and node.has_parameter(p.name):
+            return SetParametersResult(successful=False, reason=(
+                f'{p.name}: cannot be unset in a running node; start the node without '
+                f'{p.name} to leave it unset'))
+    return None
 
 
 def check_update(node: Node, cls: type[Settings], parameters: Sequence[Parameter],
@@ -152,6 +195,9 @@ def check_update(node: Node, cls: type[Settings], parameters: Sequence[Parameter
     With a ``prefix`` only the parameters under it are the settings', and the reason of a
     refusal names the parameter in full (``comfort.travel_limit_m: expected ...``).
     """
+    refusal = unset_refusal(node, parameters)
+    if refusal is not None:
+        return refusal
     names = {f.name: f for f in fields(cls)}
     skipped = set(skip)
     values = {name: _from_parameter(f, node.get_parameter(prefix + name).value)

@@ -6,6 +6,13 @@ from the signal, under a callback that may be publishing); SIGINT and SIGTERM on
 spin loop to stop, and the node is cleaned up with its context valid
 (:mod:`afv_interfaces.executables`). A node that cannot start (a refused parameter, a bad
 file, a malformed ROS argument) prints one line naming the reason and exits 2.
+
+Start parameters: every node the runner starts declares ``strict_parameters``, and the
+start parameters of its command line and parameter files that it does not take (a typo,
+another node's key in a section for this node, a key of no node of the graph in a ``/**``
+section, a ``/**`` key of the wrong type for the node it belongs to) are logged as
+warnings, one per key with the nearest known name, or refused with ``strict_parameters``
+(one line, exit 2): :mod:`afv_interfaces.start_parameters`.
 """
 from __future__ import annotations
 
@@ -27,8 +34,15 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from afv_interfaces.executables import localhost_only, stop_signals
+from afv_interfaces.ros_parameters import declare, declared_types
+from afv_interfaces.start_parameters import (
+    StartParameterError,
+    StartParameterSettings,
+    findings,
+    given_parameters,
+)
 
-__all__ = ['localhost_only', 'node_cli', 'ros_args_error', 'run_node']
+__all__ = ['check_start_parameters', 'localhost_only', 'node_cli', 'ros_args_error', 'run_node']
 
 #: rcl's refusals of a command line: a malformed rule or file (RCLInvalidROSArgsError), an
 #: argument it does not know after --ros-args (UnknownROSArgsError).
@@ -124,6 +138,7 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
         if not running():            # stopped while rclpy started: build nothing
             return 0
         node = factory()
+        check_start_parameters(node, args)
         ex = executor()
         ex.add_node(node)
         while running() and not (until is not None and until(node)):
@@ -148,6 +163,29 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
     finally:
         _clean_up(node, ex, context)
     return status
+
+
+def check_start_parameters(node: Node, argv: list[str]) -> list[str]:
+    """Declare ``strict_parameters`` on ``node`` and check its start parameters in ``argv``.
+
+    Returns the findings, each logged once as a warning; under ``strict_parameters`` raises
+    :class:`StartParameterError` naming them all in one line instead. Uses rclpy's public
+    API only (the node's declarations, its full name); the command line and the files are
+    read here, because rclpy keeps no record of which section a value came from (a key of
+    another node is fine in ``/**`` only).
+    """
+    from afv_interfaces.names import NODE_NAMES
+    from afv_interfaces.parameter_table import PARAMETERS
+    strict = declare(node, StartParameterSettings).strict_parameters
+    given, notes = given_parameters(argv, node.get_fully_qualified_name(),
+                                    [*NODE_NAMES, *PARAMETERS])
+    found = notes + findings(given, declared_types(node), PARAMETERS, node.get_name())
+    if found and strict:
+        raise StartParameterError('; '.join(found) + ' (strict_parameters is set: start '
+                                  'parameters that no node takes are refused)')
+    for text in found:
+        node.get_logger().warning(f'{text}; ignored')
+    return found
 
 
 def _clean_up(node, ex, context) -> None:

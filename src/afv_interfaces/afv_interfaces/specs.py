@@ -15,8 +15,9 @@ JSON schema (:func:`json_schema`), a mapping with unknown keys refused (:func:`f
 and, in :mod:`afv_interfaces.ros_parameters`, the ROS parameter declarations.
 
 Supported field types: ``float``, ``int``, ``bool``, ``str``, ``tuple[float, ...]``,
-``tuple[int, ...]``, ``tuple[str, ...]`` and ``float | None`` (None travels as NaN in a ROS
-parameter, where no None exists).
+``tuple[int, ...]``, ``tuple[str, ...]`` and ``float | None`` (None: not given, e.g. "the
+preset's value"; a command-line option left out, a ROS parameter declared without a value).
+NaN is refused like infinity, in every numeric setting, optional or not.
 """
 from __future__ import annotations
 
@@ -118,7 +119,7 @@ class Field:
     def check(self, value: Any, source: str = '') -> Any:
         """``value`` converted to the field's type, or :class:`SpecError`."""
         where = f'{source}: ' if source else ''
-        if self.optional and (value is None or (isinstance(value, float) and math.isnan(value))):
+        if self.optional and value is None:
             return None
         if self.sequence:
             if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
@@ -350,7 +351,10 @@ def add_options(parser: argparse.ArgumentParser | Any, cls: type[Settings],
 
 
 def _parse_none(text: str) -> float | None:
-    return None if text.strip().lower() in ('none', 'nan') else float(text)
+    """An optional number's option: 'none' is None (as leaving the option out); NaN is
+    refused by the setting's check like any other value out of its range.
+    """
+    return None if text.strip().lower() == 'none' else float(text)
 
 
 def from_options(cls: type[S], namespace: argparse.Namespace, **extra: Any) -> S:

@@ -65,9 +65,11 @@ def test_refusals_name_field_value_and_expectation(changes, words):
         assert word in text, text
 
 
-def test_integral_floats_are_integers_and_nan_is_none():
-    e = Example(population=12.0, seat_x_m=math.nan)
+def test_integral_floats_are_integers_and_nan_is_refused_even_where_none_is_allowed():
+    e = Example(population=12.0, seat_x_m=None)
     assert e.population == 12 and isinstance(e.population, int) and e.seat_x_m is None
+    with pytest.raises(SpecError, match=r'seat_x_m: expected .*, or none, got nan'):
+        Example(seat_x_m=math.nan)
 
 
 def test_mapping_refuses_unknown_keys_with_a_hint():
@@ -117,7 +119,12 @@ def test_ros_declarations_follow_the_spec():
     import rclpy
     from rclpy.parameter import Parameter
 
-    from afv_interfaces.ros_parameters import check_update, declare
+    from afv_interfaces.ros_parameters import (
+        check_update,
+        declare,
+        settings_from_values,
+        to_parameters,
+    )
     from afv_interfaces.testing import ros_context
     with ros_context() as ctx:
         node = rclpy.create_node('spec_test', context=ctx, parameter_overrides=[
@@ -125,9 +132,23 @@ def test_ros_declarations_follow_the_spec():
         try:
             settings = declare(node, Example)
             assert settings.population == 20 and settings.topics == ()
-            # Every parameter has a value (what ros2 param get/dump needs), typed as declared.
+            # Every parameter has a value (what ros2 param get/dump needs), typed as declared,
+            # but an optional one: declared without a value (None), dynamically typed.
             assert node.get_parameter('topics').type_ == Parameter.Type.STRING_ARRAY
-            assert math.isnan(node.get_parameter('seat_x_m').value)
+            assert node.get_parameter('seat_x_m').type_ == Parameter.Type.NOT_SET
+            assert settings.seat_x_m is None
+            assert node.describe_parameter('seat_x_m').dynamic_typing
+            # NaN is refused there like anywhere; a number is taken; unsetting is refused
+            # (rclpy would delete the parameter); YAML's null (text to rcl) is none.
+            nan = check_update(node, Example, [Parameter('seat_x_m', value=math.nan)])
+            assert not nan.successful and 'seat_x_m' in nan.reason and 'nan' in nan.reason
+            assert not check_update(node, Example, [Parameter('seat_x_m', value='0.5')]).successful
+            assert check_update(node, Example, [Parameter('seat_x_m', value=0.5)]).successful
+            unset = check_update(node, Example, [Parameter('seat_x_m', Parameter.Type.NOT_SET)])
+            assert not unset.successful and 'cannot be unset' in unset.reason
+            assert settings_from_values(Example, {'seat_x_m': 'null'}).seat_x_m is None
+            assert [p.name for p in to_parameters(Example, {'seat_x_m': None,
+                                                            'population': 3})] == ['population']
             d = node.describe_parameter('stiffness_n_per_m')
             assert d.floating_point_range[0].from_value > 0.0
             assert 'N/m' in d.description

@@ -40,7 +40,6 @@ Housekeeping (the idle timer) runs on the steady clock, never on the ROS clock: 
 from __future__ import annotations
 
 import json
-import math
 import time
 
 import numpy as np
@@ -70,7 +69,7 @@ from afv_interfaces.messages import (
     vertical_imu,
 )
 from afv_interfaces.qos import qos_for
-from afv_interfaces.ros_parameters import declare
+from afv_interfaces.ros_parameters import declare, settings_from_values, unset_refusal
 from afv_interfaces.runner import run_node
 from afv_interfaces.specs import fields
 
@@ -164,15 +163,18 @@ class DynamicsNode(Node):
         return self.get_parameter(name).value
 
     def _model_settings(self, overrides: dict) -> ModelSettings:
-        values = {n: overrides.get(n, self._p(n)) for n in MODEL_PARAMETERS}
-        return ModelSettings(**{n: None if isinstance(v, float) and math.isnan(v) else v
-                                for n, v in values.items()})
+        # an unset seat parameter (None: the preset's value) is declared without a value
+        return settings_from_values(ModelSettings, {n: overrides.get(n, self._p(n))
+                                                    for n in MODEL_PARAMETERS})
 
     def _build_model(self):
         settings = self._model_settings({})
         return build_model(settings.params(), input_mode=settings.input_mode)
 
     def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        refusal = unset_refusal(self, params)
+        if refusal is not None:
+            return refusal
         overrides = {p.name: p.value for p in params if p.name in MODEL_PARAMETERS}
         if not overrides:
             return SetParametersResult(successful=True)

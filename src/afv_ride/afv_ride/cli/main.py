@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
 
 from afv_interfaces.executables import stop_signals
@@ -37,12 +38,29 @@ class OneLineParser(argparse.ArgumentParser):
     #: The innermost parser of the command line being parsed (it names the command).
     innermost: OneLineParser | None = None
 
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        # every ``type=float`` option of this parser (and its groups): NaN and infinity
+        # refused like any other non-number
+        self.register('type', float, finite_float)
+
     def parse_known_args(self, args=None, namespace=None):
         OneLineParser.innermost = self      # a subcommand's parser starts after its parent's
         return super().parse_known_args(args, namespace)
 
     def error(self, message: str):
         self.exit(2, f'{self.prog}: error: {message}; see {self.prog} --help\n')
+
+
+def finite_float(text: str) -> float:
+    """A number option's value: a finite float (argparse names the option on refusal)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f'expected a finite number, got {text!r}')
+    return value
 
 
 def parse_command_line(parser: argparse.ArgumentParser,

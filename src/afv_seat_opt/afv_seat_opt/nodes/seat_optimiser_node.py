@@ -17,7 +17,7 @@ Protocol
    * both invariant methods also hold their before/after run: ``base`` ('track': the road
      applied directly to the 2-dof base as the paper did; 'floor': the chassis floor under
      the seat from the 14-dof model of ``preset``), ``preset``, ``road``, ``speed_kmh``,
-     ``road_class``, ``road_seed``, ``duration_s`` (NaN: the default length), ``sample_rate_hz``;
+     ``road_class``, ``road_seed``, ``duration_s`` (unset: default length), ``sample_rate_hz``;
    * ``comfort.*``: ``preset``, ``road``, ``speed_kmh``, ``speeds_kmh``, ``road_class``,
      ``location``, ``travel_limit_m`` (dynamic seat-to-floor stroke),
      ``static_sag_limit_m`` (static sag (m_occupant + m_seat) g / Kp of the seat
