@@ -153,7 +153,7 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
         pass
     except (ParameterException, InvalidParameterValueException, InvalidParameterTypeException,
             ValueError, OSError) as exc:
-        print(f'{prog}: error: {exc}', file=sys.stderr)
+        print(f'{prog}: error: {parameter_error_text(exc)}', file=sys.stderr)
         status = 2
     except Exception:
         # RCLError and the like once the context is gone (shut down from outside the
@@ -163,6 +163,27 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
     finally:
         _clean_up(node, ex, context)
     return status
+
+
+def parameter_error_text(exc: Exception) -> str:
+    """The refusal of a start parameter by rclpy as 'NAME: reason' (others as they are).
+
+    rclpy words it "Invalid parameter value (V) for parameter. Reason: R: NAME"; the reason
+    of a spec's check already names the parameter first.
+    """
+    text, _, name = str(exc).rpartition(': ')    # ParameterException: 'message: name'
+    if not isinstance(exc, ParameterException) or not text:
+        return str(exc)
+    if isinstance(exc, InvalidParameterValueException):
+        text = text.partition('Reason: ')[2] or text
+    found = re.match(r"Trying to set parameter '[^']*' to '(?P<value>.*)' of type "
+                     r"'(?P<given>\w+)', expecting type '(?:Type\.)?(?P<expected>\w+)'$", text)
+    if isinstance(exc, InvalidParameterTypeException) and found:
+        hints = {('DOUBLE', 'INTEGER'): f"; write {found['value']}.0 for a double",
+                 ('STRING', found['given']): '; quote it for a text'}
+        text = (f"expected a {found['expected']} value, got '{found['value']}' "
+                f"({found['given']}){hints.get((found['expected'], found['given']), '')}")
+    return text if text.startswith(f'{name}:') else f'{name}: {text}'
 
 
 def check_start_parameters(node: Node, argv: list[str]) -> list[str]:

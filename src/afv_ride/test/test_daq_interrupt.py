@@ -228,16 +228,18 @@ def test_replay_node_refuses_a_partial_bag_unless_accept_partial(tmp_path):
     with pytest.raises(ImportInterrupted):
         import_recording(src, bag, ImportOptions(sample_rate_hz=RATE_HZ, progress=False),
                          should_stop=lambda n: signal.SIGINT if n >= 30 else None)
+    from afv_ride.bags import BagError
     with ros_context() as ctx:
-        refused = DaqReplayNode(context=ctx, parameter_overrides=[
-            Parameter('bag_path', value=str(bag)), Parameter('fast', value=True)])
+        with pytest.raises(BagError) as refused:      # at start: one line, exit 2
+            DaqReplayNode(context=ctx, parameter_overrides=[
+                Parameter('bag_path', value=str(bag)), Parameter('fast', value=True)])
+        assert str(refused.value) == (
+            f'bag {bag} is an interrupted import (30 of 2000 samples, stopped by SIGINT); '
+            'set accept_partial:=true to use it anyway')
         accepted = DaqReplayNode(context=ctx, parameter_overrides=[
             Parameter('bag_path', value=str(bag)), Parameter('fast', value=True),
             Parameter('accept_partial', value=True)])
-        with executor_with(ctx, refused, accepted) as ex:
-            assert refused.done and refused.error == (
-                f'bag {bag} is an interrupted import (30 of 2000 samples, stopped by SIGINT); '
-                'set accept_partial:=true to use it anyway')
+        with executor_with(ctx, accepted) as ex:
             assert accepted.error is None
             assert spin_until(ex, lambda: accepted.done, timeout=30.0)
             assert accepted.error is None and accepted.published == 30

@@ -16,7 +16,7 @@ from afv_interfaces import names
 from afv_interfaces.names import absolute
 from afv_interfaces.qos import SIMULATION_CHAIN, STATUS
 from afv_interfaces.testing import executor_with, ros_context, spin_until
-from afv_ride.bags import BagWriter, read_messages
+from afv_ride.bags import BagError, BagWriter, read_messages
 from afv_ride.bags.messages import imu_bytes
 from afv_ride.nodes.daq_replay_node import DaqReplayNode
 
@@ -136,7 +136,10 @@ def _assert_error_reported_and_alive(ex, ctx, listener, replay, *fragments):
 
 
 @pytest.mark.parametrize('damage', ['missing', 'no_metadata', 'mcap_cut', 'not_a_bag'])
-def test_bad_bag_reports_error_and_node_stays_alive(tmp_path, bag, damage):
+def test_bad_bag_is_refused_at_start(tmp_path, bag, damage):
+    """A bag that cannot be played is a refused start parameter (the executable prints one
+    line and exits 2: tests/test_cli.py), not a node that starts to report an error.
+    """
     if damage == 'missing':
         path = tmp_path / 'no_such_bag'
     elif damage == 'no_metadata':
@@ -156,11 +159,11 @@ def test_bad_bag_reports_error_and_node_stays_alive(tmp_path, bag, damage):
         path.write_text('not a bag')
     with ros_context() as ctx:
         listener = Listener(context=ctx)
-        replay = DaqReplayNode(context=ctx, parameter_overrides=[
-            Parameter('bag_path', value=str(path))])
-        with executor_with(ctx, listener, replay) as ex:
-            _assert_error_reported_and_alive(ex, ctx, listener, replay, str(path))
-        assert listener.raw == []
+        with pytest.raises(BagError) as refused:
+            DaqReplayNode(context=ctx, parameter_overrides=[
+                Parameter('bag_path', value=str(path))])
+        assert str(path) in str(refused.value) and '\n' not in str(refused.value)
+        assert not listener.get_publishers_info_by_topic(absolute(names.DAQ_IMU))
 
 
 def test_bag_corrupt_mid_data_fails_while_playing_and_node_stays_alive(tmp_path):
@@ -203,15 +206,14 @@ def test_wrong_message_type_on_daq_topic(tmp_path):
             writer.write(absolute(names.DAQ_IMU), T0 + i * 1_000_000, string_bytes(f'sample {i}'))
     with ros_context() as ctx:
         listener = Listener(context=ctx)
-        replay = _replay(ctx, path, fast=True)
-        with executor_with(ctx, listener, replay) as ex:
-            _assert_error_reported_and_alive(
-                ex, ctx, listener, replay, str(path), absolute(names.DAQ_IMU),
-                'std_msgs/msg/String', 'sensor_msgs/msg/Imu')
-            # nothing was advertised with the wrong type
-            assert all(info.topic_type != 'std_msgs/msg/String'
-                       for info in listener.get_publishers_info_by_topic(absolute(names.DAQ_IMU)))
-        assert replay.published == 0 and listener.raw == []
+        with pytest.raises(BagError) as refused:       # refused at start
+            _replay(ctx, path, fast=True)
+        for fragment in (str(path), absolute(names.DAQ_IMU), 'std_msgs/msg/String',
+                         'sensor_msgs/msg/Imu'):
+            assert fragment in str(refused.value)
+        # nothing was advertised with the wrong type
+        assert all(info.topic_type != 'std_msgs/msg/String'
+                   for info in listener.get_publishers_info_by_topic(absolute(names.DAQ_IMU)))
 
 
 @pytest.mark.parametrize('rate', [1.0, 20.0])

@@ -184,22 +184,19 @@ def _bag_with_unknown_type(path):
 
 def test_unknown_type_refused_unless_skipped(tmp_path):
     bag = _bag_with_unknown_type(tmp_path / 'bag')
+    from afv_ride.bags import BagError
     with ros_context() as ctx:
         listener = Listener(context=ctx)
-        refused = _replay(ctx, bag.path)
-        skipping = None
-        try:
-            assert refused.done and refused.published == 0
-            for fragment in (CUSTOM_TOPIC, CUSTOM_TYPE, 'not installed', 'skip_unknown_types'):
-                assert fragment in refused.error
-            skipping = _replay(ctx, bag.path, skip_unknown_types=True)
-            with executor_with(ctx, listener, skipping) as ex:
-                assert spin_until(ex, lambda: skipping.done and len(listener.raw[IMU_TOPIC])
-                                  >= 30, timeout=60.0), skipping.error
-                assert spin_until(ex, lambda: listener.status and _status_values(listener)[1][
-                    'end_of_file'] == 'true', timeout=10.0)
-        finally:
-            refused.destroy_node()
+        with pytest.raises(BagError) as refused:      # at start: one line, exit 2
+            _replay(ctx, bag.path)
+        for fragment in (CUSTOM_TOPIC, CUSTOM_TYPE, 'not installed', 'skip_unknown_types'):
+            assert fragment in str(refused.value)
+        skipping = _replay(ctx, bag.path, skip_unknown_types=True)
+        with executor_with(ctx, listener, skipping) as ex:
+            assert spin_until(ex, lambda: skipping.done and len(listener.raw[IMU_TOPIC])
+                              >= 30, timeout=60.0), skipping.error
+            assert spin_until(ex, lambda: listener.status and _status_values(listener)[1][
+                'end_of_file'] == 'true', timeout=10.0)
     assert skipping.error is None and skipping.published == 30
     assert skipping.skipped_topics == [(CUSTOM_TOPIC, CUSTOM_TYPE)]
     assert _status_values(listener)[1]['skipped_topics'] == CUSTOM_TOPIC

@@ -39,19 +39,24 @@ Every message of the played topics goes out, in the bag's order (receive time; e
 times in record order), however many share one time. At the end of each pass the
 count is checked against the bag's count for those topics (less the messages before
 ``start_offset_s``): a shortfall is an ERROR that says what was lost, never a
-normal end of file. A ``start_offset_s`` beyond the bag's last message is refused at
-start (:class:`StartOffsetError`: the executable prints one line and exits 2).
+normal end of file.
+
+A bag that cannot be played is refused at start, as any other bad start parameter: the
+node raises :class:`~afv_ride.bags.BagError` from its constructor and the executable prints
+one line ``daq_replay_node: error: ...`` and exits 2 (no bag_path, a missing or unreadable
+bag, no messages, a partial import without ``accept_partial``, a ``topics`` name not in
+it, an uninstalled type, a graph topic of another type, a ``start_offset_s`` beyond its
+last message: :class:`StartOffsetError`).
 
 The timing (anchor, rate changes, loop shifts, catch-up, start offset) is a pure scheduler,
 :class:`afv_ride.daq.replay_schedule.ReplaySchedule`; this node reads the bag, asks it at
 each tick which messages go out and with which stamps, and publishes them.
 
 Status: ``diagnostic_msgs/DiagnosticArray`` on ``names.DAQ_STATUS`` (progress,
-end of file; ERROR with the reason for a missing, truncated or corrupt bag, a
-short read, an uninstalled message type, or a graph topic recorded with another
-message type than the graph's, e.g. ``/daq/seat/imu`` not ``sensor_msgs/msg/Imu``).
-Errors are logged and reported, never raised out of the executor. ``done`` is true
-at the end (without ``loop``) or after an error.
+end of file; ERROR with the reason for what fails while playing: a truncated or corrupt
+bag, a short read). Errors while playing are logged and reported, never raised out of the
+executor; the executable then exits 1. ``done`` is true at the end (without ``loop``) or
+after an error.
 """
 from __future__ import annotations
 
@@ -185,11 +190,12 @@ class DaqReplayNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__(names.NODE_DAQ_REPLAY, **kwargs)
         self.add_on_set_parameters_callback(self._validate)
-        self.declare_parameter('bag_path', '', ParameterDescriptor(
-            description='Bag directory to play', read_only=True))
         # playback_rate, fast, start_offset_s, ...: defaults, units and ranges from the spec
-        # (the CLI's options too)
+        # (the CLI's options too). Every parameter is declared (a bad one named) before the
+        # bag is looked at: a missing bag_path is not the first thing said of a bad rate.
         settings = declare(self, ReplaySettings)
+        self.declare_parameter('bag_path', '', ParameterDescriptor(
+            description='Bag directory to play (required)', read_only=True))
         self.declare_parameter('topics', '', ParameterDescriptor(
             description='Topics to play: a list [/a, /b] or one string "/a,/b"; empty = every '
                         'topic of the bag', read_only=True, dynamic_typing=True))
@@ -224,11 +230,11 @@ class DaqReplayNode(Node):
         self._tick = self._status_timer = None
         try:
             self._prepare()
-        except StartOffsetError:
+        except BagError:
             raise                   # a start parameter refused: the node does not start
-        except Exception as exc:    # noqa: BLE001 - a bad bag must not kill the node
-            self._fail(self._reason(exc))
-            return
+        except Exception as exc:    # noqa: BLE001 - what a reader raises on a bad file
+            # refused like a BagError (one line from the runner, exit 2), naming the bag
+            raise BagError(self._reason(exc)) from None
         self._tick = self.create_timer(TICK_S, self._on_tick, clock=self._steady)
         self._status_timer = self.create_timer(0.5, self._publish_status, clock=self._steady)
 
@@ -245,8 +251,6 @@ class DaqReplayNode(Node):
     # --- parameters -------------------------------------------------------
     def _validate(self, params: list[Parameter]) -> SetParametersResult:
         for p in params:
-            if p.name == 'bag_path' and not str(p.value).strip():
-                return SetParametersResult(successful=False, reason='bag_path is empty')
             if p.name == 'topics':
                 if not isinstance(p.value, (str, list, tuple)) or (
                         not isinstance(p.value, str) and not all(isinstance(t, str)
@@ -275,8 +279,9 @@ class DaqReplayNode(Node):
         return f'bag {self.bag_path}: {type(exc).__name__}: {exc}'
 
     def _prepare(self) -> None:
-        if not self.bag_path:
-            raise BagError('bag_path is not set')
+        if not str(self.bag_path).strip():
+            raise BagError('bag_path: not set; give the bag to play: --ros-args -p '
+                           'bag_path:=BAG')
         require_complete(self.bag_path, self.get_parameter('accept_partial').value,
                          override='set accept_partial:=true')
         info = bag_info(self.bag_path)
