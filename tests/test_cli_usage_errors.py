@@ -53,7 +53,8 @@ def test_an_unknown_option_is_one_line_naming_the_command(capsys, argv, prog):
 @pytest.mark.parametrize('argv, fragment', [
     (['ride', '--road-seed', '1.5'], "--road-seed: invalid int value: '1.5'"),
     (['ride', '--profile', 'nosuch'], "--profile: invalid choice: 'nosuch'"),
-    (['simulate', '--speed-kmh', 'fast'], "--speed-kmh: invalid float value: 'fast'"),
+    (['simulate', '--speed-kmh', 'fast'], "--speed-kmh: expected a number, got 'fast'"),
+    (['compare', 'a', 'b', '--max-lag-s', 'x'], "--max-lag-s: expected a number, got 'x'"),
     (['nosuch'], "invalid choice: 'nosuch'"),
     ([], 'required: COMMAND'),
 ])

@@ -83,8 +83,10 @@ FLOAT_OPTIONS = sorted({(argv, action.option_strings[-1],
                         if action.type is float and action.option_strings})
 
 
+# The options made from a spec (afv_interfaces.specs.add_options) are refused by the spec's
+# own check, which names the range: the walk of the specs above covers them, and so do these.
 def test_the_walk_finds_the_float_options():
-    assert (('simulate',), '--speed-kmh', 1) in FLOAT_OPTIONS
+    assert (('compare',), '--max-lag-s', 1) in FLOAT_OPTIONS
     assert (('freqresp',), '--fmin-hz', 1) in FLOAT_OPTIONS
 
 
@@ -95,17 +97,20 @@ def test_every_float_option_refuses_nan(capsys, argv, option, count):
         main([*argv, option, *['nan'] * count])
     assert stop.value.code == 2
     err = capsys.readouterr().err
-    assert len(err.splitlines()) == 1 and option in err and "'nan'" in err, err
+    assert len(err.splitlines()) == 1 and option in err, err
+    assert "got 'nan'" in err or 'got nan' in err, err       # argparse's, or the spec's
 
 
 @pytest.mark.parametrize('argv', [
     ['ride', '--seat-stiffness-n-per-m', 'nan'], ['ride', '--seat-x-m', 'nan'],
+    ['simulate', '--speed-kmh', 'nan'], ['seat-opt', 'comfort', '--travel-limit-m', 'nan'],
     ['simulate', '--seat-damping-n-s-per-m', 'NaN'], ['ride-limit', '--seat-x-m', 'nan'],
 ])
-def test_the_seat_overrides_refuse_nan(capsys, argv):
+def test_the_spec_options_refuse_nan(capsys, argv):
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert len(err.splitlines()) == 1 and argv[1] in err and 'got nan' in err, err
+    named = argv[-2] in err or argv[-2].lstrip('-').replace('-', '_') in err   # option/field
+    assert len(err.splitlines()) == 1 and named and 'got nan' in err, err
 
 
 @pytest.mark.ros

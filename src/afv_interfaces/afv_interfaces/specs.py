@@ -340,7 +340,8 @@ def add_options(parser: argparse.ArgumentParser | Any, cls: type[Settings],
             kwargs['action'] = _StoreBoolean
         else:
             kwargs['action'] = _Store
-            kwargs['type'] = _parse_none if f.optional else f.kind
+            kwargs['type'] = (_parse_none if f.optional else
+                              parse_number if f.kind is float else f.kind)
             if f.spec.choices is not None:
                 kwargs['choices'] = f.spec.choices
             else:
@@ -350,11 +351,21 @@ def add_options(parser: argparse.ArgumentParser | Any, cls: type[Settings],
         parser.add_argument(f.option, **kwargs)
 
 
+def parse_number(text: str) -> float:
+    """A number option's text; NaN and infinity go on to the setting's check, which refuses
+    them naming the option and its range.
+    """
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
+
+
 def _parse_none(text: str) -> float | None:
     """An optional number's option: 'none' is None (as leaving the option out); NaN is
     refused by the setting's check like any other value out of its range.
     """
-    return None if text.strip().lower() == 'none' else float(text)
+    return None if text.strip().lower() == 'none' else parse_number(text)
 
 
 def from_options(cls: type[S], namespace: argparse.Namespace, **extra: Any) -> S:

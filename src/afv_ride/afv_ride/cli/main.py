@@ -16,6 +16,8 @@ import argparse
 import importlib
 import math
 import sys
+from collections.abc import Sequence
+from typing import NoReturn
 
 from afv_interfaces.executables import stop_signals
 
@@ -41,14 +43,17 @@ class OneLineParser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         # every ``type=float`` option of this parser (and its groups): NaN and infinity
-        # refused like any other non-number
+        # refused like any other non-number (a spec's options have their own check, which
+        # names the range: afv_interfaces.specs.parse_number)
         self.register('type', float, finite_float)
 
-    def parse_known_args(self, args=None, namespace=None):
+    def parse_known_args(self, args: Sequence[str] | None = None,
+                         namespace: argparse.Namespace | None = None
+                         ) -> tuple[argparse.Namespace, list[str]]:
         OneLineParser.innermost = self      # a subcommand's parser starts after its parent's
         return super().parse_known_args(args, namespace)
 
-    def error(self, message: str):
+    def error(self, message: str) -> NoReturn:
         self.exit(2, f'{self.prog}: error: {message}; see {self.prog} --help\n')
 
 
