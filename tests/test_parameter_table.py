@@ -21,7 +21,8 @@ HEADER = '''"""Every parameter of every node of the graph, with its type (genera
 
 Node name -> parameter name -> type ('double', 'string_array', ...; 'any': dynamically typed,
 :data:`afv_interfaces.start_parameters.TYPE_NAMES`), as each node declares them when the
-runner starts it (with ``strict_parameters``). ``tests/test_parameter_table.py`` checks it
+runner starts it (with ``strict_parameters``); the runner checks a node's start parameters
+against them before it builds the node. ``tests/test_parameter_table.py`` checks them
 against the nodes and rewrites it: ``.venv/bin/python tests/test_parameter_table.py``.
 """
 '''
@@ -59,23 +60,28 @@ def declared_by_every_node(tmp: Path) -> dict[str, dict[str, str]]:
         lambda ctx: LiveViewNode(context=ctx, parameter_overrides=[
             Parameter('port', value=0)]),
     ]
-    table = {}
+    table, executables = {}, {}
     with ros_context() as ctx:
         for build in builders:
             node = build(ctx)
             try:
                 declare(node, StartParameterSettings)        # as the runner does
                 table[node.get_name()] = declared_types(node)
+                executables[type(node).executable] = node.get_name()
             finally:
                 close = getattr(node, 'close', None)
                 if callable(close):
                     close()
                 node.destroy_node()
-    return dict(sorted(table.items()))
+    return dict(sorted(executables.items())), dict(sorted(table.items()))
 
 
-def table_text(table: dict[str, dict[str, str]]) -> str:
-    lines = [HEADER, 'PARAMETERS: dict[str, dict[str, str]] = {']
+def table_text(executables: dict[str, str], table: dict[str, dict[str, str]]) -> str:
+    lines = [HEADER, '#: The node each executable runs (its name before any remapping).',
+             'EXECUTABLES: dict[str, str] = {']
+    lines.extend(f'    {exe!r}: {node!r},' for exe, node in executables.items())
+    lines += ['}', '', '#: Every parameter of each node, with its type.',
+              'PARAMETERS: dict[str, dict[str, str]] = {']
     for node, types in sorted(table.items()):
         lines.append(f'    {node!r}: {{')
         lines.extend(f'        {name!r}: {kind!r},' for name, kind in sorted(types.items()))
@@ -87,9 +93,11 @@ def table_text(table: dict[str, dict[str, str]]) -> str:
 @pytest.mark.ros
 def test_the_table_is_what_every_node_declares(tmp_path):
     from afv_interfaces.names import NODE_NAMES
-    from afv_interfaces.parameter_table import PARAMETERS
-    declared = declared_by_every_node(tmp_path)
+    from afv_interfaces.parameter_table import EXECUTABLES, PARAMETERS
+    executables, declared = declared_by_every_node(tmp_path)
     assert set(declared) == set(NODE_NAMES)
+    assert EXECUTABLES == executables, ('afv_interfaces/parameter_table.py is stale; rewrite '
+                                        'it with `.venv/bin/python tests/test_parameter_table.py`')
     stale = {node: {'declared, not in the table': sorted(set(types) - set(PARAMETERS.get(
                         node, {}))),
                     'in the table, not declared': sorted(set(PARAMETERS.get(node, {}))
@@ -106,5 +114,5 @@ if __name__ == '__main__':
     import os
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     with tempfile.TemporaryDirectory() as tmp:
-        TABLE.write_text(table_text(declared_by_every_node(Path(tmp))))
+        TABLE.write_text(table_text(*declared_by_every_node(Path(tmp))))
     print(f'wrote {TABLE}', file=sys.stderr)

@@ -93,3 +93,34 @@ def test_strict_parameters_with_a_sound_shared_file_start(tmp_path):
                         f'bag_path:={tmp_path / "bag"}'], env=ENV) as recorder:
         assert not _warnings(recorder, r'\[recorder\]: recording /', '; ignored')
         _stop(recorder)
+
+
+def test_a_typo_given_with_p_is_refused_under_strict_parameters():
+    with LoggedProcess([BIN / 'terrain_node', '--ros-args', '-p', 'speed_kmhh:=40.0',
+                        '-p', 'strict_parameters:=true'], env=ENV) as terrain:
+        assert terrain.wait(90.0) == 2, terrain.text
+        lines = terrain.stderr.strip().splitlines()
+        assert lines == ["terrain_node: error: -p speed_kmhh: 'speed_kmhh' is no parameter of "
+                         "terrain (did you mean 'speed_kmh'?) (strict_parameters is set: start "
+                         'parameters that no node takes are refused)'], terrain.text
+
+
+@pytest.mark.parametrize('executable', ['terrain_node', 'dynamics_node', 'recorder_node',
+                                        'daq_replay_node', 'seat_optimiser_node', 'live_view'])
+def test_every_executable_checks_its_start_parameters(tmp_path, executable):
+    """One mechanism, in the runner: every node of the graph refuses a key of no node."""
+    from afv_ride.bags import BagWriter
+    from afv_ride.bags.messages import imu_bytes
+    with BagWriter(tmp_path / 'daq') as writer:
+        writer.add_topic('/daq/seat/imu', 'sensor_msgs/msg/Imu')
+        writer.write('/daq/seat/imu', 10**9, imu_bytes(10**9, 0.1, 'crew_seat'))
+    needs = {'recorder_node': [f'bag_path:={tmp_path / "rec"}'],
+             'daq_replay_node': [f'bag_path:={writer.path}'], 'live_view': ['port:=0']}
+    path = _file(tmp_path, '/**:\n  ros__parameters:\n    no_such_key: 1\n')
+    rules = [w for rule in needs.get(executable, []) for w in ('-p', rule)]
+    with LoggedProcess([BIN / executable, '--ros-args', '--params-file', path, *rules,
+                        '-p', 'strict_parameters:=true'], env=ENV) as node:
+        assert node.wait(90.0) == 2, node.text
+        lines = node.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(
+            f"{executable}: error: {path}: /**: 'no_such_key' is no parameter"), node.text

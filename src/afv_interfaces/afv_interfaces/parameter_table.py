@@ -2,10 +2,22 @@
 
 Node name -> parameter name -> type ('double', 'string_array', ...; 'any': dynamically typed,
 :data:`afv_interfaces.start_parameters.TYPE_NAMES`), as each node declares them when the
-runner starts it (with ``strict_parameters``). ``tests/test_parameter_table.py`` checks it
+runner starts it (with ``strict_parameters``); the runner checks a node's start parameters
+against them before it builds the node. ``tests/test_parameter_table.py`` checks them
 against the nodes and rewrites it: ``.venv/bin/python tests/test_parameter_table.py``.
 """
 
+#: The node each executable runs (its name before any remapping).
+EXECUTABLES: dict[str, str] = {
+    'daq_replay_node': 'daq_replay',
+    'dynamics_node': 'dynamics',
+    'live_view': 'live_view',
+    'recorder_node': 'recorder',
+    'seat_optimiser_node': 'seat_optimiser',
+    'terrain_node': 'terrain',
+}
+
+#: Every parameter of each node, with its type.
 PARAMETERS: dict[str, dict[str, str]] = {
     'daq_replay': {
         'accept_partial': 'bool',

@@ -12,7 +12,7 @@ start parameters of its command line and parameter files that it does not take (
 another node's key in a section for this node, a key of no node of the graph in a ``/**``
 section, a ``/**`` key of the wrong type for the node it belongs to) are logged as
 warnings, one per key with the nearest known name, or refused with ``strict_parameters``
-(one line, exit 2): :mod:`afv_interfaces.start_parameters`.
+(one line, exit 2) before the node is built: :mod:`afv_interfaces.start_parameters`.
 """
 from __future__ import annotations
 
@@ -42,7 +42,8 @@ from afv_interfaces.start_parameters import (
     given_parameters,
 )
 
-__all__ = ['check_start_parameters', 'localhost_only', 'node_cli', 'ros_args_error', 'run_node']
+__all__ = ['check_start_parameters', 'declare_start_parameters', 'localhost_only', 'node_cli',
+           'ros_args_error', 'run_node']
 
 #: rcl's refusals of a command line: a malformed rule or file (RCLInvalidROSArgsError), an
 #: argument it does not know after --ros-args (UnknownROSArgsError).
@@ -137,8 +138,9 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
     try:
         if not running():            # stopped while rclpy started: build nothing
             return 0
+        checked = check_start_parameters(prog, args)     # before the node does anything
         node = factory()
-        check_start_parameters(node, args)
+        declare_start_parameters(node, args, checked)
         ex = executor()
         ex.add_node(node)
         while running() and not (until is not None and until(node)):
@@ -186,21 +188,46 @@ def parameter_error_text(exc: Exception) -> str:
     return text if text.startswith(f'{name}:') else f'{name}: {text}'
 
 
-def check_start_parameters(node: Node, argv: list[str]) -> list[str]:
-    """Declare ``strict_parameters`` on ``node`` and check its start parameters in ``argv``.
+def check_start_parameters(prog: str, argv: list[str]) -> list[str] | None:
+    """Check the start parameters of executable ``prog`` in ``argv`` before its node is built.
 
-    Returns the findings, each logged once as a warning; under ``strict_parameters`` raises
-    :class:`StartParameterError` naming them all in one line instead. Uses rclpy's public
-    API only (the node's declarations, its full name); the command line and the files are
-    read here, because rclpy keeps no record of which section a value came from (a key of
-    another node is fine in ``/**`` only).
+    The node's own parameters are those of the contract's table (its declarations, kept
+    current by ``tests/test_parameter_table.py``), so a refusal comes before the node has
+    done anything (created a bag, opened a port). A probe node of the same name gives the
+    full name after remapping (``-r __ns:=/vehicle_1``) and reads ``strict_parameters``.
+    Returns the findings, each logged once as a warning under the node's name; under
+    ``strict_parameters`` raises :class:`StartParameterError` naming them all in one line.
+    None: ``prog`` is in no table (checked on the node itself once built).
     """
+    from afv_interfaces.parameter_table import EXECUTABLES, PARAMETERS
+    name = EXECUTABLES.get(prog)
+    if name is None:
+        return None
+    probe = rclpy.create_node(name)
+    try:
+        strict = declare(probe, StartParameterSettings).strict_parameters
+        return _report(probe, argv, PARAMETERS[name], strict)
+    finally:
+        probe.destroy_node()
+
+
+def declare_start_parameters(node: Node, argv: list[str], checked: list[str] | None) -> None:
+    """Declare ``strict_parameters`` on ``node`` (from its spec); if its start parameters
+    were not checked before it was built (``checked`` None), check them now, against what
+    it declares.
+    """
+    strict = declare(node, StartParameterSettings).strict_parameters
+    if checked is None:
+        _report(node, argv, declared_types(node), strict)
+
+
+def _report(node: Node, argv: list[str], own: dict[str, str], strict: bool) -> list[str]:
+    """The findings about ``argv`` for ``node`` (declaring ``own``): logged, or raised."""
     from afv_interfaces.names import NODE_NAMES
     from afv_interfaces.parameter_table import PARAMETERS
-    strict = declare(node, StartParameterSettings).strict_parameters
     given, notes = given_parameters(argv, node.get_fully_qualified_name(),
                                     [*NODE_NAMES, *PARAMETERS])
-    found = notes + findings(given, declared_types(node), PARAMETERS, node.get_name())
+    found = notes + findings(given, own, PARAMETERS, node.get_name())
     if found and strict:
         raise StartParameterError('; '.join(found) + ' (strict_parameters is set: start '
                                   'parameters that no node takes are refused)')
