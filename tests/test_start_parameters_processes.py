@@ -124,3 +124,4 @@ def test_every_executable_checks_its_start_parameters(tmp_path, executable):
         lines = node.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith(
             f"{executable}: error: {path}: /**: 'no_such_key' is no parameter"), node.text
+    assert not (tmp_path / 'rec').exists()        # refused before the recorder made its bag
