@@ -128,3 +128,31 @@ def test_the_dynamics_node_refuses_a_nan_parameter(parameter):
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith('dynamics_node: error: '), done.stderr
     assert parameter in lines[0] and 'nan' in lines[0], done.stderr
+
+
+@pytest.mark.ros
+def test_a_running_dynamics_node_refuses_nan_and_unsetting_a_seat_override():
+    """``ros2 param set /dynamics seat_x_m nan`` is refused; a number (an integer too: the
+    parameter is dynamically typed, as it is declared unset) is taken; unsetting is refused
+    (rclpy would delete the parameter).
+    """
+    from rclpy.parameter import Parameter
+
+    from afv_dynamics.nodes.dynamics_node import DynamicsNode
+    from afv_interfaces.testing import ros_context
+    with ros_context() as ctx:
+        node = DynamicsNode(context=ctx)
+        try:
+            assert node.get_parameter('seat_stiffness_n_per_m').value is None     # preset's
+            name = 'seat_stiffness_n_per_m'
+            for value in (math.nan, math.inf, 'abc'):
+                [result] = node.set_parameters([Parameter(name, value=value)])
+                assert not result.successful and name in result.reason, (value, result)
+            [unset] = node.set_parameters([Parameter(name, Parameter.Type.NOT_SET)])
+            assert not unset.successful and 'cannot be unset' in unset.reason
+            assert node.has_parameter(name)
+            [taken] = node.set_parameters([Parameter(name, value=30000)])
+            assert taken.successful
+            assert node._model_settings({}).seat_stiffness_n_per_m == 30000.0
+        finally:
+            node.destroy_node()
