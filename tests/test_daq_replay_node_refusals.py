@@ -30,8 +30,8 @@ def _refusal(*ros_args: str) -> str:
 
 @pytest.fixture
 def bag(tmp_path):
-    from afv_ride.bags import BagWriter
-    from afv_ride.bags.messages import imu_bytes
+    from afv_data.bags import BagWriter
+    from afv_data.bags.messages import imu_bytes
     with BagWriter(tmp_path / 'daq') as writer:
         writer.add_topic('/daq/seat/imu', 'sensor_msgs/msg/Imu')
         writer.write('/daq/seat/imu', 10**9, imu_bytes(10**9, 0.1, 'crew_seat'))

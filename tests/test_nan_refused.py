@@ -19,8 +19,8 @@ from afv_ride.cli.main import build_parser, main
 #: Every module that defines settings (a spec module missing here is caught below).
 SPEC_MODULES = ('afv_interfaces.start_parameters', 'afv_terrain.run', 'afv_dynamics.settings',
                 'afv_seat_opt.settings', 'afv_seat_opt.nodes.seat_optimiser_node',
-                'afv_ride.daq.replay_settings', 'afv_ride.campaigns.spec',
-                'afv_ride.ride_limits.seat_settings')
+                'afv_data.daq.replay_settings', 'afv_mobility.campaigns.spec',
+                'afv_mobility.ride_limits.seat_settings')
 
 
 def _settings_classes() -> list[type[Settings]]:
@@ -43,8 +43,8 @@ def test_the_walk_finds_every_spec():
     names = {f'{c.__module__}.{c.__name__}' for c in CLASSES}
     assert {'afv_terrain.run.TerrainSettings', 'afv_dynamics.settings.ModelSettings',
             'afv_dynamics.settings.DynamicsNodeSettings',
-            'afv_ride.daq.replay_settings.ReplaySettings',
-            'afv_seat_opt.settings.ComfortRequest', 'afv_ride.campaigns.spec.Axes'} <= names
+            'afv_data.daq.replay_settings.ReplaySettings',
+            'afv_seat_opt.settings.ComfortRequest', 'afv_mobility.campaigns.spec.Axes'} <= names
     assert {c.__module__ for c in CLASSES} == set(SPEC_MODULES)   # each module has specs
     assert any(f.optional for _, f in NUMERIC)       # the seat overrides among them
 

@@ -36,8 +36,8 @@ def declared_by_every_node(tmp: Path) -> dict[str, dict[str, str]]:
     from afv_interfaces.ros_parameters import declare, declared_types
     from afv_interfaces.start_parameters import StartParameterSettings
     from afv_interfaces.testing import ros_context
-    from afv_ride.bags import BagWriter
-    from afv_ride.bags.messages import imu_bytes
+    from afv_data.bags import BagWriter
+    from afv_data.bags.messages import imu_bytes
     from afv_ride.nodes.daq_replay_node import DaqReplayNode
     from afv_ride.nodes.live_view_node import LiveViewNode
     from afv_ride.nodes.recorder_node import RecorderNode

@@ -109,8 +109,8 @@ def test_a_typo_given_with_p_is_refused_under_strict_parameters():
                                         'daq_replay_node', 'seat_optimiser_node', 'live_view'])
 def test_every_executable_checks_its_start_parameters(tmp_path, executable):
     """One mechanism, in the runner: every node of the graph refuses a key of no node."""
-    from afv_ride.bags import BagWriter
-    from afv_ride.bags.messages import imu_bytes
+    from afv_data.bags import BagWriter
+    from afv_data.bags.messages import imu_bytes
     with BagWriter(tmp_path / 'daq') as writer:
         writer.add_topic('/daq/seat/imu', 'sensor_msgs/msg/Imu')
         writer.write('/daq/seat/imu', 10**9, imu_bytes(10**9, 0.1, 'crew_seat'))

@@ -42,14 +42,14 @@ count is checked against the bag's count for those topics (less the messages bef
 normal end of file.
 
 A bag that cannot be played is refused at start, as any other bad start parameter: the
-node raises :class:`~afv_ride.bags.BagError` from its constructor and the executable prints
+node raises :class:`~afv_data.bags.BagError` from its constructor and the executable prints
 one line ``daq_replay_node: error: ...`` and exits 2 (no bag_path, a missing or unreadable
 bag, no messages, a partial import without ``accept_partial``, a ``topics`` name not in
 it, an uninstalled type, a graph topic of another type, a ``start_offset_s`` beyond its
 last message: :class:`StartOffsetError`).
 
 The timing (anchor, rate changes, loop shifts, catch-up, start offset) is a pure scheduler,
-:class:`afv_ride.daq.replay_schedule.ReplaySchedule`; this node reads the bag, asks it at
+:class:`afv_data.daq.replay_schedule.ReplaySchedule`; this node reads the bag, asks it at
 each tick which messages go out and with which stamps, and publishes them.
 
 Status: ``diagnostic_msgs/DiagnosticArray`` on ``names.DAQ_STATUS`` (progress,
@@ -65,6 +65,21 @@ import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
+from afv_data.bags import (
+    BagError,
+    BagInfo,
+    BagTopicError,
+    BagTruncatedError,
+    bag_info,
+    read_messages,
+    require_complete,
+)
+from afv_data.daq.replay_schedule import (  # noqa: F401 - FAST_BATCH: the node's batch
+    FAST_BATCH,
+    Release,
+    ReplaySchedule,
+)
+from afv_data.daq.replay_settings import ReplaySettings
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
@@ -80,21 +95,6 @@ from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_array, diagnostic_status
 from afv_interfaces.qos import SIMULATION_CHAIN, qos_for
 from afv_interfaces.ros_parameters import declare
-from afv_ride.bags import (
-    BagError,
-    BagInfo,
-    BagTopicError,
-    BagTruncatedError,
-    bag_info,
-    read_messages,
-    require_complete,
-)
-from afv_ride.daq.replay_schedule import (  # noqa: F401 - FAST_BATCH: the node's batch
-    FAST_BATCH,
-    Release,
-    ReplaySchedule,
-)
-from afv_ride.daq.replay_settings import ReplaySettings
 from afv_ride.nodes.recorder_node import message_class
 
 TICK_S = 0.002              # steady timer period
