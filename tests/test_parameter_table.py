@@ -30,14 +30,14 @@ against the nodes and rewrites it: ``.venv/bin/python tests/test_parameter_table
 
 def declared_by_every_node(tmp: Path) -> dict[str, dict[str, str]]:
     """Node name -> {parameter: type} as each node declares them under the runner."""
+    from afv_data.bags import BagWriter
+    from afv_data.bags.messages import imu_bytes
     from rclpy.parameter import Parameter
 
     from afv_dynamics.nodes.dynamics_node import DynamicsNode
     from afv_interfaces.ros_parameters import declare, declared_types
     from afv_interfaces.start_parameters import StartParameterSettings
     from afv_interfaces.testing import ros_context
-    from afv_data.bags import BagWriter
-    from afv_data.bags.messages import imu_bytes
     from afv_ride.nodes.daq_replay_node import DaqReplayNode
     from afv_ride.nodes.live_view_node import LiveViewNode
     from afv_ride.nodes.recorder_node import RecorderNode
