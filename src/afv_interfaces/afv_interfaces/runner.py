@@ -6,6 +6,13 @@ from the signal, under a callback that may be publishing); SIGINT and SIGTERM on
 spin loop to stop, and the node is cleaned up with its context valid
 (:mod:`afv_interfaces.executables`). A node that cannot start (a refused parameter, a bad
 file, a malformed ROS argument) prints one line naming the reason and exits 2.
+
+Start parameters: every node the runner starts declares ``strict_parameters``, and the
+start parameters of its command line and parameter files that it does not take (a typo,
+another node's key in a section for this node, a key of no node of the graph in a ``/**``
+section, a ``/**`` key of the wrong type for the node it belongs to) are logged as
+warnings, one per key with the nearest known name, or refused with ``strict_parameters``
+(one line, exit 2) before the node is built: :mod:`afv_interfaces.start_parameters`.
 """
 from __future__ import annotations
 
@@ -27,8 +34,16 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from afv_interfaces.executables import localhost_only, stop_signals
+from afv_interfaces.ros_parameters import declare, declared_types
+from afv_interfaces.start_parameters import (
+    StartParameterError,
+    StartParameterSettings,
+    findings,
+    given_parameters,
+)
 
-__all__ = ['localhost_only', 'node_cli', 'ros_args_error', 'run_node']
+__all__ = ['check_start_parameters', 'declare_start_parameters', 'localhost_only', 'node_cli',
+           'ros_args_error', 'run_node']
 
 #: rcl's refusals of a command line: a malformed rule or file (RCLInvalidROSArgsError), an
 #: argument it does not know after --ros-args (UnknownROSArgsError).
@@ -123,7 +138,9 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
     try:
         if not running():            # stopped while rclpy started: build nothing
             return 0
+        checked = check_start_parameters(prog, args)     # before the node does anything
         node = factory()
+        declare_start_parameters(node, args, checked)
         ex = executor()
         ex.add_node(node)
         while running() and not (until is not None and until(node)):
@@ -138,7 +155,7 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
         pass
     except (ParameterException, InvalidParameterValueException, InvalidParameterTypeException,
             ValueError, OSError) as exc:
-        print(f'{prog}: error: {exc}', file=sys.stderr)
+        print(f'{prog}: error: {parameter_error_text(exc)}', file=sys.stderr)
         status = 2
     except Exception:
         # RCLError and the like once the context is gone (shut down from outside the
@@ -148,6 +165,75 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
     finally:
         _clean_up(node, ex, context)
     return status
+
+
+def parameter_error_text(exc: Exception) -> str:
+    """The refusal of a start parameter by rclpy as 'NAME: reason' (others as they are).
+
+    rclpy words it "Invalid parameter value (V) for parameter. Reason: R: NAME"; the reason
+    of a spec's check already names the parameter first.
+    """
+    text, _, name = str(exc).rpartition(': ')    # ParameterException: 'message: name'
+    if not isinstance(exc, ParameterException) or not text:
+        return str(exc)
+    if isinstance(exc, InvalidParameterValueException):
+        text = text.partition('Reason: ')[2] or text
+    found = re.match(r"Trying to set parameter '[^']*' to '(?P<value>.*)' of type "
+                     r"'(?P<given>\w+)', expecting type '(?:Type\.)?(?P<expected>\w+)'$", text)
+    if isinstance(exc, InvalidParameterTypeException) and found:
+        hints = {('DOUBLE', 'INTEGER'): f"; write {found['value']}.0 for a double",
+                 ('STRING', found['given']): '; quote it for a text'}
+        text = (f"expected a {found['expected']} value, got '{found['value']}' "
+                f"({found['given']}){hints.get((found['expected'], found['given']), '')}")
+    return text if text.startswith(f'{name}:') else f'{name}: {text}'
+
+
+def check_start_parameters(prog: str, argv: list[str]) -> list[str] | None:
+    """Check the start parameters of executable ``prog`` in ``argv`` before its node is built.
+
+    The node's own parameters are those of the contract's table (its declarations, kept
+    current by ``tests/test_parameter_table.py``), so a refusal comes before the node has
+    done anything (created a bag, opened a port). A probe node of the same name gives the
+    full name after remapping (``-r __ns:=/vehicle_1``) and reads ``strict_parameters``.
+    Returns the findings, each logged once as a warning under the node's name; under
+    ``strict_parameters`` raises :class:`StartParameterError` naming them all in one line.
+    None: ``prog`` is in no table (checked on the node itself once built).
+    """
+    from afv_interfaces.parameter_table import EXECUTABLES, PARAMETERS
+    name = EXECUTABLES.get(prog)
+    if name is None:
+        return None
+    probe = rclpy.create_node(name)
+    try:
+        strict = declare(probe, StartParameterSettings).strict_parameters
+        return _report(probe, argv, PARAMETERS[name], strict)
+    finally:
+        probe.destroy_node()
+
+
+def declare_start_parameters(node: Node, argv: list[str], checked: list[str] | None) -> None:
+    """Declare ``strict_parameters`` on ``node`` (from its spec); if its start parameters
+    were not checked before it was built (``checked`` None), check them now, against what
+    it declares.
+    """
+    strict = declare(node, StartParameterSettings).strict_parameters
+    if checked is None:
+        _report(node, argv, declared_types(node), strict)
+
+
+def _report(node: Node, argv: list[str], own: dict[str, str], strict: bool) -> list[str]:
+    """The findings about ``argv`` for ``node`` (declaring ``own``): logged, or raised."""
+    from afv_interfaces.names import NODE_NAMES
+    from afv_interfaces.parameter_table import PARAMETERS
+    given, notes = given_parameters(argv, node.get_fully_qualified_name(),
+                                    [*NODE_NAMES, *PARAMETERS])
+    found = notes + findings(given, own, PARAMETERS, node.get_name())
+    if found and strict:
+        raise StartParameterError('; '.join(found) + ' (strict_parameters is set: start '
+                                  'parameters that no node takes are refused)')
+    for text in found:
+        node.get_logger().warning(f'{text}; ignored')
+    return found
 
 
 def _clean_up(node, ex, context) -> None:

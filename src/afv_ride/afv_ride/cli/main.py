@@ -14,7 +14,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
+from collections.abc import Sequence
+from typing import NoReturn
 
 from afv_interfaces.executables import stop_signals
 
@@ -28,8 +31,54 @@ SUBCOMMAND_MODULES = (
 )
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """A parser whose errors are one line, ``afv-ride CMD: error: ...; see afv-ride CMD
+    --help``, exit 2 (argparse would print the whole usage block first). The subcommands'
+    parsers are of this class too (``add_subparsers`` makes them of the parent's class).
+    """
+
+    #: The innermost parser of the command line being parsed (it names the command).
+    innermost: OneLineParser | None = None
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        # every ``type=float`` option of this parser (and its groups): NaN and infinity
+        # refused like any other non-number (a spec's options have their own check, which
+        # names the range: afv_interfaces.specs.parse_number)
+        self.register('type', float, finite_float)
+
+    def parse_known_args(self, args: Sequence[str] | None = None,
+                         namespace: argparse.Namespace | None = None
+                         ) -> tuple[argparse.Namespace, list[str]]:
+        OneLineParser.innermost = self      # a subcommand's parser starts after its parent's
+        return super().parse_known_args(args, namespace)
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f'{self.prog}: error: {message}; see {self.prog} --help\n')
+
+
+def finite_float(text: str) -> float:
+    """A number option's value: a finite float (argparse names the option on refusal)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f'expected a finite number, got {text!r}')
+    return value
+
+
+def parse_command_line(parser: argparse.ArgumentParser,
+                       argv: list[str] | None) -> argparse.Namespace:
+    """``parser.parse_args``, an unknown option named by the command it was given to."""
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        (OneLineParser.innermost or parser).error(f'unrecognized arguments: {" ".join(extra)}')
+    return args
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog='afv-ride',
         description='AFV Ride: ride dynamics of an armoured fighting vehicle and its crew '
                     '(14-dof vehicle-occupant model, ROS 2 graph, DAQ replay, seat optimisation).',
@@ -52,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
 def _run(argv: list[str] | None) -> int:
     from afv_interfaces.errors import AfvRideError
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parse_command_line(parser, argv)
     try:
         return int(args.func(args) or 0)
     # AfvRideError: the project's own (CliError, GraphError, every InputError); ValueError
