@@ -151,10 +151,13 @@ def test_every_documented_ros_args_parameter_is_taken_by_the_nodes_that_declare_
     assert any(rule.startswith('run_metadata:=') for _, rule in overrides), overrides
     factories = _executables(tmp_path)
     declared = {}
+    from afv_interfaces.runner import declare_start_parameters
     with ros_context() as ctx:
         for key, factory in factories.items():
             node = factory(context=ctx)
-            declared[key] = set(node._parameters)
+            declare_start_parameters(node, [], [])    # what run_node adds to every node
+            declared[key] = {p.name for p in node.describe_parameters(
+                node.list_parameters([], 0).names)}
             getattr(node, 'close', lambda: None)()
             node.destroy_node()
     for where, rule in overrides:
@@ -169,6 +172,7 @@ def test_every_documented_ros_args_parameter_is_taken_by_the_nodes_that_declare_
                 pytest.fail(f'{where}: -p {rule}: rcl refuses it: {exc}')
             try:
                 node = factories[key](context=ctx)
+                declare_start_parameters(node, ['--ros-args', '-p', rule], None)
                 getattr(node, 'close', lambda: None)()
                 node.destroy_node()
             except Exception as exc:
