@@ -253,12 +253,10 @@ def summarise_ride(collector: SeriesSource, sample_rate_hz: float,
 def plot_ride(path: str | Path, plot_series: dict[str, tuple[np.ndarray, np.ndarray]],
               title: str) -> None:
     """PNG of seat and head vertical acceleration vs time, from their envelopes."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(len(plot_series), 1, sharex=True, figsize=(9, 5.5),
-                             squeeze=False)
+    fig = Figure(figsize=(9, 5.5))
+    axes = fig.subplots(len(plot_series), 1, sharex=True, squeeze=False)
     for ax, (label, (time_s, values)) in zip(axes[:, 0], plot_series.items(), strict=True):
         ax.plot(time_s, values, lw=0.8)
         ax.set_ylabel(f'{label} accel. (m/s²)')
@@ -267,4 +265,3 @@ def plot_ride(path: str | Path, plot_series: dict[str, tuple[np.ndarray, np.ndar
     axes[0, 0].set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -277,11 +277,10 @@ def figure_rows(figures: dict[str, Any]) -> list[list[str]]:
 
 def plot_run(path: str, time: np.ndarray, outputs: dict[str, np.ndarray], title: str) -> None:
     """PNG of seat and head vertical acceleration vs time."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(len(REPORTED), 1, sharex=True, figsize=(9, 5.5))
+    fig = Figure(figsize=(9, 5.5))
+    axes = fig.subplots(len(REPORTED), 1, sharex=True)
     for ax, (label, name) in zip(axes, REPORTED, strict=True):
         ax.plot(time, outputs[name], lw=0.8)
         ax.set_ylabel(f'{label} accel. (m/s²)')
@@ -290,4 +289,3 @@ def plot_run(path: str, time: np.ndarray, outputs: dict[str, np.ndarray], title:
     axes[0].set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -143,14 +143,12 @@ def before_after_png(path: str, t: ArrayLike, series: dict[str, np.ndarray], tit
                      xlabel: str = 'time (s)',
                      ylabel: str = 'seat acceleration (m/s$^2$)', log: bool = False) -> None:
     """One curve per label (Figs 8(a) and 9 overlaid); ``log`` for spectra."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(8, 4))
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(8, 4))
+    ax = fig.subplots()
     _draw_curves(ax, t, series, title, xlabel, ylabel, log)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def comfort_pareto_series(result: dict[str, Any]) -> dict[str, Any]:
@@ -194,12 +192,10 @@ def series_png(path: str, series: dict[str, Any], pareto: dict[str, Any] | None 
     if pareto is None:
         before_after_png(path, *args)
         return
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 8))
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(8, 8))
+    (top, bottom) = fig.subplots(2, 1)
     _draw_curves(top, *args)
     _draw_pareto(bottom, pareto)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)

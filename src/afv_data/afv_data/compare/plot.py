@@ -10,8 +10,6 @@ def save_comparison_png(result: ComparisonResult, path: str | Path, label_a: str
                         label_b: str = 'B') -> Path:
     """Write a two-panel PNG: time histories overlaid (after alignment) and PSD overlay."""
     # Deferred: matplotlib takes ~0.3 s to import and only a PNG needs it.
-    import matplotlib
-    matplotlib.use('Agg')
     from matplotlib.figure import Figure
 
     path = Path(path)

@@ -84,11 +84,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _plot(path: str, freq: np.ndarray, pairs: list[dict], preset: str) -> None:
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
-    fig, (mag, pha) = plt.subplots(2, 1, sharex=True, figsize=(9, 6))
+    fig = Figure(figsize=(9, 6))
+    (mag, pha) = fig.subplots(2, 1, sharex=True)
     for pair in pairs:
         label = f"{pair['output']} / {pair['input']}"
         mag.semilogx(freq, pair['magnitude_db'], label=label)
@@ -102,4 +101,3 @@ def _plot(path: str, freq: np.ndarray, pairs: list[dict], preset: str) -> None:
     mag.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -208,12 +208,11 @@ def print_text(payload: dict[str, Any]) -> None:
 
 def plot(path: str, payload: dict[str, Any], heading: str) -> None:
     """PNG: the criterion at every speed tried, the limit line and the limiting speed."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     criterion, scan, refinement = payload['criterion'], payload['scan'], payload['refinement']
-    fig, ax = plt.subplots(figsize=(8, 4.8))
+    fig = Figure(figsize=(8, 4.8))
+    ax = fig.subplots()
     ax.plot(scan['speed_kmh'], scan['value'], 'o-', lw=1.2, label='scan')
     if refinement['speed_kmh']:
         ax.plot(refinement['speed_kmh'], refinement['value'], 'x', color='tab:orange',
@@ -236,4 +235,3 @@ def plot(path: str, payload: dict[str, Any], heading: str) -> None:
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)

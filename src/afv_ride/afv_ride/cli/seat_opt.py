@@ -421,13 +421,12 @@ def _print_ride_limit(result: dict) -> None:
 
 def _plot_ride_limit(path: str, result: dict) -> None:
     """PNG: the criterion against speed for both seats, the limit and the limiting speeds."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from afv_ride.cli.ride_limit import terrain_text
     criterion = result['criterion']
-    fig, ax = plt.subplots(figsize=(8, 4.8))
+    fig = Figure(figsize=(8, 4.8))
+    ax = fig.subplots()
     for label, colour in (('nominal', 'tab:blue'), ('optimum', 'tab:green')):
         seat = result[label]
         ax.plot(seat['scan']['speed_kmh'], seat['scan']['value'], 'o-', lw=1.2, ms=3,
@@ -449,4 +448,3 @@ def _plot_ride_limit(path: str, result: dict) -> None:
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
