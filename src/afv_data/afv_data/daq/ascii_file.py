@@ -78,7 +78,7 @@ import itertools
 import math
 import os
 import re
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -213,60 +213,78 @@ def _all_numbers(fields: list[str]) -> bool:
     return bool(fields)
 
 
+@dataclass
+class _FirstData:
+    """What the search for the first data line found (rule: module docstring)."""
+
+    line: int | None = None                   # 1-based; None: no data line (yet)
+    separator: str | None = None
+    columns: int = 0
+    text: str = ''
+    header: tuple[int, str] | None = None     # the non-blank line before it
+    numeric_headers: list[int] = field(default_factory=list)
+    integers: bool = False                    # comma-separated integers only
+    comma_line: int | None = None             # first line that would be numbers with points
+
+
+def _find_first_data(lines: Iterable[str], max_header_lines: int) -> _FirstData:
+    """Walk ``lines`` until the first data line is confirmed (or the header limit is hit)."""
+    found = _FirstData()
+    previous: tuple[int, str] | None = None
+    for number, line in enumerate(lines, start=1):
+        if not line.strip():
+            if found.line is None and number > max_header_lines:
+                break
+            continue
+        separator = _separator(line)
+        fields = _split(line, separator)
+        if found.line is not None:
+            if (separator, len(fields)) == (found.separator, found.columns):
+                break                    # the candidate is followed by a line of its shape
+            found.numeric_headers.append(found.line)
+            found.line = None
+        if number > max_header_lines:
+            break
+        if _all_numbers(fields):
+            found.line, found.separator, found.columns = number, separator, len(fields)
+            found.text, found.header = line, previous
+            found.integers = separator == ',' and all(_INTEGER.fullmatch(t) for t in fields)
+        elif found.comma_line is None and (_decimal_commas(fields) or _decimal_commas(
+                line.split())):     # `0,5;1,2`, and `0,5 1,2` (split at the commas above)
+            found.comma_line = number
+        previous = (number, line.strip())
+    return found
+
+
+def _no_data_line(path: Path, comma_line: int | None) -> DaqFileError:
+    hint = ''
+    if comma_line is not None:
+        hint = (f'; line {comma_line} has numbers with decimal commas (such as 0,5): this '
+                'importer needs decimal points (0.5), convert the file first')
+    return DaqFileError(path, None, 'no numeric data line found (only header or blank lines; a '
+                        'data line has a number in every field, separated by semicolons, '
+                        f'commas or whitespace){hint}')
+
+
 def detect_layout(path: str | Path, max_header_lines: int = 10_000) -> FileLayout:
     """Find the header lines, the separator and the column count (rule: module docstring)."""
     path = Path(path)
     if not path.exists():
         raise DaqFileError(path, None, 'file does not exist')
     encoding = _encoding(path)
-    candidate: tuple[int, str | None, int] | None = None     # (line, separator, fields)
-    candidate_text = ''
-    candidate_header: tuple[int, str] | None = None     # the non-blank line before it
-    previous: tuple[int, str] | None = None
-    numeric_headers: list[int] = []
-    integers = False
-    comma_line: int | None = None            # first line that would be numbers with points
     with path.open('r', encoding=encoding, errors='replace') as f:
-        for number, line in enumerate(f, start=1):
-            if not line.strip():
-                if candidate is None and number > max_header_lines:
-                    break
-                continue
-            separator = _separator(line)
-            fields = _split(line, separator)
-            if candidate is not None:
-                if (separator, len(fields)) == candidate[1:]:
-                    break                    # the candidate is followed by a line of its shape
-                numeric_headers.append(candidate[0])
-                candidate = None
-            if number > max_header_lines:
-                break
-            if _all_numbers(fields):
-                candidate = (number, separator, len(fields))
-                candidate_text, candidate_header = line, previous
-                integers = separator == ',' and all(_INTEGER.fullmatch(t) for t in fields)
-            elif comma_line is None and (_decimal_commas(fields) or _decimal_commas(
-                    line.split())):     # `0,5;1,2`, and `0,5 1,2` (split at the commas above)
-                comma_line = number
-            previous = (number, line.strip())
-    if candidate is not None:
-        first, separator, columns = candidate
-        layout = FileLayout(path, first - 1, separator, columns, first, tuple(numeric_headers),
-                            encoding, integers)
-        if candidate_header is not None:
-            layout.header_line, layout.header_text = candidate_header
-        if encoding == 'utf-8-sig':
-            layout.fast_delimiter = _fast_delimiter(separator, columns, candidate_text)
-            if layout.fast_delimiter is not None:
-                layout.data_offset = _data_offset(path, layout.header_lines)
-        return layout
-    hint = ''
-    if comma_line is not None:
-        hint = (f'; line {comma_line} has numbers with decimal commas (such as 0,5): this '
-                'importer needs decimal points (0.5), convert the file first')
-    raise DaqFileError(path, None, 'no numeric data line found (only header or blank lines; a '
-                       'data line has a number in every field, separated by semicolons, '
-                       f'commas or whitespace){hint}')
+        found = _find_first_data(f, max_header_lines)
+    if found.line is None:
+        raise _no_data_line(path, found.comma_line)
+    layout = FileLayout(path, found.line - 1, found.separator, found.columns, found.line,
+                        tuple(found.numeric_headers), encoding, found.integers)
+    if found.header is not None:
+        layout.header_line, layout.header_text = found.header
+    if encoding == 'utf-8-sig':
+        layout.fast_delimiter = _fast_delimiter(found.separator, found.columns, found.text)
+        if layout.fast_delimiter is not None:
+            layout.data_offset = _data_offset(path, layout.header_lines)
+    return layout
 
 
 def _fast_delimiter(separator: str | None, columns: int, first_line: str) -> str | None:
@@ -775,6 +793,156 @@ def _regular(t: np.ndarray, last_t: float | None, nominal_dt: float | None,
     return bool(np.max(np.abs(deviation, out=deviation)) <= limit)
 
 
+def _check_scan_options(path: Path, time_index: int | None, sample_rate_hz: float | None,
+                        jitter_tolerance: float, clip_run_length: int) -> None:
+    if time_index is None and sample_rate_hz is None:
+        raise DaqFileError(path, None, 'a one-column file needs the sample rate (sample_rate_hz)')
+    if not 0.0 <= jitter_tolerance < 1.0:
+        raise DaqFileError(path, None,
+                           f'jitter_tolerance must be in [0, 1), got {jitter_tolerance}')
+    if clip_run_length < 2:
+        raise DaqFileError(path, None, f'clip_run_length must be >= 2, got {clip_run_length}')
+
+
+class _Pass:
+    """The running checks and sums of :func:`scan_file`, fed block by block."""
+
+    def __init__(self, layout: FileLayout, time_index: int | None, value_index: int,
+                 by_data: bool, jitter_tolerance: float, value_limit: ValueLimit | None,
+                 clip_run_length: int) -> None:
+        self.layout, self.time_index, self.value_index = layout, time_index, value_index
+        self.by_data = by_data          # column 1 is time only if the data say so
+        self.jitter_tolerance, self.value_limit = jitter_tolerance, value_limit
+        self.count = self.blanks = 0
+        self.total = 0.0
+        self.first_t: float | None = None
+        self.last_t: float | None = None
+        self.nominal_dt: float | None = None
+        self.flat = _FlatRuns(clip_run_length)
+
+    def add(self, columns: list[np.ndarray], numbers: np.ndarray | range,
+            blanks: int) -> np.ndarray | None:
+        """Check and count one block; its acceleration values, or None (blank lines only)."""
+        self.blanks += blanks
+        if not len(numbers):
+            return None
+        x = columns[self.value_index]
+        if self.time_index is not None:
+            self._add_time(columns[self.time_index], numbers)
+        high, low = float(np.max(x)), float(np.min(x))
+        if self.value_limit is not None and max(high, -low) > self.value_limit.max_abs:
+            self._check_limit(x, numbers)
+        self.count += len(x)
+        self.total += float(x.sum())
+        self.flat.add(x, numbers, high, low)
+        return x
+
+    def _time_error(self, line: int | None, problem: str) -> DaqFileError:
+        if self.by_data:
+            return _not_time(self.layout, line, problem)
+        return DaqFileError(self.layout.path, line, problem)
+
+    def _add_time(self, t: np.ndarray, numbers: np.ndarray | range) -> None:
+        if not _regular(t, self.last_t, self.nominal_dt, self.jitter_tolerance):
+            self._check_intervals(t, numbers)
+        if self.first_t is None:
+            self.first_t = float(t[0])
+        self.last_t = float(t[-1])
+
+    def _check_intervals(self, t: np.ndarray, numbers: np.ndarray | range) -> None:
+        """Something to report, or the first block: the checks one by one, as they read."""
+        last_t = self.last_t
+        full = t if last_t is None else np.concatenate(([last_t], t))
+        lines = numbers if last_t is None else np.concatenate(([numbers[0] - 1], numbers))
+        dt = np.diff(full)
+        back = np.flatnonzero(dt <= 0.0)
+        if back.size:
+            i = back[0]
+            raise self._time_error(int(lines[i + 1]), f'time {float(full[i + 1])!r} s is not '
+                                   f'after the previous sample\'s {float(full[i])!r} s (time '
+                                   'must increase strictly)')
+        if self.nominal_dt is None and dt.size:
+            self.nominal_dt = float(np.median(dt[:1000]))
+        nominal_dt, tolerance = self.nominal_dt, self.jitter_tolerance
+        if nominal_dt is not None and dt.size:
+            off = np.flatnonzero(np.abs(dt - nominal_dt) > tolerance * nominal_dt)
+            if off.size:
+                i = off[0]
+                raise self._time_error(int(lines[i + 1]), f'irregular sampling: interval '
+                                       f'{dt[i]:.9g} s before time {float(full[i + 1])!r} s '
+                                       f'differs from the nominal {nominal_dt:.9g} s by more '
+                                       f'than {tolerance:.3g} (relative)')
+
+    def _check_limit(self, x: np.ndarray, numbers: np.ndarray | range) -> None:
+        limit, layout, column = self.value_limit, self.layout, self.value_index
+        over = np.flatnonzero(np.abs(x) > limit.max_abs)
+        if over.size:
+            number = int(numbers[over[0]])
+            text = _split(line_text(layout, number), layout.separator)[column]
+            raise DaqFileError(layout.path, number, f'column {column + 1}: {quote(text)} is '
+                               f'beyond {limit.what}; expected |value| <= '
+                               f'{limit.max_abs:.6g} in the file\'s units (wrong '
+                               'units, or a corrupt line?)')
+
+    def timing(self, sample_rate_hz: float | None,
+               time_note: str | None) -> tuple[float, float, float, str | None]:
+        """``(first time, last time, sample rate, time column note)`` of the whole record."""
+        if self.time_index is None:
+            rate = float(sample_rate_hz)
+            return 0.0, (self.count - 1) / rate, rate, time_note
+        count, by_data = self.count, self.by_data
+        if by_data and count < 3:
+            raise _not_time(self.layout, None, f'{count} sample(s): too few to tell')
+        if count < 2:
+            raise DaqFileError(self.layout.path, None,
+                               'one sample: the sample rate cannot be found from time')
+        rate = (count - 1) / (self.last_t - self.first_t)
+        if (sample_rate_hz is not None
+                and abs(rate - sample_rate_hz) > self.jitter_tolerance * sample_rate_hz):
+            if by_data:
+                raise _not_time(self.layout, None, f'its step gives {rate:.6g} Hz, not the given '
+                                f'sample rate {sample_rate_hz:.6g} Hz')
+            raise DaqFileError(self.layout.path, None, f'the time column gives {rate:.6g} Hz but '
+                               f'the sample rate was given as {sample_rate_hz:.6g} Hz')
+        if by_data:
+            time_note = (f'column 1 is time [s]: strictly increasing with a uniform step of '
+                         f'{1.0 / rate:.6g} s ({rate:.6g} Hz) over all {count} samples')
+        return self.first_t, self.last_t, rate, time_note
+
+
+def _layout_warnings(layout: FileLayout) -> list[DaqWarning]:
+    """Numeric header lines, and integer fields that may be decimal commas."""
+    found = []
+    if layout.numeric_header_lines:
+        lines = layout.numeric_header_lines
+        found.append(DaqWarning(
+            layout.path, lines[0], f'{len(lines)} header line(s) parse as numbers (lines '
+            f'{", ".join(map(str, lines[:5]))}{", ..." if len(lines) > 5 else ""}) but are not '
+            f'followed by a line of the same shape; counted as header, not data (data: '
+            f'{layout.columns} field(s) from line {layout.first_data_line})'))
+    if layout.integer_fields:
+        found.append(DaqWarning(
+            layout.path, layout.first_data_line, 'every field is an integer, separated by '
+            'commas: if the file uses decimal commas (0,25 for 0.25), its values are misread; '
+            'convert them to decimal points'))
+    return found
+
+
+def _clipping_warnings(path: Path, top: list[tuple[int, int, float]],
+                       bottom: list[tuple[int, int, float]],
+                       clip_run_length: int) -> list[DaqWarning]:
+    """One warning per side (maximum, minimum) with flat runs, naming the first run."""
+    found = []
+    for runs, side, edge in ((top, 'maximum', 'upper'), (bottom, 'minimum', 'lower')):
+        if runs:
+            line, length, value = runs[0]
+            found.append(DaqWarning(
+                path, line, f'clipped samples: {len(runs)} flat run(s) of >= {clip_run_length} '
+                f'identical samples at the {side} {value!r} (first: {length} samples from this '
+                f'line); the {edge} end of the sensor range was probably exceeded'))
+    return found
+
+
 def scan_file(path: str | Path, *, sample_rate_hz: float | None = None,
               time_column: bool | None = False, value_column: int | None = None,
               jitter_tolerance: float = 0.01, clip_run_length: int = 10,
@@ -794,119 +962,27 @@ def scan_file(path: str | Path, *, sample_rate_hz: float | None = None,
     path = layout.path
     time_column, time_note, by_data = _time_rule(layout, time_column, value_column)
     time_index, value_index = _columns(layout, time_column, value_column)
-    if time_index is None and sample_rate_hz is None:
-        raise DaqFileError(path, None, 'a one-column file needs the sample rate (sample_rate_hz)')
-    if not 0.0 <= jitter_tolerance < 1.0:
-        raise DaqFileError(path, None,
-                           f'jitter_tolerance must be in [0, 1), got {jitter_tolerance}')
-    if clip_run_length < 2:
-        raise DaqFileError(path, None, f'clip_run_length must be >= 2, got {clip_run_length}')
-
-    count = blanks = 0
-    total = 0.0
-    first_t = last_t = None
-    nominal_dt = None
-    flat = _FlatRuns(clip_run_length)
-
-    def time_error(line: int, problem: str) -> DaqFileError:
-        return _not_time(layout, line, problem) if by_data else DaqFileError(path, line, problem)
-
-    for columns, numbers, block_blanks in _iter_blocks(layout, block_lines, on_bytes,
-                                                       block_bytes):
-        blanks += block_blanks
-        if not len(numbers):
-            continue
-        x = columns[value_index]
-        if time_index is not None:
-            t = columns[time_index]
-        if time_index is not None and not _regular(t, last_t, nominal_dt, jitter_tolerance):
-            # something to report, or the first block: the checks one by one, as they read
-            full = t if last_t is None else np.concatenate(([last_t], t))
-            lines = numbers if last_t is None else np.concatenate(([numbers[0] - 1], numbers))
-            dt = np.diff(full)
-            back = np.flatnonzero(dt <= 0.0)
-            if back.size:
-                i = back[0]
-                raise time_error(int(lines[i + 1]), f'time {float(full[i + 1])!r} s is not '
-                                 f'after the previous sample\'s {float(full[i])!r} s (time must '
-                                 'increase strictly)')
-            if nominal_dt is None and dt.size:
-                nominal_dt = float(np.median(dt[:1000]))
-            if nominal_dt is not None and dt.size:
-                off = np.flatnonzero(np.abs(dt - nominal_dt) > jitter_tolerance * nominal_dt)
-                if off.size:
-                    i = off[0]
-                    raise time_error(int(lines[i + 1]), f'irregular sampling: interval '
-                                     f'{dt[i]:.9g} s before time {float(full[i + 1])!r} s differs '
-                                     f'from the nominal {nominal_dt:.9g} s by more than '
-                                     f'{jitter_tolerance:.3g} (relative)')
-        if time_index is not None:
-            if first_t is None:
-                first_t = float(t[0])
-            last_t = float(t[-1])
-        high, low = float(np.max(x)), float(np.min(x))
-        if value_limit is not None and max(high, -low) > value_limit.max_abs:
-            over = np.flatnonzero(np.abs(x) > value_limit.max_abs)
-            if over.size:
-                number = int(numbers[over[0]])
-                text = _split(line_text(layout, number), layout.separator)[value_index]
-                raise DaqFileError(path, number, f'column {value_index + 1}: {quote(text)} is '
-                                   f'beyond {value_limit.what}; expected |value| <= '
-                                   f'{value_limit.max_abs:.6g} in the file\'s units (wrong '
-                                   'units, or a corrupt line?)')
-        count += len(x)
-        total += float(x.sum())
-        flat.add(x, numbers, high, low)
-        if on_values is not None:
+    _check_scan_options(path, time_index, sample_rate_hz, jitter_tolerance, clip_run_length)
+    scan = _Pass(layout, time_index, value_index, by_data, jitter_tolerance, value_limit,
+                 clip_run_length)
+    for block in _iter_blocks(layout, block_lines, on_bytes, block_bytes):
+        x = scan.add(*block)
+        if x is not None and on_values is not None:
             on_values(x)
-    top, bottom = flat.finish()
-    if count == 0:
+    top, bottom = scan.flat.finish()
+    if scan.count == 0:
         raise DaqFileError(path, None, 'no samples after the header')
-    if time_index is not None:
-        if by_data and count < 3:
-            raise _not_time(layout, None, f'{count} sample(s): too few to tell')
-        if count < 2:
-            raise DaqFileError(path, None, 'one sample: the sample rate cannot be found from time')
-        rate = (count - 1) / (last_t - first_t)
-        if (sample_rate_hz is not None
-                and abs(rate - sample_rate_hz) > jitter_tolerance * sample_rate_hz):
-            if by_data:
-                raise _not_time(layout, None, f'its step gives {rate:.6g} Hz, not the given '
-                                f'sample rate {sample_rate_hz:.6g} Hz')
-            raise DaqFileError(path, None, f'the time column gives {rate:.6g} Hz but the sample '
-                               f'rate was given as {sample_rate_hz:.6g} Hz')
-        if by_data:
-            time_note = (f'column 1 is time [s]: strictly increasing with a uniform step of '
-                         f'{1.0 / rate:.6g} s ({rate:.6g} Hz) over all {count} samples')
-    else:
-        rate = float(sample_rate_hz)
-        first_t, last_t = 0.0, (count - 1) / rate
-    maximum, minimum = flat.maximum, flat.minimum
-    result = ScanResult(layout, count, blanks, float(first_t), float(last_t), float(rate),
-                        total / count, max(abs(maximum), abs(minimum)), maximum, minimum,
-                        sorted(top + bottom), time_column=time_index is not None,
-                        time_column_note=time_note, value_column=value_index,
+    first_t, last_t, rate, time_note = scan.timing(sample_rate_hz, time_note)
+    maximum, minimum = scan.flat.maximum, scan.flat.minimum
+    result = ScanResult(layout, scan.count, scan.blanks, float(first_t), float(last_t),
+                        float(rate), scan.total / scan.count, max(abs(maximum), abs(minimum)),
+                        maximum, minimum, sorted(top + bottom),
+                        time_column=time_index is not None, time_column_note=time_note,
+                        value_column=value_index,
                         value_column_note=value_column_note(layout, time_index, value_index,
                                                             value_column is not None))
-    if layout.numeric_header_lines:
-        lines = layout.numeric_header_lines
-        result.warnings.append(DaqWarning(
-            path, lines[0], f'{len(lines)} header line(s) parse as numbers (lines '
-            f'{", ".join(map(str, lines[:5]))}{", ..." if len(lines) > 5 else ""}) but are not '
-            f'followed by a line of the same shape; counted as header, not data (data: '
-            f'{layout.columns} field(s) from line {layout.first_data_line})'))
-    if layout.integer_fields:
-        result.warnings.append(DaqWarning(
-            path, layout.first_data_line, 'every field is an integer, separated by commas: if '
-            'the file uses decimal commas (0,25 for 0.25), its values are misread; convert them '
-            'to decimal points'))
-    for runs, side, edge in ((top, 'maximum', 'upper'), (bottom, 'minimum', 'lower')):
-        if runs:
-            line, length, value = runs[0]
-            result.warnings.append(DaqWarning(
-                path, line, f'clipped samples: {len(runs)} flat run(s) of >= {clip_run_length} '
-                f'identical samples at the {side} {value!r} (first: {length} samples from this '
-                f'line); the {edge} end of the sensor range was probably exceeded'))
+    result.warnings += _layout_warnings(layout)
+    result.warnings += _clipping_warnings(path, top, bottom, clip_run_length)
     return result
 
 
