@@ -79,87 +79,92 @@ def wheel_inputs(t: np.ndarray, positions: tuple[float, ...]) -> np.ndarray:
     return np.concatenate([z, SPEED * dz], axis=-1)
 
 
-def run_preset(preset: str, repeats: int, check_reference: bool) -> None:
-    model = build_model(load_preset(preset))
-    a, b = model.A, model.B
-    n = a.shape[0]
-    iy = model.output_index(OUTPUT)
-    c_row, d_row = model.C[iy], model.D[iy]
-    c_sel, d_sel = model.C[[iy]], model.D[[iy]]
-    positions = model.params.vehicle.wheel_positions
-    t = np.linspace(0.0, DURATION, int(round(DURATION / DT)) + 1)
-    u = wheel_inputs(t, positions)
-    x0 = np.zeros(n)
-    steps = t.size - 1
+class _Case:
+    """One preset on the 60 s track: the model's matrices, the record, and each method."""
 
-    # Tight reference: FOH at a 10x finer step, read every 10th sample.
-    fine = 10
-    t_fine = np.linspace(0.0, DURATION, fine * steps + 1)
-    u_fine = wheel_inputs(t_fine, positions)
-    y_fine = simulate_outputs_fast(discretise_foh(a, b, DT / fine), u_fine, x0, c_sel,
-                                   d_sel)[::fine, 0]
-    del u_fine, t_fine
-    y_ref = y_fine
+    def __init__(self, preset: str) -> None:
+        model = build_model(load_preset(preset))
+        self.a, self.b = model.A, model.B
+        iy = model.output_index(OUTPUT)
+        self.c_row, self.d_row = model.C[iy], model.D[iy]
+        self.c_sel, self.d_sel = model.C[[iy]], model.D[[iy]]
+        self.positions = model.params.vehicle.wheel_positions
+        self.t = np.linspace(0.0, DURATION, int(round(DURATION / DT)) + 1)
+        self.u = wheel_inputs(self.t, self.positions)
+        self.x0 = np.zeros(self.a.shape[0])
+        self.steps = self.t.size - 1
 
-    def u_of_t(time_s: float) -> np.ndarray:
-        return wheel_inputs(np.array(time_s), positions)
+    def tight_reference(self, fine: int) -> np.ndarray:
+        """FOH at a ``fine`` times finer step, read every ``fine``-th sample."""
+        t_fine = np.linspace(0.0, DURATION, fine * self.steps + 1)
+        u_fine = wheel_inputs(t_fine, self.positions)
+        return simulate_outputs_fast(discretise_foh(self.a, self.b, DT / fine), u_fine,
+                                     self.x0, self.c_sel, self.d_sel)[::fine, 0]
 
-    def rhs(time_s, x):
-        return a @ x + b @ u_of_t(time_s)
+    def seat(self, x: np.ndarray) -> np.ndarray:
+        """The seat output of the states ``x`` (one row per sample)."""
+        return x @ self.c_row + self.u @ self.d_row
 
-    def jac(time_s, x):   # a callable: LSODA in scipy 1.17 rejects a constant array
-        return a
+    def fast(self) -> np.ndarray:
+        return self.seat(propagate_fast(discretise_foh(self.a, self.b, DT), self.u, self.x0))
 
-    def ivp(method: str, rtol: float):
-        kw = {'jac': jac} if method in ('LSODA', 'Radau') else {}
-        sol = integrate.solve_ivp(rhs, (0.0, DURATION), x0, method=method, t_eval=t,
-                                  rtol=rtol, atol=1e-2 * rtol, **kw)
-        if not sol.success:
-            raise RuntimeError(f'solve_ivp {method} rtol {rtol}: {sol.message}')
-        return sol.y.T @ c_row + u @ d_row, sol.nfev
+    def outputs_fast(self) -> np.ndarray:
+        return simulate_outputs_fast(discretise_foh(self.a, self.b, DT), self.u, self.x0,
+                                     self.c_sel, self.d_sel)[:, 0]
 
-    rows = []   # (name, seconds, y, note)
+    def loop(self) -> np.ndarray:
+        return self.seat(propagate(discretise_foh(self.a, self.b, DT), self.u, self.x0))
 
-    def fast():
-        x = propagate_fast(discretise_foh(a, b, DT), u, x0)
-        return x @ c_row + u @ d_row
-
-    def outputs_fast():
-        return simulate_outputs_fast(discretise_foh(a, b, DT), u, x0, c_sel, d_sel)[:, 0]
-
-    def loop():
-        x = propagate(discretise_foh(a, b, DT), u, x0)
-        return x @ c_row + u @ d_row
-
-    def lsim():
-        _, y, _ = signal.lsim((a, b, c_sel, d_sel), u, t, X0=x0, interp=True)
+    def lsim(self) -> np.ndarray:
+        _, y, _ = signal.lsim((self.a, self.b, self.c_sel, self.d_sel), self.u, self.t,
+                              X0=self.x0, interp=True)
         return y
 
-    sec, y_fast = best_time(fast, max(repeats, 5))
-    rows.append(('propagate_fast (lifted FOH)', sec, y_fast, ''))
-    sec, y = best_time(outputs_fast, max(repeats, 5))
+    def rhs(self, time_s, x):
+        return self.a @ x + self.b @ wheel_inputs(np.array(time_s), self.positions)
+
+    def jac(self, time_s, x):   # a callable: LSODA in scipy 1.17 rejects a constant array
+        return self.a
+
+    def ivp(self, method: str, rtol: float):
+        kw = {'jac': self.jac} if method in ('LSODA', 'Radau') else {}
+        sol = integrate.solve_ivp(self.rhs, (0.0, DURATION), self.x0, method=method,
+                                  t_eval=self.t, rtol=rtol, atol=1e-2 * rtol, **kw)
+        if not sol.success:
+            raise RuntimeError(f'solve_ivp {method} rtol {rtol}: {sol.message}')
+        return self.seat(sol.y.T), sol.nfev
+
+    def radau_check(self, y_ref: np.ndarray) -> str:
+        """The tight reference against an independent integrator (~5 s)."""
+        y_radau = self.seat(integrate.solve_ivp(self.rhs, (0.0, DURATION), self.x0,
+                                                method='Radau', t_eval=self.t, rtol=1e-11,
+                                                atol=1e-13, jac=self.jac).y.T)
+        return f'max distance to Radau rtol 1e-11: {np.max(np.abs(y_ref - y_radau)):.1e} m/s^2'
+
+
+def _time_methods(case: _Case, repeats: int) -> tuple[list, list]:
+    """``(rows, solve_ivp rows)`` of (name, seconds, y, note); rows start with the FOH four."""
+    rows = []
+    sec, y = best_time(case.fast, max(repeats, 5))
+    rows.append(('propagate_fast (lifted FOH)', sec, y, ''))
+    sec, y = best_time(case.outputs_fast, max(repeats, 5))
     rows.append(('simulate_outputs_fast', sec, y, 'seat row only'))
-    sec, y_loop = best_time(loop, repeats)
-    rows.append(('reference loop (propagate)', sec, y_loop, 'naive numpy loop'))
-    sec, y_lsim = best_time(lsim, repeats)
-    rows.append(('scipy.signal.lsim interp=True', sec, y_lsim, 'same FOH'))
+    sec, y = best_time(case.loop, repeats)
+    rows.append(('reference loop (propagate)', sec, y, 'naive numpy loop'))
+    sec, y = best_time(case.lsim, repeats)
+    rows.append(('scipy.signal.lsim interp=True', sec, y, 'same FOH'))
     ivp_rows = []
     for method in ('RK45', 'LSODA', 'Radau'):
         for rtol in (1e-6, 1e-9):
-            sec, (y, nfev) = best_time(lambda m=method, r=rtol: ivp(m, r), repeats)
+            sec, (y, nfev) = best_time(lambda m=method, r=rtol: case.ivp(m, r), repeats)
             ivp_rows.append((f'solve_ivp {method} rtol {rtol:.0e}', sec, y, f'nfev {nfev}'))
-    rows += ivp_rows
+    return rows + ivp_rows, ivp_rows
+
+
+def _print_table(preset: str, steps: int, rows: list, ivp_rows: list, y_ref: np.ndarray,
+                 fine: int, check: str) -> None:
     t_lsim = rows[3][1]
     t_ivp_best = min(r[1] for r in ivp_rows)
-    ivp_best = min(ivp_rows, key=lambda r: r[1])[0]
-
-    # Optional check of the tight reference against an independent integrator (~5 s).
-    check = 'not checked (--check-reference: Radau rtol 1e-11; measured 2e-6..4e-6 m/s^2)'
-    if check_reference:
-        y_radau = integrate.solve_ivp(rhs, (0.0, DURATION), x0, method='Radau', t_eval=t,
-                                      rtol=1e-11, atol=1e-13, jac=jac).y.T @ c_row + u @ d_row
-        check = f'max distance to Radau rtol 1e-11: {np.max(np.abs(y_ref - y_radau)):.1e} m/s^2'
-
     peak = np.max(np.abs(y_ref))
     print(f'\n=== preset {preset!r}: {steps} steps of {DT * 1e3:g} ms ({DURATION:g} s, '
           f'{SPEED:.2f} m/s, A\' = {AMPLITUDE} m, lambda = {WAVELENGTH} m), '
@@ -180,11 +185,16 @@ def run_preset(preset: str, repeats: int, check_reference: bool) -> None:
     print('Note: the FOH runs at 1 kHz sit ~1e-4..1e-3 m/s^2 from the tight reference: the '
           'input is sampled at 1 kHz and\n      taken linear between samples (a sampling '
           'effect of the curved track, O(dt^2)), not a bug.')
+    y_fast, y_loop, y_lsim = rows[0][2], rows[2][2], rows[3][2]
     print(f'Agreement, same discretisation: propagate_fast vs reference loop '
           f'{np.max(np.abs(y_fast - y_loop)) / peak:.1e}, vs lsim '
           f'{np.max(np.abs(y_fast - y_lsim)) / peak:.1e} (relative to the peak)')
 
-    t_fast = rows[0][1]
+
+def _print_targets(steps: int, rows: list, ivp_rows: list) -> None:
+    t_fast, t_lsim = rows[0][1], rows[3][1]
+    t_ivp_best = min(r[1] for r in ivp_rows)
+    ivp_best = min(ivp_rows, key=lambda r: r[1])[0]
     us = t_fast / steps * 1e6
     targets = [
         ('>= 10x faster than lsim', t_lsim / t_fast >= 10.0, f'{t_lsim / t_fast:.1f}x'),
@@ -195,6 +205,18 @@ def run_preset(preset: str, repeats: int, check_reference: bool) -> None:
     ]
     for text, ok, value in targets:
         print(f'  {"PASS" if ok else "MISS"}  {text}: {value}')
+
+
+def run_preset(preset: str, repeats: int, check_reference: bool) -> None:
+    case = _Case(preset)
+    fine = 10     # the tight reference: FOH at a 10x finer step
+    y_ref = case.tight_reference(fine)
+    rows, ivp_rows = _time_methods(case, repeats)
+    check = 'not checked (--check-reference: Radau rtol 1e-11; measured 2e-6..4e-6 m/s^2)'
+    if check_reference:
+        check = case.radau_check(y_ref)
+    _print_table(preset, case.steps, rows, ivp_rows, y_ref, fine, check)
+    _print_targets(case.steps, rows, ivp_rows)
 
 
 def tune(repeats: int) -> None:

@@ -145,13 +145,7 @@ def _layout(bag: str | Path) -> _Layout:
     if not path.exists():
         raise BagNotFoundError(f'bag {path} does not exist')
     if path.is_file():
-        if path.suffix != '.mcap':
-            raise BagError(f'{path} is not a bag (expected a rosbag2 directory with a '
-                           'metadata.yaml, or an .mcap file)')
-        if not _mcap_intact(path):
-            raise BagTruncatedError(f'{path} is not a complete MCAP file (no footer: was the '
-                                    'writer killed?)')
-        return _Layout(path, (path,), None)
+        return _file_layout(path)
     on_disk = storage_files(path)
     if not (path / 'metadata.yaml').exists():
         if not on_disk:
@@ -160,13 +154,39 @@ def _layout(bag: str | Path) -> _Layout:
             f'bag {path} is incomplete (no metadata.yaml: was the writer killed?); repair it '
             f'with: {recover_command(path)}')
     metadata = read_metadata(path)
+    listed = _listed_files(path, metadata)
+    compressed = str(metadata.get('compression_mode') or '').lower() not in ('', 'none')
+    _check_listed(path, listed, on_disk, compressed)
+    files = tuple(path / name for name in listed)
+    if not compressed:
+        _check_footers(path, files)
+    return _Layout(path, files, metadata)
+
+
+def _file_layout(path: Path) -> _Layout:
+    """A bag given as one ``.mcap`` file."""
+    if path.suffix != '.mcap':
+        raise BagError(f'{path} is not a bag (expected a rosbag2 directory with a '
+                       'metadata.yaml, or an .mcap file)')
+    if not _mcap_intact(path):
+        raise BagTruncatedError(f'{path} is not a complete MCAP file (no footer: was the '
+                                'writer killed?)')
+    return _Layout(path, (path,), None)
+
+
+def _listed_files(path: Path, metadata: dict) -> list[str]:
+    """The storage file names ``metadata.yaml`` lists (at least one)."""
     try:
         listed = [Path(str(p)).name for p in metadata.get('relative_file_paths') or []]
     except TypeError:
         raise BagError(f'bag {path}: metadata.yaml relative_file_paths is not a list') from None
     if not listed:
         raise BagError(f'bag {path}: metadata.yaml lists no storage files')
-    compressed = str(metadata.get('compression_mode') or '').lower() not in ('', 'none')
+    return listed
+
+
+def _check_listed(path: Path, listed: list[str], on_disk: list[Path], compressed: bool) -> None:
+    """Every listed file is there and, unless the bag is file-compressed, every file is listed."""
     missing = [name for name in listed if not (path / name).exists()]
     if missing:
         raise BagTruncatedError(f'bag {path}: metadata.yaml lists {", ".join(missing)}, which '
@@ -176,14 +196,15 @@ def _layout(bag: str | Path) -> _Layout:
         raise BagError(f'bag {path}: {", ".join(unlisted)} is not listed in metadata.yaml, so '
                        'its messages would be left out; re-index the bag (metadata.yaml is '
                        f'rebuilt from all its files) with: {recover_command(path)}')
-    files = tuple(path / name for name in listed)
-    if not compressed:
-        for file in files:
-            if file.suffix == '.mcap' and not _mcap_intact(file):
-                raise BagTruncatedError(
-                    f'bag {path} is incomplete ({file.name} has no MCAP footer: was the writer '
-                    f'killed?); repair it with: {recover_command(path)}')
-    return _Layout(path, files, metadata)
+
+
+def _check_footers(path: Path, files: tuple[Path, ...]) -> None:
+    """Every MCAP file of the bag ends with its footer (its writer was not killed)."""
+    for file in files:
+        if file.suffix == '.mcap' and not _mcap_intact(file):
+            raise BagTruncatedError(
+                f'bag {path} is incomplete ({file.name} has no MCAP footer: was the writer '
+                f'killed?); repair it with: {recover_command(path)}')
 
 
 def _metadata_counts(layout: _Layout) -> dict[str, tuple[str, int]]:

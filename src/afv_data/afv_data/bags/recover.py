@@ -139,6 +139,105 @@ class _Limited:
         return self._f.read(left if n is None or n < 0 else min(n, left))
 
 
+def _custom_data(path: Path) -> dict[str, str]:
+    """The custom data :class:`BagWriter` kept in its side file while open ({} if none)."""
+    side = path / CUSTOM_DATA_SIDE_FILE
+    if not side.exists():
+        return {}
+    try:
+        return {str(k): str(v) for k, v in json.loads(side.read_text('utf8')).items()}
+    except (ValueError, AttributeError) as exc:
+        raise BagError(f'bag {path}: {side.name} is not a JSON object: {exc}') from None
+
+
+def _prepare(path: Path, mcap: Path) -> tuple[Path, Path]:
+    """``(where the damaged file is kept, the staging bag)``; refuses a second recovery."""
+    original = mcap.with_name(mcap.name + INCOMPLETE_SUFFIX)
+    if original.exists():
+        raise BagError(f'bag {path}: {original.name} exists already (an earlier recovery?); '
+                       'move it away first')
+    staging = path.with_name(path.name + '.recovering')
+    if staging.exists():
+        shutil.rmtree(staging)
+    return original, staging
+
+
+class _Copy:
+    """The records of the damaged file written into the new bag, counted."""
+
+    def __init__(self, path: Path, writer: BagWriter) -> None:
+        self.path, self.writer = path, writer
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, Channel] = {}
+        self.counts: dict[str, int] = {}
+        self.chunks = 0
+
+    def record(self, record) -> None:
+        """One top-level record: a chunk's records, or a schema, channel or message."""
+        # a chunk's CRC (when it has one) refuses a damaged chunk
+        inner = (breakup_chunk(record, validate_crc=True) if isinstance(record, Chunk)
+                 else [record])
+        for rec in inner:
+            if isinstance(rec, Schema):
+                self.schemas[rec.id] = rec
+            elif isinstance(rec, Channel):
+                self._channel(rec)
+            elif isinstance(rec, Message):
+                self._message(rec)
+        if isinstance(record, Chunk):
+            self.chunks += 1
+
+    def _channel(self, rec: Channel) -> None:
+        self.channels[rec.id] = rec
+        schema = self.schemas.get(rec.schema_id)
+        if schema is None:
+            raise BagError(f'bag {self.path}: channel {rec.topic} refers to '
+                           f'unknown schema {rec.schema_id}')
+        self.writer.add_topic(rec.topic, schema.name, offered_qos_profiles=_qos_profiles(rec))
+        self.counts.setdefault(rec.topic, 0)
+
+    def _message(self, rec: Message) -> None:
+        channel = self.channels.get(rec.channel_id)
+        if channel is None:
+            raise BagError(f'bag {self.path}: message on unknown channel '
+                           f'{rec.channel_id} at log time {rec.log_time}')
+        self.writer.write(channel.topic, rec.log_time, rec.data)
+        self.counts[channel.topic] += 1
+
+
+def _copy_records(path: Path, mcap: Path, f, used: int, bytes_total: int,
+                  copy: _Copy) -> None:
+    """Stream the complete records of ``f`` (up to byte ``used``) into ``copy``."""
+    reader = StreamReader(_Limited(f, used), emit_chunks=True,
+                          record_size_limit=max(bytes_total, 1))
+    try:
+        for record in reader.records:
+            if isinstance(record, (DataEnd, Footer)):
+                break
+            copy.record(record)
+    except EndOfFile:
+        pass  # end of the complete records; the rest is reported as bytes_lost
+    # RuntimeError: lz4's; CRCValidationError: a chunk whose records are not the
+    # ones written
+    except (McapError, CRCValidationError, ZstdError, RuntimeError) as exc:
+        raise BagError(f'bag {path}: {mcap.name} is damaged before its end: '
+                       f'{exc}') from None
+
+
+def _install(path: Path, mcap: Path, original: Path, staging: Path) -> None:
+    """Keep the damaged file as ``original``; move the staging bag's file and metadata in."""
+    mcap.replace(original)
+    new_mcap = staging / f'{staging.name}.mcap'
+    new_mcap.replace(path / mcap.name)
+    meta = (staging / 'metadata.yaml').read_text('utf8')
+    meta = meta.replace(f'{staging.name}.mcap', mcap.name)
+    tmp = path / 'metadata.yaml.tmp'
+    tmp.write_text(meta, 'utf8')
+    tmp.replace(path / 'metadata.yaml')
+    shutil.rmtree(staging)
+    (path / CUSTOM_DATA_SIDE_FILE).unlink(missing_ok=True)
+
+
 def recover_bag(bag: str | Path) -> RecoveryReport:
     """Make the killed bag ``bag`` readable again (idempotent: a complete bag is left alone).
 
@@ -153,84 +252,21 @@ def recover_bag(bag: str | Path) -> RecoveryReport:
         return recover_split(path)
     mcap = _find_mcap(path)
     if _is_complete(path, mcap):
-        n = 0
-        return RecoveryReport(path, mcap, n, {}, 0, mcap.stat().st_size, mcap.stat().st_size,
-                              already_complete=True)
-    custom: dict[str, str] = {}
-    side = path / CUSTOM_DATA_SIDE_FILE
-    if side.exists():
-        try:
-            custom = {str(k): str(v) for k, v in json.loads(side.read_text('utf8')).items()}
-        except (ValueError, AttributeError) as exc:
-            raise BagError(f'bag {path}: {side.name} is not a JSON object: {exc}') from None
-
-    original = mcap.with_name(mcap.name + INCOMPLETE_SUFFIX)
-    if original.exists():
-        raise BagError(f'bag {path}: {original.name} exists already (an earlier recovery?); '
-                       'move it away first')
-    staging = path.with_name(path.name + '.recovering')
-    if staging.exists():
-        shutil.rmtree(staging)
-
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, Channel] = {}
-    counts: dict[str, int] = {}
-    chunks = 0
+        size = mcap.stat().st_size
+        return RecoveryReport(path, mcap, 0, {}, 0, size, size, already_complete=True)
+    custom = _custom_data(path)
+    original, staging = _prepare(path, mcap)
     bytes_total = mcap.stat().st_size
     with mcap.open('rb') as f:
         used = _complete_end(f, bytes_total)
         compression = _chunk_compression(f, used)
         f.seek(0)
         writer = BagWriter(staging, custom_data=custom, compression=compression)
+        copy = _Copy(path, writer)
         try:
-            reader = StreamReader(_Limited(f, used), emit_chunks=True,
-                                  record_size_limit=max(bytes_total, 1))
-            try:
-                for record in reader.records:
-                    if isinstance(record, (DataEnd, Footer)):
-                        break
-                    # a chunk's CRC (when it has one) refuses a damaged chunk
-                    inner = (breakup_chunk(record, validate_crc=True) if isinstance(record, Chunk)
-                             else [record])
-                    for rec in inner:
-                        if isinstance(rec, Schema):
-                            schemas[rec.id] = rec
-                        elif isinstance(rec, Channel):
-                            channels[rec.id] = rec
-                            schema = schemas.get(rec.schema_id)
-                            if schema is None:
-                                raise BagError(f'bag {path}: channel {rec.topic} refers to '
-                                               f'unknown schema {rec.schema_id}')
-                            writer.add_topic(rec.topic, schema.name,
-                                             offered_qos_profiles=_qos_profiles(rec))
-                            counts.setdefault(rec.topic, 0)
-                        elif isinstance(rec, Message):
-                            channel = channels.get(rec.channel_id)
-                            if channel is None:
-                                raise BagError(f'bag {path}: message on unknown channel '
-                                               f'{rec.channel_id} at log time {rec.log_time}')
-                            writer.write(channel.topic, rec.log_time, rec.data)
-                            counts[channel.topic] += 1
-                    if isinstance(record, Chunk):
-                        chunks += 1
-            except EndOfFile:
-                pass  # end of the complete records; the rest is reported as bytes_lost
-            # RuntimeError: lz4's; CRCValidationError: a chunk whose records are not the
-            # ones written
-            except (McapError, CRCValidationError, ZstdError, RuntimeError) as exc:
-                raise BagError(f'bag {path}: {mcap.name} is damaged before its end: '
-                               f'{exc}') from None
+            _copy_records(path, mcap, f, used, bytes_total, copy)
         finally:
             writer.close()
-    mcap.replace(original)
-    new_mcap = staging / f'{staging.name}.mcap'
-    new_mcap.replace(path / mcap.name)
-    meta = (staging / 'metadata.yaml').read_text('utf8')
-    meta = meta.replace(f'{staging.name}.mcap', mcap.name)
-    tmp = path / 'metadata.yaml.tmp'
-    tmp.write_text(meta, 'utf8')
-    tmp.replace(path / 'metadata.yaml')
-    shutil.rmtree(staging)
-    side.unlink(missing_ok=True)
-    return RecoveryReport(path, original, sum(counts.values()), counts, chunks, bytes_total,
-                          min(used, bytes_total))
+    _install(path, mcap, original, staging)
+    return RecoveryReport(path, original, sum(copy.counts.values()), copy.counts, copy.chunks,
+                          bytes_total, min(used, bytes_total))

@@ -147,6 +147,41 @@ def _first_number(text: str) -> float | None:
     return float(match.group(0)) if match else None
 
 
+def _read_header(path: Path) -> tuple[dict[str, str], int, str]:
+    """``(metadata of the key: value header lines, header line count, first data line)``."""
+    metadata: dict[str, str] = {}
+    skip = 0
+    try:
+        with path.open('r', encoding='utf8', errors='replace') as handle:
+            for line in handle:
+                if _is_data(line):
+                    return metadata, skip, line
+                skip += 1
+                match = _META.match(line)
+                if match:
+                    metadata[_header_key(match.group(1))] = match.group(2)
+    except OSError as exc:
+        raise SignalSourceError(f'{path}: cannot read the recording: {exc}') from None
+    raise SignalSourceError(f'{path}: no rows of numbers found; expected header lines then '
+                            'one column (acceleration) or two (time, acceleration)')
+
+
+def _header_rate(metadata: dict[str, str]) -> float | None:
+    """The number of the first :data:`RATE_KEYS` entry of the header, if any."""
+    for key in RATE_KEYS:
+        if key in metadata:
+            return _first_number(metadata[key])
+    return None
+
+
+def _header_start(metadata: dict[str, str]) -> float:
+    """The first :data:`START_KEYS` entry of the header that holds a number, else 0."""
+    for key in START_KEYS:
+        if key in metadata and _first_number(metadata[key]) is not None:
+            return float(_first_number(metadata[key]))
+    return 0.0
+
+
 def read_text_signal(path: str | Path, sample_rate: float | None = None) -> AccelerationSignal:
     """A text recording: header lines (any non-numeric line; ``key: value`` ones are kept as
     metadata), then rows of numbers separated by commas, semicolons, tabs or spaces.
@@ -156,24 +191,7 @@ def read_text_signal(path: str | Path, sample_rate: float | None = None) -> Acce
     at the header's ``start_time_s`` (default 0).
     """
     path = Path(path)
-    try:
-        with path.open('r', encoding='utf8', errors='replace') as handle:
-            metadata: dict[str, str] = {}
-            skip = 0
-            first = ''
-            for line in handle:
-                if _is_data(line):
-                    first = line
-                    break
-                skip += 1
-                match = _META.match(line)
-                if match:
-                    metadata[_header_key(match.group(1))] = match.group(2)
-    except OSError as exc:
-        raise SignalSourceError(f'{path}: cannot read the recording: {exc}') from None
-    if not first:
-        raise SignalSourceError(f'{path}: no rows of numbers found; expected header lines then '
-                                'one column (acceleration) or two (time, acceleration)')
+    metadata, skip, first = _read_header(path)
     delimiter = ',' if ',' in first else (';' if ';' in first else None)
     try:
         data = np.loadtxt(path, skiprows=skip, delimiter=delimiter, ndmin=2, comments='#')
@@ -187,20 +205,12 @@ def read_text_signal(path: str | Path, sample_rate: float | None = None) -> Acce
         return AccelerationSignal(data[:, 0], data[:, 1], source=str(path), metadata=metadata,
                                   clock=clock)
     if sample_rate is None:
-        for key in RATE_KEYS:
-            if key in metadata:
-                sample_rate = _first_number(metadata[key])
-                break
+        sample_rate = _header_rate(metadata)
     if sample_rate is None or not math.isfinite(sample_rate) or sample_rate <= 0.0:
         raise SignalSourceError(f'{path}: one column of accelerations and no sample rate; expected '
                                 'a header line such as "sample_rate_hz: 100000" or '
                                 '--text-rate-hz HZ')
-    start = 0.0
-    for key in START_KEYS:
-        if key in metadata and _first_number(metadata[key]) is not None:
-            start = float(_first_number(metadata[key]))
-            break
-    time = start + np.arange(data.shape[0]) / float(sample_rate)
+    time = _header_start(metadata) + np.arange(data.shape[0]) / float(sample_rate)
     return AccelerationSignal(time, data[:, 0], source=str(path), metadata=metadata,
                               clock=clock)
 
