@@ -23,6 +23,14 @@ data publisher (history unknown, depth 0: discovery does not carry them).
 
 Message times are chosen by the caller: many messages may share one receive time
 (a recorder whose clock ticks coarsely, or a burst delivered at once).
+
+Why test helpers ship in a production package: the tests of three places use them
+(``src/afv_data/test``, ``src/afv_ride/test`` and the workspace's ``tests/``), and a
+package's ``test/`` directory is neither installed (``find_packages(exclude=['test'])``)
+nor importable from another package's tests, so a module of the package that owns the bag
+format is the one place all of them can import (as :mod:`afv_interfaces.testing` is for
+node tests). No production code imports it; it needs nothing beyond afv_data's own
+dependencies (mcap, rosbags, numpy; zstandard where a test counts zstd chunks).
 """
 from __future__ import annotations
 
@@ -206,6 +214,92 @@ def _type_hash(msgtype: str) -> str:
         return ''
 
 
+class _SplitFiles:
+    """The MCAP files of a bag being written, a new one every ``messages_per_file``."""
+
+    def __init__(self, path: Path, stem: str, topics: Sequence[Rosbag2Topic], *,
+                 version: int, messages_per_file: int | None, chunk_size_bytes: int,
+                 ros_distro: str, channel_qos_version: int | None, compression: str) -> None:
+        self.path, self.stem, self.topics = path, stem, topics
+        self.by_name = {t.name: t for t in topics}
+        self.version, self.messages_per_file = version, messages_per_file
+        self.chunk_size_bytes, self.ros_distro = chunk_size_bytes, ros_distro
+        self.channel_qos_version, self.compression = channel_qos_version, compression
+        self.written: list[tuple[str, int, bytes]] = []
+        self.files: list[Path] = []
+        self.file_info: list[tuple[str, int, int, int]] = []      # name, start, duration, count
+        self.counts = {t.name: 0 for t in topics}
+        self._open()
+
+    def _open(self) -> None:
+        index = len(self.files)
+        file = self.path / f'{self.stem}_{index}.mcap'
+        self.stream = file.open('wb')
+        self.writer = Writer(self.stream, chunk_size=self.chunk_size_bytes,
+                             compression=CompressionType.ZSTD if self.compression == 'zstd'
+                             else CompressionType.NONE, enable_crcs=False)
+        self.writer.start(profile='ros2', library='rosbag2 (imitated by afv_data.bags.testing)')
+        # rosbag2 re-creates every topic in each new file, in hash-map order: vary it
+        order = list(self.topics) if index % 2 == 0 else list(reversed(self.topics))
+        self.channels = self._register(order)
+        self.files.append(file)
+        self.count, self.start, self.end = 0, None, None
+
+    def _register(self, order: Sequence[Rosbag2Topic]) -> dict[str, int]:
+        """Schemas and channels of ``order`` in the open file: channel id per topic."""
+        schema_ids: dict[str, int] = {}
+        channel_ids: dict[str, int] = {}
+        version = self.version
+        for topic in order:
+            if topic.msgtype not in schema_ids:
+                schema_ids[topic.msgtype] = self.writer.register_schema(
+                    topic.msgtype, 'ros2msg', _definition(topic).encode())
+            channel_ids[topic.name] = self.writer.register_channel(
+                topic.name, 'cdr', schema_ids[topic.msgtype],
+                {'offered_qos_profiles': qos_text(
+                    topic.offered_qos if topic.channel_qos is None else topic.channel_qos,
+                    self.channel_qos_version or version),
+                 'topic_type_hash': _type_hash(topic.msgtype) if version >= 7 else ''})
+        return channel_ids
+
+    def close(self) -> None:
+        """Finish the open file (metadata record, summary, footer)."""
+        self.writer.add_metadata('rosbag2', {'ROS_DISTRO': self.ros_distro})
+        self.writer.finish()
+        self.stream.close()
+        start, end = self.start, self.end
+        self.file_info.append((self.files[-1].name, start or 0,
+                               (end - start) if start is not None else 0, self.count))
+
+    def add(self, topic: str, t_ns: int, data: bytes, send: list) -> None:
+        """One message (``send``: [send time ns] or []), in a new file when this one is full."""
+        if topic not in self.by_name:
+            raise ValueError(f'message on {topic}, which is not among the topics')
+        if self.messages_per_file and self.count >= self.messages_per_file:
+            self.close()
+            self._open()
+        t_ns = int(t_ns)
+        self.writer.add_message(self.channels[topic], log_time=t_ns, data=bytes(data),
+                                publish_time=int(send[0]) if send else t_ns, sequence=0)
+        self.count += 1
+        self.start = t_ns if self.start is None else min(self.start, t_ns)
+        self.end = t_ns if self.end is None else max(self.end, t_ns)
+        self.counts[topic] += 1
+        self.written.append((topic, t_ns, bytes(data)))
+
+
+def _write_stale_metadata(path: Path, version: int, topics: Sequence[Rosbag2Topic],
+                          split: _SplitFiles, custom: Mapping[str, str],
+                          ros_distro: str) -> None:
+    """metadata.yaml as it was at the last split: the files closed before the last one."""
+    before = sum(info[3] for info in split.file_info[:-1])
+    kept = split.written[:before]
+    kept_counts = {t.name: sum(1 for m in kept if m[0] == t.name) for t in topics}
+    (path / 'metadata.yaml').write_text(
+        _metadata_yaml(version, topics, kept_counts, split.file_info[:-1], kept, custom,
+                       ros_distro), 'utf8')
+
+
 def write_rosbag2_bag(path: str | Path, topics: Sequence[Rosbag2Topic],
                       messages: Iterable[tuple[str, int, bytes]], *, version: int = 9,
                       messages_per_file: int | None = None, chunk_size_bytes: int = 4096,
@@ -233,81 +327,23 @@ def write_rosbag2_bag(path: str | Path, topics: Sequence[Rosbag2Topic],
         raise ValueError(f'metadata version must be one of {METADATA_VERSIONS}, got {version}')
     path = Path(path)
     path.mkdir(parents=True)
-    stem = name or path.name
-    by_name = {t.name: t for t in topics}
-    written: list[tuple[str, int, bytes]] = []
-    files: list[Path] = []
-    file_info: list[tuple[str, int, int, int]] = []      # name, start, duration, count
-    counts = {t.name: 0 for t in topics}
-    state: dict = {}
-
-    def open_file() -> None:
-        index = len(files)
-        file = path / f'{stem}_{index}.mcap'
-        stream = file.open('wb')
-        writer = Writer(stream, chunk_size=chunk_size_bytes,
-                        compression=CompressionType.ZSTD if compression == 'zstd'
-                        else CompressionType.NONE, enable_crcs=False)
-        writer.start(profile='ros2', library='rosbag2 (imitated by afv_data.bags.testing)')
-        schema_ids: dict[str, int] = {}
-        channel_ids: dict[str, int] = {}
-        # rosbag2 re-creates every topic in each new file, in hash-map order: vary it
-        order = list(topics) if index % 2 == 0 else list(reversed(topics))
-        for topic in order:
-            if topic.msgtype not in schema_ids:
-                schema_ids[topic.msgtype] = writer.register_schema(
-                    topic.msgtype, 'ros2msg', _definition(topic).encode())
-            channel_ids[topic.name] = writer.register_channel(
-                topic.name, 'cdr', schema_ids[topic.msgtype],
-                {'offered_qos_profiles': qos_text(
-                    topic.offered_qos if topic.channel_qos is None else topic.channel_qos,
-                    channel_qos_version or version),
-                 'topic_type_hash': _type_hash(topic.msgtype) if version >= 7 else ''})
-        files.append(file)
-        state.update(stream=stream, writer=writer, channels=channel_ids, count=0,
-                     start=None, end=None)
-
-    def close_file() -> None:
-        writer = state['writer']
-        writer.add_metadata('rosbag2', {'ROS_DISTRO': ros_distro})
-        writer.finish()
-        state['stream'].close()
-        start, end = state['start'], state['end']
-        file_info.append((files[-1].name, start or 0, (end - start) if start is not None else 0,
-                          state['count']))
-
-    open_file()
+    split = _SplitFiles(path, name or path.name, topics, version=version,
+                        messages_per_file=messages_per_file, chunk_size_bytes=chunk_size_bytes,
+                        ros_distro=ros_distro, channel_qos_version=channel_qos_version,
+                        compression=compression)
     for topic, t_ns, data, *send in messages:
-        if topic not in by_name:
-            raise ValueError(f'message on {topic}, which is not among the topics')
-        if messages_per_file and state['count'] >= messages_per_file:
-            close_file()
-            open_file()
-        t_ns = int(t_ns)
-        state['writer'].add_message(state['channels'][topic], log_time=t_ns, data=bytes(data),
-                                    publish_time=int(send[0]) if send else t_ns, sequence=0)
-        state['count'] += 1
-        state['start'] = t_ns if state['start'] is None else min(state['start'], t_ns)
-        state['end'] = t_ns if state['end'] is None else max(state['end'], t_ns)
-        counts[topic] += 1
-        written.append((topic, t_ns, bytes(data)))
-    close_file()
-
+        split.add(topic, t_ns, data, send)
+    split.close()
     if killed:
-        _cut_inside_last_chunk(files[-1])
-        if metadata_at_last_split and len(files) > 1:
-            before = sum(info[3] for info in file_info[:-1])
-            kept = written[:before]
-            kept_counts = {t.name: sum(1 for m in kept if m[0] == t.name) for t in topics}
-            (path / 'metadata.yaml').write_text(
-                _metadata_yaml(version, topics, kept_counts, file_info[:-1], kept,
-                               custom_data or {}, ros_distro), 'utf8')
+        _cut_inside_last_chunk(split.files[-1])
+        if metadata_at_last_split and len(split.files) > 1:
+            _write_stale_metadata(path, version, topics, split, custom_data or {}, ros_distro)
     elif write_metadata:
         (path / 'metadata.yaml').write_text(
-            _metadata_yaml(version, topics, counts, file_info, written, custom_data or {},
-                           ros_distro), 'utf8')
-    return Rosbag2Bag(path, tuple(files), tuple(written), counts,
-                      tuple(info[3] for info in file_info), version, killed)
+            _metadata_yaml(version, topics, split.counts, split.file_info, split.written,
+                           custom_data or {}, ros_distro), 'utf8')
+    return Rosbag2Bag(path, tuple(split.files), tuple(split.written), split.counts,
+                      tuple(info[3] for info in split.file_info), version, killed)
 
 
 def _cut_inside_last_chunk(file: Path) -> None:
