@@ -242,17 +242,34 @@ def _spill_dir(bag: Path) -> Path:
     return Path.cwd()           # pragma: no cover - the root always exists
 
 
-def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
-                         should_stop: Callable[[int], int | None], bar, size: int,
-                         scan: ascii_file.ScanResult, units: str, scale: float, spill,
-                         ) -> ImportReport:
-    """Everything after pass 1: the checks of the whole record, the bag, pass 2."""
-    _check_rate(path, scan.sample_rate_hz, options)
+@dataclass(frozen=True)
+class _Plan:
+    """What pass 2 will do: the conditioning, and the stamps and message count it gives."""
+
+    conditioning: Conditioning
+    offset: float                 # m/s^2, removed from every sample
+    publish_rate: float           # Hz
+    start_ns: int                 # the recording's start
+    first_ns: int                 # the first message's stamp
+    expected: int                 # messages the whole record gives
+
+
+def _record_warnings(path: Path, scan: ascii_file.ScanResult,
+                     options: ImportOptions) -> list[DaqWarning]:
+    """The scan's warnings, and a publish rate above the recording's."""
     found = list(scan.warnings)
     if options.publish_rate_hz > scan.sample_rate_hz:
         found.append(DaqWarning(path, None, f'publish rate {options.publish_rate_hz:g} Hz is '
                                 f'above the recording rate {scan.sample_rate_hz:g} Hz '
                                 '(upsampling adds no information)'))
+    return found
+
+
+def _plan(path: Path, scan: ascii_file.ScanResult, options: ImportOptions,
+          scale: float) -> _Plan:
+    """The conditioning and stamps of the whole record; refuses too few samples or stamps
+    outside ROS 2 time.
+    """
     offset = scan.mean * scale if options.remove_offset else 0.0
     conditioning = Conditioning(scan.sample_rate_hz, options.cutoff_hz, options.order,
                                 options.publish_rate_hz, offset)
@@ -269,9 +286,14 @@ def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
     expected = output_length(scan.sample_count, conditioning)
     _check_stamps(path, scan, first_ns, first_ns + round((expected - 1) * 1e9 / publish_rate),
                   options.recording_start_ns is not None)
-    for warning in found:
-        warnings.warn(warning, stacklevel=4)     # at the caller of import_recording
-    custom = {
+    return _Plan(conditioning, offset, publish_rate, start_ns, first_ns, expected)
+
+
+def _custom_data(path: Path, size: int, scan: ascii_file.ScanResult, options: ImportOptions,
+                 units: str, plan: _Plan, found: list[DaqWarning]) -> dict[str, str]:
+    """The bag's custom data: the recording's provenance and processing (module docstring)."""
+    up, down = plan.conditioning.ratio
+    return {
         'source_file': str(path.resolve()),
         'source_size_bytes': str(size),
         'sensor': options.sensor,
@@ -279,7 +301,7 @@ def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
         'frame_id': options.frame_id,
         'topic': options.topic,
         'original_rate_hz': repr(scan.sample_rate_hz),
-        'publish_rate_hz': repr(publish_rate),
+        'publish_rate_hz': repr(plan.publish_rate),
         'resample': f'scipy.signal.resample_poly up={up} down={down}',
         'filter': (f'Butterworth low-pass, order {options.order}, cutoff {options.cutoff_hz:g}'
                    ' Hz, zero-phase (scipy.signal.sosfiltfilt)'),
@@ -290,12 +312,12 @@ def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
                                  else repr(float(options.sensitivity_mv_per_g))),
         'full_scale': '' if options.full_scale is None else repr(float(options.full_scale)),
         'published_units': 'm/s^2',
-        'offset_removed_m_s2': repr(offset),
+        'offset_removed_m_s2': repr(plan.offset),
         'offset_method': 'mean of the whole record' if options.remove_offset else 'none',
         'header_lines': str(scan.layout.header_lines),
         # samples of the source file (at original_rate_hz); messages: samples_*
         'source_sample_count': str(scan.sample_count),
-        'recording_start_ns': str(start_ns),
+        'recording_start_ns': str(plan.start_ns),
         'recording_start_source': ('given' if options.recording_start_ns is not None
                                    else 'file modification time'),
         'warnings': json.dumps([str(w) for w in found]),
@@ -310,19 +332,26 @@ def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
         'importer': 'afv_data.daq.importer',
         # until the end is reached: what a killed import's recovered bag says
         COMPLETENESS_KEY: UNFINISHED,
-        'samples_expected': str(expected),
+        'samples_expected': str(plan.expected),
         'samples_written': '',
     }
-    stop = should_stop(0)
-    if stop:
-        raise ImportInterrupted(path, stop)
+
+
+def _write_bag(path: Path, bag: Path, custom: dict[str, str], scan: ascii_file.ScanResult,
+               plan: _Plan, options: ImportOptions, scale: float, spill, size: int, bar,
+               should_stop: Callable[[int], int | None],
+               ) -> tuple[int, int | None, dict[str, str]]:
+    """Pass 2 into the new bag, marked complete or interrupted; removed on any error.
+
+    Returns (messages written, stop signal or None, the bag's custom data).
+    """
     writer = BagWriter(bag, custom_data=custom, chunk_size_bytes=CHUNK_BYTES)
     try:
-        published, stop = _write_messages(writer, scan, conditioning, options, scale,
-                                          first_ns, publish_rate, spill, size, bar.update,
-                                          should_stop)
-        if stop is None and published != expected:   # pragma: no cover - bookkeeping guard
-            raise DaqError(f'{path}: wrote {published} samples, expected {expected} (did '
+        published, stop = _write_messages(writer, scan, plan.conditioning, options, scale,
+                                          plan.first_ns, plan.publish_rate, spill, size,
+                                          bar.update, should_stop)
+        if stop is None and published != plan.expected:   # pragma: no cover - bookkeeping
+            raise DaqError(f'{path}: wrote {published} samples, expected {plan.expected} (did '
                            'the file change during the import?)')
         if stop is None:
             mark_complete(writer, published)
@@ -333,10 +362,29 @@ def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
         writer.close()          # then remove this import's own half-written bag
         shutil.rmtree(bag, ignore_errors=True)
         raise
+    return published, stop, writer.custom_data
+
+
+def _condition_and_write(path: Path, bag: Path, options: ImportOptions,
+                         should_stop: Callable[[int], int | None], bar, size: int,
+                         scan: ascii_file.ScanResult, units: str, scale: float, spill,
+                         ) -> ImportReport:
+    """Everything after pass 1: the checks of the whole record, the bag, pass 2."""
+    _check_rate(path, scan.sample_rate_hz, options)
+    found = _record_warnings(path, scan, options)
+    plan = _plan(path, scan, options, scale)
+    for warning in found:
+        warnings.warn(warning, stacklevel=4)     # at the caller of import_recording
+    custom = _custom_data(path, size, scan, options, units, plan, found)
+    stop = should_stop(0)
+    if stop:
+        raise ImportInterrupted(path, stop)
+    published, stop, custom = _write_bag(path, bag, custom, scan, plan, options, scale, spill,
+                                         size, bar, should_stop)
     report = ImportReport(str(path), str(bag), options.topic, scan.layout.header_lines,
                           scan.blank_lines, scan.sample_count, scan.sample_rate_hz,
-                          scan.duration_s, published, publish_rate, offset, start_ns,
-                          [str(w) for w in found], writer.custom_data, expected,
+                          scan.duration_s, published, plan.publish_rate, plan.offset,
+                          plan.start_ns, [str(w) for w in found], custom, plan.expected,
                           COMPLETE if stop is None else INTERRUPTED,
                           None if stop is None else signal_name(stop), scan.time_column,
                           scan.time_column_note, scan.layout.columns, scan.value_column,
