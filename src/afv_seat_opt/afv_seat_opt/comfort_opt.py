@@ -424,67 +424,88 @@ def _recorder(history: list, monitor: Monitor):
     return callback
 
 
-def optimise_comfort(problem: ComfortProblem, *, polish: bool = True,
-                     monitor: Monitor | None = None) -> dict[str, Any]:
-    """Minimise a_w subject to travel <= limit; returns a JSON-ready result dict.
+class _Evaluations:
+    """The problem's figures at points ``z`` (log10 of the design variables), cached.
 
-    The design variables, bounds, seed and budget are the problem's settings. The result
-    is the best feasible seat evaluated (the search's optimum, unless an evaluation on the
-    way was better), or the search's least-violating one when none was feasible.
-    ``monitor`` sees every evaluation (with its a_w when feasible) and generation.
+    Remembers the best feasible evaluation and tells ``monitor`` about each new one.
     """
-    settings = problem.settings
-    monitor = monitor if monitor is not None else Monitor()
-    variables = settings.variables
-    box, bounds_info = _effective_bounds(problem)
-    low = np.log10([box[v][0] for v in variables])
-    high = np.log10([box[v][1] for v in variables])
-    nominal = problem.nominal()
-    cache: dict[tuple, dict] = {}
-    limit = problem.travel_limit_m
-    best_feasible: list = []           # [a_w, z] of the best feasible evaluation
 
-    def values_of(z) -> dict[str, float]:
+    def __init__(self, problem: ComfortProblem, box: dict[str, tuple], monitor: Monitor) -> None:
+        self.problem, self.box, self.monitor = problem, box, monitor
+        self.variables = problem.settings.variables
+        self.low = np.log10([box[v][0] for v in self.variables])
+        self.high = np.log10([box[v][1] for v in self.variables])
+        self.nominal = problem.nominal()
+        self.limit = problem.travel_limit_m
+        self.cache: dict[tuple, dict] = {}
+        self.best_feasible: list = []           # [a_w, z] of the best feasible evaluation
+
+    def values_of(self, z) -> dict[str, float]:
         # clipped again in linear space: 10**log10(b) may miss the bound b by an ulp
-        z = np.clip(np.asarray(z, float), low, high)
-        return {**nominal, **{v: min(max(float(10 ** zi), box[v][0]), box[v][1])
-                              for v, zi in zip(variables, z, strict=True)}}
+        z = np.clip(np.asarray(z, float), self.low, self.high)
+        box = self.box
+        return {**self.nominal, **{v: min(max(float(10 ** zi), box[v][0]), box[v][1])
+                                   for v, zi in zip(self.variables, z, strict=True)}}
 
-    def ev(z) -> dict:
+    def __call__(self, z) -> dict:
         key = tuple(np.round(np.asarray(z, float), 12))
-        if key not in cache:
-            figures = cache[key] = problem.evaluate(values_of(z))
-            feasible = figures['travel'] <= limit
+        if key not in self.cache:
+            figures = self.cache[key] = self.problem.evaluate(self.values_of(z))
+            feasible = figures['travel'] <= self.limit
             aw = figures['weighted_rms_m_s2']
-            if feasible and (not best_feasible or aw < best_feasible[0]):
-                best_feasible[:] = [aw, np.array(z, float)]
-            monitor.evaluated(1, aw if feasible else None)
-        return cache[key]
+            if feasible and (not self.best_feasible or aw < self.best_feasible[0]):
+                self.best_feasible[:] = [aw, np.array(z, float)]
+            self.monitor.evaluated(1, aw if feasible else None)
+        return self.cache[key]
 
-    history: list[tuple[int, float]] = []
+    def objective(self, z) -> float:
+        return self(z)['weighted_rms_m_s2']
+
+    def travel(self, z) -> float:
+        return self(z)['travel']
+
+    def travel_constraint(self) -> optimize.NonlinearConstraint:
+        return optimize.NonlinearConstraint(self.travel, -np.inf, self.limit)
+
+    def better_seen(self, z_best: np.ndarray) -> np.ndarray:
+        """``z_best``, or the best feasible point evaluated on the way if that is better."""
+        if self.best_feasible and (self(z_best)['travel'] > self.limit
+                                   or self.best_feasible[0] < self.objective(z_best)):
+            return self.best_feasible[1]
+        return z_best
+
+
+def _search(ev: _Evaluations, settings: ComfortRequest, history: list,
+            monitor: Monitor) -> np.ndarray:
+    """Seeded differential evolution over the log10 box (constraint by feasibility rules)."""
     monitor.stage('search', 'a_w (m/s^2)')
-    constraint = optimize.NonlinearConstraint(lambda z: ev(z)['travel'], -np.inf, limit)
     de = optimize.differential_evolution(
-        lambda z: ev(z)['weighted_rms_m_s2'], list(zip(low, high, strict=True)),
-        constraints=[constraint],
+        ev.objective, list(zip(ev.low, ev.high, strict=True)),
+        constraints=[ev.travel_constraint()],
         seed=settings.seed, popsize=settings.population, maxiter=settings.generations,
         tol=1e-6, polish=False, init='latinhypercube', callback=_recorder(history, monitor))
-    z_best = np.asarray(de.x, float)
-    if polish:
-        monitor.stage('polish')
-        res = optimize.minimize(lambda z: ev(z)['weighted_rms_m_s2'], z_best, method='COBYQA',
-                                bounds=optimize.Bounds(low, high),
-                                constraints=[optimize.NonlinearConstraint(
-                                    lambda z: ev(z)['travel'], -np.inf, limit)],
-                                options={'maxfev': 60 * len(variables)})
-        polished = ev(res.x)
-        if (polished['travel'] <= limit
-                and polished['weighted_rms_m_s2'] <= ev(z_best)['weighted_rms_m_s2']):
-            z_best = np.asarray(res.x, float)
-    if best_feasible and (ev(z_best)['travel'] > limit
-                          or best_feasible[0] < ev(z_best)['weighted_rms_m_s2']):
-        z_best = best_feasible[1]
-    best_values = values_of(z_best)
+    return np.asarray(de.x, float)
+
+
+def _polish(ev: _Evaluations, z_best: np.ndarray, monitor: Monitor) -> np.ndarray:
+    """COBYQA from the search's optimum; its point if feasible and no worse."""
+    monitor.stage('polish')
+    res = optimize.minimize(ev.objective, z_best, method='COBYQA',
+                            bounds=optimize.Bounds(ev.low, ev.high),
+                            constraints=[ev.travel_constraint()],
+                            options={'maxfev': 60 * len(ev.variables)})
+    polished = ev(res.x)
+    if (polished['travel'] <= ev.limit
+            and polished['weighted_rms_m_s2'] <= ev.objective(z_best)):
+        return np.asarray(res.x, float)
+    return z_best
+
+
+def _comfort_result(problem: ComfortProblem, ev: _Evaluations, z_best: np.ndarray,
+                    bounds_info: dict[str, Any], history: list) -> dict[str, Any]:
+    """The JSON-ready result of :func:`optimise_comfort` for the chosen point ``z_best``."""
+    nominal, limit, box = ev.nominal, ev.limit, ev.box
+    best_values = ev.values_of(z_best)
     best = ev(z_best)
     base = problem.evaluate(nominal)
     improvement = 100.0 * (base['weighted_rms_m_s2'] - best['weighted_rms_m_s2']) \
@@ -495,9 +516,9 @@ def optimise_comfort(problem: ComfortProblem, *, polish: bool = True,
     def sag_ok(sag: dict[str, float]) -> bool:
         return not sag_limit or sag['seat_suspension'] <= sag_limit
 
-    out: dict[str, Any] = {
+    return {
         'method': 'comfort', **problem.describe(),
-        'variables': list(variables),
+        'variables': list(ev.variables),
         # headline Ks, Cs of the comfort method: the seat suspension (Kp, Cp)
         'Ks': best_values['seat_stiffness'], 'Cs': best_values['seat_damping'],
         'seat_stiffness': best_values['seat_stiffness'],
@@ -515,15 +536,33 @@ def optimise_comfort(problem: ComfortProblem, *, polish: bool = True,
         'before_after': _before_after(problem, base, best),
         'bounds': {k: list(v) for k, v in box.items()}, 'bounds_info': bounds_info,
         'active_bounds': _active_bounds(best_values, box, bounds_info),
-        'active_bounds_tolerance': BOUND_TOLERANCE, 'seed': settings.seed,
+        'active_bounds_tolerance': BOUND_TOLERANCE, 'seed': problem.settings.seed,
         'note': 'Ks, Cs = seat suspension Kp, Cp (seat_stiffness, seat_damping); the cushion '
                 'Kth, Cth are cushion_stiffness, cushion_damping. static_sag_limit_m applies '
                 'to the seat suspension sag (m_occupant + m_seat) g / Kp; the cushion sag '
                 'm_occupant g / Kth is reported only.',
-        'n_evaluations': len(cache), 'history': [{'generation': g, 'best': b}
-                                                 for g, b in history],
+        'n_evaluations': len(ev.cache), 'history': [{'generation': g, 'best': b}
+                                                    for g, b in history],
     }
-    return out
+
+
+def optimise_comfort(problem: ComfortProblem, *, polish: bool = True,
+                     monitor: Monitor | None = None) -> dict[str, Any]:
+    """Minimise a_w subject to travel <= limit; returns a JSON-ready result dict.
+
+    The design variables, bounds, seed and budget are the problem's settings. The result
+    is the best feasible seat evaluated (the search's optimum, unless an evaluation on the
+    way was better), or the search's least-violating one when none was feasible.
+    ``monitor`` sees every evaluation (with its a_w when feasible) and generation.
+    """
+    monitor = monitor if monitor is not None else Monitor()
+    box, bounds_info = _effective_bounds(problem)
+    ev = _Evaluations(problem, box, monitor)
+    history: list[tuple[int, float]] = []
+    z_best = _search(ev, problem.settings, history, monitor)
+    if polish:
+        z_best = _polish(ev, z_best, monitor)
+    return _comfort_result(problem, ev, ev.better_seen(z_best), bounds_info, history)
 
 
 def pareto_front(problem: ComfortProblem, *, monitor: Monitor | None = None) -> dict[str, Any]:
