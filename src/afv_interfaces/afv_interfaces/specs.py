@@ -56,6 +56,16 @@ class Spec:
     min_length: int | None = None        # least length of a tuple setting
     unique: bool = False                 # a tuple setting's items are all different
 
+    def admits(self, value: Any) -> bool:
+        """Whether a value of the setting's kind is one of the choices and in range."""
+        if self.choices is not None and value not in self.choices:
+            return False
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return True
+        return not ((self.minimum is not None and value < self.minimum)
+                    or (self.above is not None and value <= self.above)
+                    or (self.maximum is not None and value > self.maximum))
+
 
 def setting(default: Any, description: str, *, unit: str = '', minimum: float | None = None,
             above: float | None = None, maximum: float | None = None,
@@ -144,35 +154,27 @@ class Field:
         return self._scalar(value, value, where)
 
     def _scalar(self, value: Any, shown: Any, where: str) -> Any:
-        def refuse() -> SpecError:
-            return SpecError(f'{where}{self.name}: expected {self.expectation()}, got {shown!r}')
-        kind = self.kind
-        if kind is bool:
-            if not isinstance(value, bool):
-                raise refuse()
-        elif kind is str:
-            if not isinstance(value, str):
-                raise refuse()
-        elif kind is int:
-            if isinstance(value, bool) or not isinstance(value, int):
-                if not (isinstance(value, float) and value.is_integer()):
-                    raise refuse()
-            value = int(value)
-        else:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise refuse()
-            value = float(value)
-            if not math.isfinite(value):
-                raise refuse()
-        s = self.spec
-        if s.choices is not None and value not in s.choices:
-            raise refuse()
-        if kind in (int, float):
-            if ((s.minimum is not None and value < s.minimum)
-                    or (s.above is not None and value <= s.above)
-                    or (s.maximum is not None and value > s.maximum)):
-                raise refuse()
+        value = _coerced(self.kind, value)
+        if value is _REFUSED or not self.spec.admits(value):
+            raise SpecError(f'{where}{self.name}: expected {self.expectation()}, got {shown!r}')
         return value
+
+
+#: What :func:`_coerced` returns for a value not of the setting's kind.
+_REFUSED = object()
+
+
+def _coerced(kind: type, value: Any) -> Any:
+    """``value`` as a ``kind`` (an integral float is an int; a bool is no number; NaN and
+    infinities are no float), or :data:`_REFUSED`.
+    """
+    if kind in (bool, str):
+        return value if isinstance(value, kind) else _REFUSED
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return _REFUSED
+    if kind is int:
+        return int(value) if isinstance(value, int) or value.is_integer() else _REFUSED
+    return float(value) if math.isfinite(value) else _REFUSED
 
 
 def _kind(annotation: Any) -> tuple[type, bool, bool]:
