@@ -4,6 +4,7 @@ Where ROS 2 is not importable (the Python 3.12 run of ``scripts/test-py312.sh``:
 wheels exist for CPython 3.11 only), a test module that needs rclpy or ROS messages is
 reported as skipped with the missing module named, instead of failing collection; the
 numerical core is tested there all the same. Where rclpy imports, these hooks do nothing.
+The one shared fixture, ``guarded_init``, imports ROS modules inside itself for that reason.
 """
 from __future__ import annotations
 
@@ -64,3 +65,30 @@ def pytest_runtest_makereport(item, call):
         report.outcome = 'skipped'
         report.longrepr = (str(item.path), item.location[1] or 0,
                            f'Skipped: needs ROS 2 ({exc.name}), not installable for this Python')
+
+
+@pytest.fixture
+def guarded_init(monkeypatch):
+    """rclpy.init that refuses to start DDS unless it stays on the loopback.
+
+    The caller's environment asks for the whole subnet, without the loopback profile: the
+    replay command must set DDS up itself before rclpy starts (checked here, so that a
+    regression fails the test instead of leaving the loopback). ``seen``: one entry per
+    rclpy.init, whether DDS was on the loopback then.
+    """
+    import rclpy
+
+    from afv_interfaces.executables import PROFILE_VARIABLE, dds_is_loopback
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'SUBNET')
+    monkeypatch.delenv(PROFILE_VARIABLE, raising=False)
+    assert not dds_is_loopback()
+    seen = []
+    real_init = rclpy.init
+
+    def init(*args, **kwargs):
+        seen.append(dds_is_loopback())
+        if not seen[-1]:
+            raise RuntimeError('rclpy.init with DDS beyond the loopback')
+        return real_init(*args, **kwargs)
+    monkeypatch.setattr(rclpy, 'init', init)
+    return seen
