@@ -10,14 +10,13 @@ import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
-from afv_dynamics.comfort import signal_figures
-from afv_dynamics.comfort.weighting import minimum_sample_rate
-from afv_dynamics.model import ModelParams, VehicleOccupantModel, build_model
-from afv_dynamics.model.stepper import SimulationResult, simulate
+from afv_dynamics.comfort.parameters import minimum_sample_rate
+from afv_dynamics.model.params import ModelParams
+from afv_dynamics.model.statespace import VehicleOccupantModel, build_model
 from afv_dynamics.settings import ModelSettings
 from afv_interfaces.specs import SpecError, add_options, fields, given_options
 from afv_terrain.profiles import RoadProfile
@@ -30,6 +29,9 @@ from afv_terrain.run import (
     plan_run,
 )
 from afv_terrain.wheels import WheelInputs, sample_wheel_inputs, speed_from_kmh, wheel_lags
+
+if TYPE_CHECKING:   # the stepper (scipy.linalg) is imported when a run is simulated
+    from afv_dynamics.model.stepper import SimulationResult
 
 REPORTED = (('seat', 'seat.acceleration'), ('head', 'head.acceleration'))
 #: Batch runs hold every sample in memory (inputs, 28 states, 47 outputs: ~0.8 kB each).
@@ -249,6 +251,7 @@ def check_output_file(path: str | None, option: str) -> None:
 
 def run_offline(spec: RunSpec) -> tuple[WheelInputs, SimulationResult]:
     """Batch simulation of the model core on the run's road."""
+    from afv_dynamics.model.stepper import simulate
     params = spec.params()
     inputs = spec.wheel_inputs(params)
     model = build_model(params, input_mode=spec.input_mode)
@@ -260,6 +263,7 @@ def run_figures(time: np.ndarray, outputs: dict[str, np.ndarray],
     """``{'seat': {...}, 'head': {...}}``: the :class:`~afv_dynamics.comfort.SignalFigures`
     (``to_dict()``, Wk) of the named vertical acceleration series.
     """
+    from afv_dynamics.comfort import signal_figures  # scipy.signal: when figures are made
     return {label: signal_figures(outputs[name], sample_rate_hz, 'Wk').to_dict()
             for label, name in REPORTED}
 

@@ -8,41 +8,20 @@
   (``metadata.yaml`` rebuilt, like ``ros2 bag reindex``).
 * :mod:`afv_data.bags.testing` writes bags the way rosbag2 does, for tests.
 * :func:`require_complete` refuses a bag marked as partial (an interrupted import).
-"""
-from afv_data.bags.completeness import (
-    BagIncompleteError,
-    Completeness,
-    bag_completeness,
-    require_complete,
-)
-from afv_data.bags.errors import (
-    BagError,
-    BagExistsError,
-    BagNotFoundError,
-    BagTopicError,
-    BagTruncatedError,
-)
-from afv_data.bags.reader import (
-    IMU_TYPE,
-    BagInfo,
-    BagReader,
-    TopicSummary,
-    bag_info,
-    open_bag,
-    read_custom_data,
-    read_imu_series,
-    read_messages,
-    read_series,
-    storage_files,
-)
-from afv_data.bags.recover import RecoveryReport, recover_bag
-from afv_data.bags.writer import CUSTOM_DATA_SIDE_FILE, BagWriter, jazzy_typestore
 
-__all__ = [
-    'BagError', 'BagExistsError', 'BagNotFoundError', 'BagTopicError', 'BagTruncatedError',
-    'IMU_TYPE', 'BagInfo', 'BagReader', 'TopicSummary', 'bag_info', 'open_bag', 'read_custom_data',
-    'read_imu_series', 'storage_files',
-    'read_messages', 'read_series', 'RecoveryReport', 'recover_bag', 'CUSTOM_DATA_SIDE_FILE',
-    'BagWriter', 'jazzy_typestore', 'BagIncompleteError', 'Completeness', 'bag_completeness',
-    'require_complete',
-]
+The names load their module on first use (PEP 562, :mod:`afv_interfaces.lazy`): a
+light submodule (``errors``) is imported without rosbags and mcap.
+"""
+from afv_interfaces.lazy import lazy_exports
+
+__all__, __getattr__, __dir__ = lazy_exports(__name__, {
+    '.completeness': ('BagIncompleteError', 'Completeness', 'bag_completeness',
+                      'require_complete'),
+    '.errors': ('BagError', 'BagExistsError', 'BagNotFoundError', 'BagTopicError',
+                'BagTruncatedError'),
+    '.reader': ('IMU_TYPE', 'BagInfo', 'BagReader', 'TopicSummary', 'bag_info', 'open_bag',
+                'read_custom_data', 'read_imu_series', 'read_messages', 'read_series',
+                'storage_files'),
+    '.recover': ('RecoveryReport', 'recover_bag'),
+    '.writer': ('CUSTOM_DATA_SIDE_FILE', 'BagWriter', 'jazzy_typestore'),
+})

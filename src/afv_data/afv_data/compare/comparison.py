@@ -11,13 +11,13 @@ from scipy import signal
 
 from afv_data.compare.alignment import LagEstimate, estimate_lag
 from afv_data.compare.errors import CompareError
+from afv_data.compare.options import DEFAULT_HIGHPASS_ORDER, DEFAULT_WEIGHTING, STAMP_MODES
 from afv_data.compare.resampling import UniformSeries, common_grid
 from afv_data.compare.result import ComparisonResult, PowerSpectra, SignalSummary
 from afv_data.compare.sensor import apply_highpass
 from afv_data.compare.sources import AccelerationSignal, load_signal
 from afv_dynamics.comfort import signal_figures
 
-STAMP_MODES = ('auto', 'absolute', 'start')
 #: Largest |acceleration| taken as a measurement, m/s^2 (about 100 000 g, the range of
 #: shock accelerometers). Beyond it a value is a unit or file error, and squares of values
 #: past ~1e154 overflow: the figures would be inf/NaN with numpy warnings.
@@ -136,11 +136,6 @@ def _content_lag(series_a: UniformSeries, series_b: UniformSeries, rate: float, 
                                'use --no-align')
     return estimate_lag(values_a, values_b, rate, max_lag_s,
                         start_offset_s=series_a.start - offset - series_b.start)
-
-
-#: The ISO 2631-1 weighting of the figures, and the order of B's sensor high-pass.
-DEFAULT_WEIGHTING = 'Wk'
-DEFAULT_HIGHPASS_ORDER = 1
 
 
 def compare_signals(a: AccelerationSignal, b: AccelerationSignal, *, align: bool = True,

@@ -8,36 +8,17 @@
   messages of a block serialized at once).
 * :mod:`.stopping` turns SIGINT/SIGTERM into a stop between two messages.
 
-The names below load their module on first use (PEP 562): importing a light submodule
-(``afv_data.daq.options``, ``.replay_schedule``) does not pay for scipy and pyarrow.
+The names below load their module on first use (PEP 562, :mod:`afv_interfaces.lazy`):
+importing a light submodule (``afv_data.daq.options``, ``.replay_schedule``) does not pay
+for scipy and pyarrow.
 """
-from __future__ import annotations
+from afv_interfaces.lazy import lazy_exports
 
-import importlib
-from typing import Any
-
-_WHERE = {
-    'Conditioning': 'conditioning', 'condition': 'conditioning',
-    'condition_blocks': 'conditioning',
-    'DaqError': 'errors', 'DaqFileError': 'errors', 'DaqWarning': 'errors',
-    'ImportInterrupted': 'errors',
-    'DAQ_IMU_TOPIC': 'options', 'ImportOptions': 'options',
-    'ImportReport': 'importer', 'import_recording': 'importer',
-    'StopSignals': 'stopping',
-    'STANDARD_GRAVITY': 'units', 'scale_to_si': 'units', 'to_si': 'units',
-}
-
-__all__ = list(_WHERE)
-
-
-def __getattr__(name: str) -> Any:
-    module = _WHERE.get(name)
-    if module is None:
-        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
-    value = getattr(importlib.import_module(f'{__name__}.{module}'), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_exports(__name__, {
+    '.conditioning': ('Conditioning', 'condition', 'condition_blocks'),
+    '.errors': ('DaqError', 'DaqFileError', 'DaqWarning', 'ImportInterrupted'),
+    '.options': ('DAQ_IMU_TOPIC', 'ImportOptions'),
+    '.importer': ('ImportReport', 'import_recording'),
+    '.stopping': ('StopSignals',),
+    '.units': ('STANDARD_GRAVITY', 'scale_to_si', 'to_si'),
+})

@@ -29,7 +29,6 @@ FOOT = 0.3048  # m
 ABSORBED_POWER_ZPK = (np.array([0.0, -44.0]),
                       np.concatenate(([-63.0], np.roots([1.0, 24.0, 750.0]))),
                       14.5)
-NRMM_RIDE_LIMIT_POWER = 6.0  # W, NRMM ride-limiting average absorbed power
 
 
 def absorbed_power_response(freq_hz: ArrayLike) -> np.ndarray:

@@ -73,3 +73,19 @@ def canonical_name(name: str) -> str:
 def weighting_parameters(name: str) -> WeightingParameters:
     """Return the analogue parameters of the weighting ``name`` (case-insensitive)."""
     return WEIGHTING_PARAMETERS[canonical_name(name)]
+
+
+#: W, NRMM ride-limiting average absorbed power (:mod:`.absorbed_power`; here, without
+#: scipy, for the ride-limit criteria the CLI's parser reads).
+NRMM_RIDE_LIMIT_POWER = 6.0
+
+# fs / f2 below which the bilinear weighting leaves the ISO 8041-1 tolerance (500 Hz for
+# f2 = 100 Hz, README §1.3; the warping error scales with f / fs, hence the ratio).
+MINIMUM_RATE_PER_LOW_PASS_CORNER = 5.0
+
+
+def minimum_sample_rate(name: str) -> float:
+    """Lowest sample rate (Hz) accepted by :func:`.weighting.weighting_sos` for ``name``
+    (here, without scipy: the run settings' range reads it).
+    """
+    return MINIMUM_RATE_PER_LOW_PASS_CORNER * weighting_parameters(name).f2

@@ -25,13 +25,13 @@ from numpy.typing import ArrayLike
 from scipy import signal
 
 from .errors import SampleRateError, SignalError
-from .parameters import canonical_name, weighting_parameters
+from .parameters import (
+    canonical_name,
+    minimum_sample_rate,
+    weighting_parameters,
+)
 
 Zpk = tuple[np.ndarray, np.ndarray, float]
-
-# fs / f2 below which the bilinear weighting leaves the ISO 8041-1 tolerance (500 Hz for
-# f2 = 100 Hz, README §1.3; the warping error scales with f / fs, hence the ratio).
-MINIMUM_RATE_PER_LOW_PASS_CORNER = 5.0
 
 _BUTTERWORTH_Q = 1.0 / math.sqrt(2.0)
 
@@ -108,11 +108,6 @@ def weighting_response(name: str, freq_hz: ArrayLike) -> np.ndarray:
     for zeros, poles, gain in analog_sections(name):
         response *= signal.freqs_zpk(zeros, poles, gain, worN=omega)[1]
     return response.reshape(freq.shape)
-
-
-def minimum_sample_rate(name: str) -> float:
-    """Lowest sample rate (Hz) accepted by :func:`weighting_sos` for ``name``."""
-    return MINIMUM_RATE_PER_LOW_PASS_CORNER * weighting_parameters(name).f2
 
 
 def _check_sample_rate(name: str, fs: float) -> float:

@@ -2,18 +2,16 @@
 
 >>> from afv_dynamics.model import load_preset, build_model, simulate
 >>> model = build_model(load_preset('plausible'))
-"""
-from afv_dynamics.model.assembly import DOF_NAMES, DOF_SYMBOLS, assemble
-from afv_dynamics.model.params import (
-    PRESETS,
-    ModelParams,
-    ParameterFileError,
-    load_params,
-    load_preset,
-)
-from afv_dynamics.model.statespace import STATE_NAMES, VehicleOccupantModel, build_model
-from afv_dynamics.model.stepper import SimulationResult, Stepper, discretise_foh, simulate
 
-__all__ = ['DOF_NAMES', 'DOF_SYMBOLS', 'PRESETS', 'STATE_NAMES', 'ModelParams',
-           'ParameterFileError', 'SimulationResult', 'Stepper', 'VehicleOccupantModel',
-           'assemble', 'build_model', 'discretise_foh', 'load_params', 'load_preset', 'simulate']
+The names below load their module on first use (PEP 562, :mod:`afv_interfaces.lazy`):
+importing a light submodule (``afv_dynamics.model.params``, which the settings and the
+CLI's parsers read) does not pay for scipy (the stepper's matrix exponential).
+"""
+from afv_interfaces.lazy import lazy_exports
+
+__all__, __getattr__, __dir__ = lazy_exports(__name__, {
+    '.assembly': ('DOF_NAMES', 'DOF_SYMBOLS', 'assemble'),
+    '.params': ('PRESETS', 'ModelParams', 'ParameterFileError', 'load_params', 'load_preset'),
+    '.statespace': ('STATE_NAMES', 'VehicleOccupantModel', 'build_model'),
+    '.stepper': ('SimulationResult', 'Stepper', 'discretise_foh', 'simulate'),
+})

@@ -48,6 +48,7 @@ from afv_dynamics.model.batch import LiftedPropagator
 from afv_dynamics.model.discretisation import discretise_foh
 from afv_dynamics.model.params import N_WHEELS
 from afv_dynamics.model.statespace import (
+    MODELS,
     N_STATES,
     VehicleOccupantModel,
     _outputs,
@@ -55,7 +56,6 @@ from afv_dynamics.model.statespace import (
 from afv_dynamics.model.stepper import SimulationResult, road_inputs
 from afv_dynamics.model.validity import StationRows, static_wheel_loads
 
-MODELS = ('linear', 'nonlinear')
 VELOCITY_INPUTS = ('sampled', 'eliminated')
 #: Steps stepped linearly (all wheels down, no stop force) before a batch window resumes.
 SETTLE_STEPS = 4

@@ -33,6 +33,10 @@ from afv_dynamics.model.assembly import (
 from afv_dynamics.model.params import N_WHEELS, ModelParams
 
 INPUT_MODES = ('full', 'paper')
+#: The model kinds of ``afv-ride simulate --model`` (:mod:`afv_dynamics.model.nonlinear`
+#: steps the second); here, beside the input modes, because the CLI's parser reads it
+#: without importing the stepper (scipy).
+MODELS = ('linear', 'nonlinear')
 N_STATES = 2 * N_DOF
 N_INPUTS = 2 * N_WHEELS
 QUANTITIES = ('displacement', 'velocity', 'acceleration')

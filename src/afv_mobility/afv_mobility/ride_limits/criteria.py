@@ -5,7 +5,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from afv_dynamics.comfort.absorbed_power import NRMM_RIDE_LIMIT_POWER
+from afv_dynamics.comfort.parameters import NRMM_RIDE_LIMIT_POWER
 from afv_terrain.run import Limits, SettingError
 
 #: Standard gravity (m/s^2), for criteria in g.

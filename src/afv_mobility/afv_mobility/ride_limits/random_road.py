@@ -27,7 +27,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from afv_dynamics.comfort import absorbed_power_from_spectrum, weighted_rms_from_spectrum
 from afv_terrain.profiles.iso8608 import (
     DEFAULT_BAND,
     REFERENCE_FREQUENCY,
@@ -140,6 +139,8 @@ def seat_spectrum(vehicle: VehicleSpec, road: RandomRoad, speed_kmh: float,
 def random_road_figures(vehicle: VehicleSpec, road: RandomRoad, speed_kmh: float,
                         points: int = DEFAULT_POINTS) -> RandomRoadFigures:
     """Absorbed power, a_w and r.m.s. of the seat acceleration at ``speed_kmh``."""
+    # imported here (scipy.signal): the CLI's parser reads this module's defaults
+    from afv_dynamics.comfort import absorbed_power_from_spectrum, weighted_rms_from_spectrum
     freq, psd = seat_spectrum(vehicle, road, speed_kmh, points)
     return RandomRoadFigures(
         speed_kmh=float(speed_kmh),

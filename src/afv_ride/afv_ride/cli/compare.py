@@ -47,7 +47,7 @@ def register(sub: Subparsers) -> None:
     parser.add_argument('--text-rate-hz', type=float, metavar='HZ',
                         help='sample rate of one-column text files whose header gives none')
     # The defaults are compare_signals' own (one source).
-    from afv_data.compare.comparison import (
+    from afv_data.compare.options import (
         DEFAULT_HIGHPASS_ORDER,
         DEFAULT_WEIGHTING,
         STAMP_MODES,

@@ -5,15 +5,7 @@ import argparse
 
 import numpy as np
 
-from afv_dynamics.model.nonlinear import MODELS, simulate_nonlinear
-from afv_dynamics.model.statespace import equilibrium_state
-from afv_dynamics.model.stepper import simulate
-from afv_dynamics.model.validity import (
-    static_wheel_loads,
-    station_series,
-    validity_figures,
-    warning_lines,
-)
+from afv_dynamics.model.statespace import MODELS, equilibrium_state
 from afv_ride.cli.common import Subparsers, add_json_flag, emit_json, print_table
 from afv_ride.runs import (
     FIGURE_HEADER,
@@ -47,6 +39,15 @@ VALIDITY_HEADER = ['station', 'x m', 'static load N', 'min load N', 'lift-off %'
 
 
 def run(args: argparse.Namespace) -> int:
+    # the steppers (scipy.linalg): imported when a run is simulated, not by --help
+    from afv_dynamics.model.nonlinear import simulate_nonlinear
+    from afv_dynamics.model.stepper import simulate
+    from afv_dynamics.model.validity import (
+        static_wheel_loads,
+        station_series,
+        validity_figures,
+        warning_lines,
+    )
     spec = spec_from_args(args, batch=True)
     check_output_file(args.png, '--png')
     params = spec.params()

@@ -21,7 +21,6 @@ from importlib import resources
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import CubicHermiteSpline
 
 from .base import ProfileError, RoadProfile, check_positive, distances
 
@@ -131,6 +130,8 @@ class Iso8608Road(RoadProfile):
         slope = np.fft.irfft(spectrum * (2j * math.pi * np.arange(spectrum.size) / self.length),
                              n=points)
         grid = np.arange(points + 1) * (self.length / points)
+        # imported here: the terrain settings read ROAD_CLASSES, the CLI without scipy
+        from scipy.interpolate import CubicHermiteSpline
         self._spline = CubicHermiteSpline(grid, np.append(elevation, elevation[0]),
                                           np.append(slope, slope[0]))
 

@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import CubicSpline
 
 from .base import ProfileError, ProfileFileError, RoadProfile, distances
 
@@ -38,6 +37,8 @@ class TabulatedProfile(RoadProfile):
         self.source = source
         self.distance = distance
         self.length = float(distance[-1])
+        # imported here: the profile factory (terrain settings, CLI) loads without scipy
+        from scipy.interpolate import CubicSpline
         self._spline = CubicSpline(distance, elevation, bc_type='not-a-knot', extrapolate=False)
         self._ends = (float(elevation[0]), float(elevation[-1]))
 
