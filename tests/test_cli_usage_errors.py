@@ -6,23 +6,11 @@ command is covered without listing it here.
 """
 from __future__ import annotations
 
-import argparse
-
 import pytest
 
-from afv_ride.cli.main import build_parser, main
+from afv_ride.cli.main import build_parser, main, walk_commands
 
-
-def _commands(parser: argparse.ArgumentParser, prefix: tuple[str, ...] = ()):
-    """(argv prefix, parser) of every command and nested subcommand."""
-    for action in parser._actions:             # argparse keeps its subparsers here only
-        if isinstance(action, argparse._SubParsersAction):
-            for name, sub in action.choices.items():
-                yield (*prefix, name), sub
-                yield from _commands(sub, (*prefix, name))
-
-
-COMMANDS = sorted({argv: sub.prog for argv, sub in _commands(build_parser())}.items())
+COMMANDS = sorted({argv: sub.prog for argv, sub in walk_commands(build_parser())}.items())
 
 
 def _one_line_error(capsys, argv: list[str]) -> str:

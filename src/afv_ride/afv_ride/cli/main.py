@@ -2,8 +2,12 @@
 
 Each subcommand lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to a callable
-``run(args) -> int``. Heavy imports (rclpy, matplotlib) happen inside ``run`` so
-that ``afv-ride --help`` stays fast.
+``run(args) -> int``. Every command's parser is built at start, so a subcommand module
+imports at its top only what its parser reads (settings, options and their defaults: light
+modules, numpy at most); heavy imports (rclpy, scipy, matplotlib, rosbags, pyarrow, dask)
+happen inside ``run``, and the packages re-export lazily (:mod:`afv_interfaces.lazy`), so
+that ``afv-ride --help`` and ``afv-ride COMMAND --help`` stay fast
+(tests/test_cli_startup_imports.py, bench/bench_cli_startup.py).
 
 SIGINT and SIGTERM end a command with status 130 and no traceback, at any moment and
 however many arrive: the first one raises ``KeyboardInterrupt`` once (where a command has
@@ -16,7 +20,7 @@ import argparse
 import importlib
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import NoReturn
 
 from afv_interfaces.executables import stop_signals
@@ -88,6 +92,18 @@ def build_parser() -> argparse.ArgumentParser:
     for name in SUBCOMMAND_MODULES:
         importlib.import_module(f'afv_ride.cli.{name}').register(sub)
     return parser
+
+
+def walk_commands(parser: argparse.ArgumentParser, prefix: tuple[str, ...] = ()
+                  ) -> Iterator[tuple[tuple[str, ...], argparse.ArgumentParser]]:
+    """``(argv prefix, parser)`` of every command and nested subcommand of ``parser``
+    (``('daq', 'import')``, ...), for the tests and benches that cover them all.
+    """
+    for action in parser._actions:             # argparse keeps its subparsers here only
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield (*prefix, name), sub
+                yield from walk_commands(sub, (*prefix, name))
 
 
 def main(argv: list[str] | None = None) -> int:
