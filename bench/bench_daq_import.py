@@ -21,6 +21,14 @@ Measured in the same run (min time and max peak RSS over ``--repeats`` fresh chi
   ``condition_blocks``, in memory), the rest (writing the bag, bookkeeping) by difference;
 * "in-memory": loadtxt + the same conditioning in one piece, what an unstreamed import holds.
 
+The command as a user runs it (issue 18: start-up decides what a user sees), each a fresh
+process, wall and CPU (user + system, ``resource.getrusage(RUSAGE_CHILDREN)`` around it):
+* ``afv-ride daq import LARGE --out BAG --time-column --no-progress`` (the console script);
+* the loadtxt process: ``python -c "import numpy; numpy.loadtxt(LARGE, comments='#')"``;
+* start-up: ``afv-ride daq import --help`` (the interpreter, the CLI's parsers).
+Target: the whole command, start-up included, no slower (wall) than loadtxt's process on a
+60 MB file (``--mb 60``). ``--only-command`` runs these rows alone.
+
 Prints throughput import / loadtxt and import / pyarrow, the CPU seconds of each row (all
 threads: the import parses and conditions in two threads, so an idle second core shows in
 its wall time, a busy machine does not), PASS/MISS (information only) for
@@ -180,6 +188,51 @@ def run_child(kind: str, path: Path | None = None, bag: Path | str | None = None
     return result
 
 
+def process_cost(cmd: list[str], cwd: Path) -> tuple[float, float]:
+    """Wall and CPU seconds (user + system) of one fresh process ``cmd`` to its end."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=cwd)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if done.returncode != 0:
+        raise SystemExit(f'{" ".join(cmd)} failed ({done.returncode}):\n{done.stderr}')
+    return wall, after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+
+
+def command_rows(path: Path, tmp: Path, repeats: int) -> None:
+    """``afv-ride daq import`` as a user runs it vs loadtxt's process, start-up apart."""
+    exe = str(Path(sys.executable).parent / 'afv-ride')
+    bag = tmp / 'bag_command'
+    rows = {
+        'afv-ride daq import': [exe, 'daq', 'import', str(path), '--out', str(bag),
+                                '--time-column', '--no-progress'],
+        'loadtxt process': [sys.executable, '-c',
+                            f'import numpy; numpy.loadtxt({str(path)!r}, comments="#")'],
+        'start-up (--help)': [exe, 'daq', 'import', '--help'],
+    }
+    best = {label: [float('inf'), float('inf')] for label in rows}
+    for _ in range(max(1, repeats)):               # interleaved: load changes over time
+        for label, cmd in rows.items():
+            shutil.rmtree(bag, ignore_errors=True)
+            wall, cpu = process_cost(cmd, tmp)
+            best[label] = [min(best[label][0], wall), min(best[label][1], cpu)]
+    shutil.rmtree(bag, ignore_errors=True)
+    size = path.stat().st_size / MB
+    print(f'the command as a user runs it, {size:.1f} MB, fresh processes, min of {repeats}:')
+    print(f'{"process":<20} {"wall s":>7} {"cpu s":>6}')
+    for label, (wall, cpu) in best.items():
+        print(f'{label:<20} {wall:>7.2f} {cpu:>6.2f}')
+    (cmd_wall, cmd_cpu), (txt_wall, txt_cpu) = best['afv-ride daq import'], best['loadtxt process']
+    start_wall, start_cpu = best['start-up (--help)']
+    print(f'command / loadtxt process: wall {cmd_wall / txt_wall:.2f}, CPU '
+          f'{cmd_cpu / txt_cpu:.2f}; start-up {start_wall:.2f} s wall, {start_cpu:.2f} s CPU '
+          f'({start_wall / cmd_wall:.0%} of the command\'s wall)')
+    verdict = 'PASS' if cmd_wall <= txt_wall else 'MISS'
+    print(f'{verdict}: afv-ride daq import, start-up included, {cmd_wall / txt_wall:.2f}x the '
+          f'wall time of the loadtxt process (target <= 1 on 60 MB) (information only)')
+
+
 def startup_s(tmp: Path) -> float:
     """What loading the modules costs a fresh ``afv-ride daq import`` (python -c, min of 3)."""
     code = ('import time; t0 = time.perf_counter(); import sys; '
@@ -201,6 +254,8 @@ def main() -> None:
     parser.add_argument('--small-mb', type=float, default=SMALL_MB, help='small file size, MB (10)')
     parser.add_argument('--repeats', type=int, default=3, help='fresh children per measurement (3)')
     parser.add_argument('--keep', action='store_true', help='keep the temp dir (files)')
+    parser.add_argument('--only-command', action='store_true',
+                        help='only the command vs the loadtxt process (large file)')
     parser.add_argument('--child', nargs=3, metavar=('KIND', 'PATH', 'BAG'), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -211,15 +266,19 @@ def main() -> None:
     try:
         t0 = time.perf_counter()
         files = {}
-        for name, mb, seed in (('small', args.small_mb, 1), ('large', args.mb, 2)):
+        sizes = (('small', args.small_mb, 1),) * (not args.only_command) + (('large', args.mb, 2),)
+        for name, mb, seed in sizes:
             path = tmp / f'seat_accel_100kHz_{name}.txt'
             lines = write_recording(path, int(mb * MB), seed)
             files[name] = (path, path.stat().st_size, lines)
-        print(f'generated {files["small"][1] / MB:.1f} MB + {files["large"][1] / MB:.1f} MB in '
+        print(f'generated {" + ".join(f"{f[1] / MB:.1f} MB" for f in files.values())} in '
               f'{time.perf_counter() - t0:.1f} s ({tmp}); {args.repeats} fresh child(ren) per row, '
               'min time, max peak RSS; rows interleaved')
 
         large, large_size, large_lines = files['large']
+        command_rows(large, tmp, args.repeats)
+        if args.only_command:
+            return
         rows: dict[str, tuple[int, list[dict]]] = {}
         plan = [('import small', 'import', files['small'][0], tmp / 'bag_small'),
                 ('import large', 'import', large, tmp / 'bag_large'),

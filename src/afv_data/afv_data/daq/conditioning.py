@@ -32,10 +32,13 @@ from fractions import Fraction
 from functools import cached_property
 
 import numpy as np
-from scipy import signal
 
 from afv_data.daq.errors import DaqError
 from afv_data.daq.options import ImportOptions
+
+# scipy.signal (~0.5 s to import) is imported where a filter is designed or run: the import
+# loads this module before its first pass over the file, which needs no scipy (``afv-ride
+# daq import`` has it loaded in the background meanwhile: afv_data.daq.preload).
 
 MAX_RATIO_DENOMINATOR = 10_000
 
@@ -68,6 +71,7 @@ class Conditioning:
     # designed once (a streamed import applies them to hundreds of blocks)
     @cached_property
     def sos(self) -> np.ndarray:
+        from scipy import signal
         return signal.butter(self.order, self.cutoff_hz, btype='lowpass', output='sos',
                              fs=self.sample_rate_hz)
 
@@ -76,6 +80,7 @@ class Conditioning:
         """``resample_poly``'s own default FIR for (up, down), designed once."""
         up, down = self.ratio
         rate = max(up, down) // math.gcd(up, down)
+        from scipy import signal
         return signal.firwin(2 * 10 * rate + 1, 1.0 / rate, window=('kaiser', 5.0))
 
     @property
@@ -115,6 +120,7 @@ def lowpass(x: np.ndarray, conditioning: Conditioning) -> np.ndarray:
     if len(x) < conditioning.min_samples:
         raise DaqError(f'{len(x)} samples are too few for the order-{conditioning.order} '
                        f'zero-phase filter (it needs at least {conditioning.min_samples})')
+    from scipy import signal
     return signal.sosfiltfilt(conditioning.sos, x)
 
 
@@ -123,6 +129,7 @@ def resample(x: np.ndarray, conditioning: Conditioning) -> np.ndarray:
     up, down = conditioning.ratio
     if up == down == 1:
         return np.array(x, dtype=float)
+    from scipy import signal
     return signal.resample_poly(np.asarray(x, dtype=float), up, down,
                                 window=conditioning.resample_taps)
 
