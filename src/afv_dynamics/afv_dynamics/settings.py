@@ -79,3 +79,6 @@ class DynamicsNodeSettings(Settings):
                                minimum=1e-4, maximum=3600.0)
     use_optimiser_result: bool = setting(False, 'take the seat suspension Kp, Cp from '
                                          '/seat_optimiser/result')
+    exit_when_done: bool = setting(False, "end the run when the terrain's 'done' status has "
+                                   'come and every sample up to it is stepped (or the input '
+                                   'went idle), publish its final status and exit')

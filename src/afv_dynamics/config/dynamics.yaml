@@ -12,3 +12,4 @@
     idle_reset_s: 2.0           # idle wall time that ends a run (0 = never)
     max_lag_s: 0.05             # real-time runs: warn when outputs lag the wall clock more
     use_optimiser_result: false # take Kp, Cp from /seat_optimiser/result
+    exit_when_done: false       # end and exit when the terrain's run is done (launch: true)

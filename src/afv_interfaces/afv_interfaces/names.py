@@ -35,7 +35,12 @@ ROSOUT = '/rosout'
 PARAMETER_EVENTS = '/parameter_events'
 
 #: The QoS keys of :class:`TopicSpec` (profiles: afv_interfaces.qos).
-QOS_KEYS = ('simulation_chain', 'status', 'latched', 'clock')
+QOS_KEYS = ('simulation_chain', 'status', 'latched', 'clock', 'run_status', 'acknowledgement')
+
+#: The terrain's run status messages (terrain/status), written by the terrain and parsed by
+#: the dynamics node and the recorder: a run starts, a run has published its last sample.
+RUN_STARTED = 'started'
+RUN_DONE = 'done'
 
 
 def wheel_names(count: int) -> list[str]:
@@ -103,8 +108,13 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec('terrain/wheel_inputs', _JOINT_STATE, 'simulation_chain', 'm, m/s', FRAME_CHASSIS,
               (NODE_TERRAIN,), 'road displacement (position) and vertical velocity (velocity) '
               'under wheel_1..wheel_7, one message per sample'),
-    TopicSpec('terrain/status', _DIAGNOSTICS, 'status', 's, m/s, km/h', FRAME_CHASSIS,
-              (NODE_TERRAIN,), "'started' (announced samples, mode, wheel lags) and 'done'"),
+    TopicSpec('terrain/status', _DIAGNOSTICS, 'run_status', 's, m/s, km/h', FRAME_CHASSIS,
+              (NODE_TERRAIN,), "'started' (announced samples, mode, wheel lags) and 'done'; "
+              'latched: a late joiner gets the current run status'),
+    TopicSpec('terrain/wheel_inputs/acknowledged', 'std_msgs/msg/Header', 'acknowledgement', 's',
+              '', (NODE_DYNAMICS, NODE_RECORDER),
+              "a consumer's progress: frame_id = its node's full name, stamp = the last wheel "
+              'input it has processed (fast-mode flow control)'),
     TopicSpec('/clock', 'rosgraph_msgs/msg/Clock', 'clock', 's', '',
               (NODE_TERRAIN, NODE_DAQ_REPLAY), 'simulation time (fast mode), never both'),
     TopicSpec('dynamics/seat/imu', _IMU, 'simulation_chain', 'm/s^2', FRAME_SEAT,
@@ -160,6 +170,7 @@ def topic(name: str) -> TopicSpec:
 # --- readable constants, from the tables ---------------------------------------------------
 WHEEL_INPUTS = TOPIC_SPECS['terrain/wheel_inputs'].name
 TERRAIN_STATUS = TOPIC_SPECS['terrain/status'].name
+WHEEL_INPUTS_ACKNOWLEDGED = TOPIC_SPECS['terrain/wheel_inputs/acknowledged'].name
 CLOCK = TOPIC_SPECS['/clock'].name
 SEAT_IMU = TOPIC_SPECS['dynamics/seat/imu'].name
 HEAD_IMU = TOPIC_SPECS['dynamics/head/imu'].name

@@ -11,6 +11,13 @@
 * ``clock`` (RELIABLE, KEEP_LAST 10) for /clock: rclpy's TimeSource subscribes BEST_EFFORT
   depth 1, which a RELIABLE publisher matches; reliable subscribers (the recorder) get every
   tick.
+* ``run_status`` (RELIABLE, KEEP_LAST 2, TRANSIENT_LOCAL) for the terrain's run status: a
+  late joiner (``ros2 topic echo --once``, a monitor, a recorder started late) gets the
+  current run's 'started' and, once it ended, its 'done'. Volatile subscribers match it too.
+* ``acknowledgement`` (RELIABLE, KEEP_LAST 100, TRANSIENT_LOCAL) for the consumers'
+  acknowledged progress (fast-mode flow control, :mod:`afv_interfaces.flow`): a terrain
+  started after a consumer still hears its announcement; the depth holds every ack a
+  consumer sends within one flow window, so none is overwritten before the terrain takes it.
 """
 from __future__ import annotations
 
@@ -31,8 +38,17 @@ CLOCK_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
+RUN_STATUS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=2,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+ACKNOWLEDGEMENT = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=100,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
 PROFILES: dict[str, QoSProfile] = {'simulation_chain': SIMULATION_CHAIN, 'status': STATUS,
-                                   'latched': LATCHED, 'clock': CLOCK_QOS}
+                                   'latched': LATCHED, 'clock': CLOCK_QOS,
+                                   'run_status': RUN_STATUS,
+                                   'acknowledgement': ACKNOWLEDGEMENT}
 assert tuple(PROFILES) == QOS_KEYS, 'one profile per qos key of the topic table'
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -132,6 +133,8 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
             end = time.monotonic() + linger_s
             while running() and time.monotonic() < end:
                 ex.spin_once(timeout_sec=0.05)
+        if stop.requested is not None and hasattr(node, 'stopped_by'):
+            node.stopped_by = signal.Signals(stop.requested).name    # e.g. a bag's mark
         if exit_code is not None:
             status = exit_code(node)
     except ExternalShutdownException:

@@ -35,6 +35,7 @@ wall clock (:attr:`GraphRun.lag`).
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterable
@@ -494,6 +495,8 @@ class Graph:
             raise GraphError(f'DAQ replay failed: {self.replay.error}')
         recorded, collector = {}, self.collector
         if self.recorder is not None:
+            if stop.is_set():       # the bag's completeness mark names the signal
+                self.recorder.stopped_by = signal.Signals(stop.signal_number).name
             self.recorder.close()
             recorded = self.recorder.message_counts
             # nothing is read back here: the end-of-run figures stream the bag block by

@@ -6,3 +6,4 @@
     discovery_period_s: 0.5     # graph polling and chunk flush period (s, steady clock)
     run_metadata: '{}'          # JSON object kept in the bag's custom data
     chunk_compression: zstd     # MCAP chunks: zstd (about 9x smaller) or none
+    exit_when_done: false       # end once the terrain's run is recorded to its end (launch: true)

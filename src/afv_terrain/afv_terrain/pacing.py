@@ -242,3 +242,66 @@ class Pacer:
         # up (call again at once), else the next tick of the grid.
         batch = self.throttle.realtime_batch
         return self.due_ns(-(-self._next // batch) * batch)
+
+
+class Acknowledgements:
+    """Fast-mode flow control across processes: the consumers' acknowledged progress.
+
+    Each consumer (by its node's full name) acknowledges the stamp of the last wheel input it
+    has processed (:mod:`afv_interfaces.flow`). The terrain waits for the consumers that
+    announced themselves before the current run started, and for those that have
+    acknowledged a sample of the current run (a consumer that joins mid-run is waited for
+    once it has caught up with the stream; before, it would stall a terrain that no longer
+    sends it anything). :meth:`credit` keeps the run at most ``window`` samples ahead of the
+    slowest of them. A consumer that is gone (its publisher left the graph) is
+    :meth:`drop`-ped, so that a dead consumer never holds the run forever.
+    """
+
+    def __init__(self) -> None:
+        self.stamps: dict[str, int] = {}        # consumer -> last acknowledged stamp (ns)
+        self._waited: set[str] = set()
+        self._origin_ns: int | None = None
+
+    def record(self, consumer: str, stamp_ns: int) -> None:
+        """``consumer`` has processed the wheel inputs up to ``stamp_ns``."""
+        stamp_ns = max(int(stamp_ns), self.stamps.get(consumer, stamp_ns))
+        self.stamps[consumer] = stamp_ns
+        if self._origin_ns is not None and stamp_ns >= self._origin_ns:
+            self._waited.add(consumer)
+
+    def run_started(self, origin_ns: int) -> None:
+        """A new run whose first stamp is ``origin_ns``: wait for every consumer known now."""
+        self._origin_ns = int(origin_ns)
+        self._waited = set(self.stamps)
+
+    def drop(self, consumer: str) -> bool:
+        """Stop waiting for ``consumer``; True if it was known."""
+        self._waited.discard(consumer)
+        return self.stamps.pop(consumer, None) is not None
+
+    @property
+    def consumers(self) -> list[str]:
+        """Every consumer that announced itself (sorted)."""
+        return sorted(self.stamps)
+
+    @property
+    def waited(self) -> list[str]:
+        """The consumers the current run waits for (sorted)."""
+        return sorted(self._waited)
+
+    def processed(self, consumer: str, pacer: Pacer) -> int:
+        """Samples of ``pacer``'s run that ``consumer`` has acknowledged (0 .. published)."""
+        stamp_ns = self.stamps.get(consumer)
+        if stamp_ns is None or stamp_ns < pacer.stamp_origin_ns:
+            return 0
+        index = round((stamp_ns - pacer.stamp_origin_ns) * pacer.sample_rate_hz / 1e9)
+        return min(pacer.published, index + 1)
+
+    def credit(self, pacer: Pacer, window: int) -> int | None:
+        """How many more samples the run may publish now: ``window`` minus the samples
+        published beyond the slowest waited-for consumer; None when it waits for nobody.
+        """
+        if not self._waited:
+            return None
+        slowest = min(self.processed(consumer, pacer) for consumer in self._waited)
+        return int(window) - (pacer.published - slowest)

@@ -20,5 +20,6 @@
     min_subscribers: 0
     realtime_batch: 1           # realtime: samples per tick; 1 = each sample when due (latency)
     fast_batch: 50              # samples per tick in fast mode
-    fast_period_s: 0.02         # fast-mode tick: 50 / 0.02 s = 2500 samples/s
+    fast_period_s: 0.02         # fast-mode tick without acknowledging consumers: 2500 samples/s
+    flow_window: 1000           # fast: samples ahead of the slowest acknowledging consumer
     exit_when_done: false

@@ -50,7 +50,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import String
+from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
 
 from afv_dynamics.lag import LagMonitor, LagSummary
@@ -60,6 +60,7 @@ from afv_dynamics.nodes.messages import WheelInputError, wheel_inputs_from_joint
 from afv_dynamics.settings import DynamicsNodeSettings, ModelSettings
 from afv_dynamics.stream import RideStream, RunCompleteness, StampError
 from afv_interfaces import names
+from afv_interfaces.flow import ACK_PERIOD_S, Acknowledger
 from afv_interfaces.messages import (
     diagnostic_array,
     diagnostic_status,
@@ -137,8 +138,22 @@ class DynamicsNode(Node):
                                                  qos_for(names.COMFORT))
         self.diag_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS,
                                               qos_for(names.DIAGNOSTICS))
+        # Flow control across processes (afv_interfaces.flow): announce this consumer before
+        # subscribing to the wheel inputs, so a terrain that sees the subscription has (or
+        # soon gets: transient local) the announcement too.
+        self._ack_pub = self.create_publisher(Header, names.WHEEL_INPUTS_ACKNOWLEDGED,
+                                              qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
+        self._acker = Acknowledger()
+        self._acknowledge(0)
+        #: The current run's end as the terrain said it ('done' stamp); set: exit_when_done
+        #: ends the run once every sample up to it is stepped.
+        self._done_stamp_ns: int | None = None
+        self._started_ns: int | None = None     # stamp of the last 'started' status
+        #: True once a run the terrain said done has ended (main() returns with
+        #: exit_when_done).
+        self.finished = False
         # The status subscription first: a terrain waiting for its wheel-input subscribers
-        # then finds this one matched too, and its 'started' status (volatile) is not missed.
+        # then finds this one matched too (the status is latched for late joiners anyway).
         self.create_subscription(DiagnosticArray, names.TERRAIN_STATUS, self._on_terrain_status,
                                  qos_for(names.TERRAIN_STATUS))
         self.create_subscription(JointState, names.WHEEL_INPUTS, self._on_wheel_inputs,
@@ -152,6 +167,32 @@ class DynamicsNode(Node):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._idle_timer = self.create_timer(IDLE_CHECK_PERIOD_S, self._check_idle,
                                              clock=self._steady)
+        self._ack_timer = self.create_timer(ACK_PERIOD_S, self._on_ack_timer, clock=self._steady)
+
+    # --- flow control and the end of a run --------------------------------------------------
+    def _acknowledge(self, stamp_ns: int | None) -> None:
+        if stamp_ns is not None:
+            self._ack_pub.publish(Header(stamp=ns_to_stamp(stamp_ns),
+                                         frame_id=self.get_fully_qualified_name()))
+
+    def _on_ack_timer(self) -> None:
+        self._acknowledge(self._acker.due())
+
+    @property
+    def exit_when_done(self) -> bool:
+        return bool(self._p('exit_when_done'))
+
+    def _check_run_end(self) -> None:
+        """exit_when_done: end the run once every sample up to the terrain's 'done' is in."""
+        last = self.stream.last_stamp_ns
+        if not self.exit_when_done or self._done_stamp_ns is None or last is None or \
+                last < self._done_stamp_ns:
+            return
+        self.get_logger().info(f'the terrain is done and every sample up to {last} ns is '
+                               'stepped: the run has ended')
+        self._start_new_run()
+        self._acknowledge(self._acker.due())
+        self.finished = True
 
     # --- parameters ---------------------------------------------------------
     def _declare_parameters(self) -> None:
@@ -220,6 +261,7 @@ class DynamicsNode(Node):
         self._announced = None
         self._comfort_next_ns = None
         self._next_run = None
+        self._done_stamp_ns = None
 
     def announce_run(self, samples: int | None, mode: str | None) -> None:
         """The run now starting (or started at its status's stamp) has ``samples`` samples
@@ -256,7 +298,9 @@ class DynamicsNode(Node):
         idle = self._p('idle_reset_s')
         if idle > 0 and self.stream.running and time.monotonic() - self._last_input_wall > idle:
             self.get_logger().info(f'no input for {idle} s: the run has ended')
+            said_done = self._done_stamp_ns is not None
             self._start_new_run()
+            self.finished = self.finished or said_done
 
     def _on_terrain_status(self, msg: DiagnosticArray) -> None:
         """'started' stamped t0: samples from t0 on are a new run of the announced count;
@@ -264,13 +308,20 @@ class DynamicsNode(Node):
         """
         stamp_ns = stamp_to_ns(msg.header.stamp)
         for status in msg.status:
-            if status.message == 'started':
+            if status.message == names.RUN_STARTED:
+                self._started_ns = stamp_ns
+                if self._done_stamp_ns is not None and stamp_ns > self._done_stamp_ns:
+                    self._done_stamp_ns = None      # a new run: the old end is no end
                 values = diagnostic_values(status)
                 self._on_started(stamp_ns, _announced_samples(values.get('samples')),
                                  values.get('mode'))
-            elif status.message == 'done':
-                if self._next_run is None or stamp_ns < self._next_run[0]:
+            elif status.message == names.RUN_DONE:
+                if (self._next_run is None or stamp_ns < self._next_run[0]) and \
+                        self._started_ns is not None and stamp_ns >= self._started_ns:
+                    # the current run's end (a latched 'done' of an earlier run is not)
                     self.stream.mark_done()
+                    self._done_stamp_ns = stamp_ns
+                    self._check_run_end()
 
     def _on_started(self, start_ns: int, samples: int | None, mode: str | None) -> None:
         first, last = self.stream.first_stamp_ns, self.stream.last_stamp_ns
@@ -313,8 +364,15 @@ class DynamicsNode(Node):
 
     # --- the sample path ----------------------------------------------------
     def _on_wheel_inputs(self, msg: JointState) -> None:
-        self._last_input_wall = time.monotonic()
         stamp_ns = stamp_to_ns(msg.header.stamp)
+        self._step(msg, stamp_ns)
+        # processed (stepped and published, or refused): acknowledged for flow control
+        self._acknowledge(self._acker.processed(stamp_ns))
+        if self._done_stamp_ns is not None:
+            self._check_run_end()
+
+    def _step(self, msg: JointState, stamp_ns: int) -> None:
+        self._last_input_wall = time.monotonic()
         if self._next_run is not None and stamp_ns >= self._next_run[0]:
             _, samples, mode = self._next_run
             self._start_new_run()
@@ -420,5 +478,10 @@ class DynamicsNode(Node):
             self.comfort_pub.publish(diagnostic_array(stamp_ns, statuses))
 
 
+#: main(): keep spinning after the run's end so that its final status gets out.
+LINGER_S = 1.0
+
+
 def main(args: list[str] | None = None) -> int:
-    return run_node(DynamicsNode, args)
+    return run_node(DynamicsNode, args, until=lambda node: node.finished and node.exit_when_done,
+                    linger_s=LINGER_S)

@@ -9,7 +9,12 @@ keeps three custom-data keys in ``metadata.yaml``:
   ``afv-ride daq recover`` still says it is not whole;
 * ``samples_written`` and ``samples_expected``: messages on the bag's ``topic``.
 
-Bags without the key (recorder bags, ``ros2 bag record``, older imports) make no
+The ride recorder (``recorder_node``, the composed graph's) keeps the same keys for the
+terrain's runs (:mod:`afv_ride.run_tally`): ``complete``, ``interrupted``, ``unfinished``
+while writing, and :data:`INCOMPLETE` for a run that ended with wheel inputs missing (a
+real-time run the machine could not keep up with); ``topic`` is the wheel inputs'.
+
+Bags without the key (``ros2 bag record``, older recorder bags and imports) make no
 claim and count as complete. :func:`require_complete` is the check every reader
 of recordings (replay, compare, ``ride --compare-with``) makes before using one.
 """
@@ -30,6 +35,7 @@ COMPLETENESS_KEY = 'completeness'
 COMPLETE = 'complete'
 INTERRUPTED = 'interrupted'
 UNFINISHED = 'unfinished'
+INCOMPLETE = 'incomplete'
 
 
 class BagIncompleteError(BagError):
@@ -62,6 +68,9 @@ class Completeness:
         if self.state == UNFINISHED:
             return (f'bag {self.path} is an unfinished {self.kind} (its writer stopped before '
                     f'the end; {counts})')
+        if self.state == INCOMPLETE:
+            return (f'bag {self.path} is an incomplete {self.kind} (samples were lost on the '
+                    f'way; {counts})')
         if self.state == COMPLETE or self.state is None:
             return f'bag {self.path} is complete'
         return (f'bag {self.path} says {COMPLETENESS_KEY}: {self.state!r} ({counts}; expected '

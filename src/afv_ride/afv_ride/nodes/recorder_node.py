@@ -54,13 +54,23 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
+from std_msgs.msg import Header
 
 from afv_interfaces import names
-from afv_interfaces.messages import diagnostic_array, diagnostic_status
+from afv_interfaces.flow import ACK_PERIOD_S, Acknowledger
+from afv_interfaces.messages import (
+    diagnostic_array,
+    diagnostic_status,
+    diagnostic_values,
+    ns_to_stamp,
+    stamp_to_ns,
+)
 from afv_interfaces.qos import qos_for
 from afv_interfaces.ros_parameters import declare_empty_array
 from afv_ride.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION
 from afv_ride.bags import BagError, BagWriter
+from afv_ride.bags.completeness import COMPLETENESS_KEY, UNFINISHED
+from afv_ride.run_tally import RunTally, header_stamp_ns
 
 IGNORED_TOPICS = frozenset({'/rosout', '/parameter_events'})
 #: BagWriter.small_chunks false: the installed rosbags lacks what the bag's kill safety uses.
@@ -68,6 +78,10 @@ KILL_SAFETY_LOST = ('kill safety lost: this rosbags version does not expose its 
                     'so after a SIGKILL everything since rosbags last wrote a chunk is lost '
                     '(a clean stop still closes a complete bag)')
 SUBSCRIPTION_DEPTH = 5000     # as qos.SIMULATION_CHAIN: absorbs bursts of fast replays
+#: exit_when_done: once the run's data is in, how long (steady s) to wait for the dynamics
+#: node's final status before ending anyway.
+FINAL_STATUS_GRACE_S = 5.0
+FINAL_LABELS = ('final', 'incomplete')      # the dynamics node's end-of-run comfort labels
 
 
 def default_bag_path() -> str:
@@ -143,7 +157,9 @@ class RecorderNode(Node):
         path = self.get_parameter('bag_path').value
         metadata = self.get_parameter('run_metadata').value
         self._writer: BagWriter | None = BagWriter(
-            path, custom_data={'run_metadata': metadata, 'recorder': 'afv_ride'},
+            path, custom_data={'run_metadata': metadata, 'recorder': 'afv_ride',
+                               COMPLETENESS_KEY: UNFINISHED,
+                               'topic': self.resolve_topic_name(names.WHEEL_INPUTS)},
             compression=self.get_parameter('chunk_compression').value)
         self.bag_path = self._writer.path
         self._clock_handle = self.get_clock().handle
@@ -157,6 +173,7 @@ class RecorderNode(Node):
         self._status_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS,
                                                  qos_for(names.DIAGNOSTICS))
         try:
+            self._set_up_runs()
             period = self.get_parameter('discovery_period_s').value
             # Housekeeping runs on the steady clock: with use_sim_time the node clock
             # stands still until /clock flows, which may wait for this very recorder.
@@ -278,6 +295,7 @@ class RecorderNode(Node):
             self.get_logger().error(f'{topic}: message not written: {exc}')
             return
         self._counts[topic] += 1
+        self._written(topic, data)
         if self.tap is not None:
             self.tap(topic, data)
 
@@ -304,10 +322,11 @@ class RecorderNode(Node):
         return sorted(self._recording)
 
     def close(self) -> None:
-        """Stop recording and finish the bag (idempotent)."""
+        """Stop recording and finish the bag (idempotent), with its completeness mark."""
         writer, self._writer = self._writer, None
         if writer is None:
             return
+        self._mark(writer)
         self._discovery_timer.cancel()
         for sub in self._recording.values():
             self.destroy_subscription(sub)
@@ -324,12 +343,148 @@ class RecorderNode(Node):
         self.close()
         super().destroy_node()
 
+    # --- the terrain's runs: acknowledgements, the end of a run, the bag's mark ------------
+    def _set_up_runs(self) -> None:
+        """Run tracking (afv_ride.run_tally) and flow control (afv_interfaces.flow)."""
+        self.declare_parameter('exit_when_done', False, ParameterDescriptor(
+            description="End (main returns, the bag closed complete) once the terrain's run "
+                        "is done and recorded to its end: wheel inputs, the dynamics "
+                        "outputs and its final status", read_only=True))
+        self.tally = RunTally()
+        #: The signal that stopped the node (run_node sets it), for an interrupted bag's mark.
+        self.stopped_by: str | None = None
+        self._wheel_topic = self.resolve_topic_name(names.WHEEL_INPUTS)
+        self._followed = (self.resolve_topic_name(names.SEAT_IMU),
+                          self.resolve_topic_name(names.HEAD_IMU))
+        self._comfort_topic = self.resolve_topic_name(names.COMFORT)
+        self._final_status_ns: int | None = None    # the dynamics' final comfort, its stamp
+        self._data_in_since: float | None = None    # steady s: the run's data all written
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # This consumer announces itself (afv_interfaces.flow) only once it records the wheel
+        # inputs and, when another consumer (the dynamics node) has announced itself, that
+        # node's seat and head accelerations: a terrain that starts on the announcements
+        # then loses none of them to a subscription made too late.
+        self._ack_pub = self.create_publisher(Header, names.WHEEL_INPUTS_ACKNOWLEDGED,
+                                              qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
+        self._acker = Acknowledger()
+        self._announced = False
+        self._other_consumers: set[str] = set()
+        self.create_subscription(Header, names.WHEEL_INPUTS_ACKNOWLEDGED, self._on_other_ack,
+                                 qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
+        self.create_subscription(DiagnosticArray, names.TERRAIN_STATUS, self._on_run_status,
+                                 qos_for(names.TERRAIN_STATUS))
+        self._ack_timer = self.create_timer(ACK_PERIOD_S, self._on_ack_timer, clock=self._steady)
+
+    def _acknowledge(self, stamp_ns: int | None) -> None:
+        if stamp_ns is not None and self._announced and self.context.ok():
+            self._ack_pub.publish(Header(stamp=ns_to_stamp(stamp_ns),
+                                         frame_id=self.get_fully_qualified_name()))
+
+    def _on_other_ack(self, msg: Header) -> None:
+        if msg.frame_id and msg.frame_id != self.get_fully_qualified_name():
+            self._other_consumers.add(msg.frame_id)
+
+    def _ready_to_announce(self) -> bool:
+        """The wheel inputs are recorded, and: with ``topics`` given, every one of them
+        (but /clock, which the terrain advertises as it starts); with every topic, the
+        seat and head accelerations once another consumer (the dynamics node) announced.
+        """
+        if self._wheel_topic not in self._recording:
+            return False
+        if self._wanted:
+            clock = self.resolve_topic_name(names.CLOCK)
+            return all(self.matched_publishers(t) > 0 for t in self._wanted if t != clock)
+        return not self._other_consumers or all(
+            self.matched_publishers(t) > 0 for t in self._followed)
+
+    def _on_ack_timer(self) -> None:
+        if not self._announced:
+            if self._writer is None:
+                return
+            self.discover()     # sooner than the discovery period: the graph waits for this
+            if not self._ready_to_announce():
+                return
+            self._announced = True
+            self._acknowledge(self._acker.last_ns or 0)
+            return
+        self._acknowledge(self._acker.due())
+
+    def _on_run_status(self, msg: DiagnosticArray) -> None:
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        for status in msg.status:
+            if status.message == names.RUN_STARTED:
+                samples = diagnostic_values(status).get('samples')
+                self.tally.started(stamp_ns, int(samples) if str(samples).isdigit() else None)
+            elif status.message == names.RUN_DONE:
+                self.tally.done(stamp_ns)
+
+    def _written(self, topic: str, data: bytes) -> None:
+        """A message is in the bag: count it for its run, acknowledge a wheel input."""
+        if topic == self._wheel_topic:
+            stamp_ns = header_stamp_ns(data)
+            if stamp_ns is not None:
+                self.tally.wheel_input(stamp_ns)
+                self._acknowledge(self._acker.processed(stamp_ns))
+        elif topic in self._followed:
+            stamp_ns = header_stamp_ns(data)
+            if stamp_ns is not None:
+                self.tally.follower(topic, stamp_ns)
+        elif topic == self._comfort_topic:
+            self._on_comfort(data)
+
+    def _on_comfort(self, data: bytes) -> None:
+        from rclpy.serialization import deserialize_message  # a few messages per run
+        try:
+            msg = deserialize_message(data, DiagnosticArray)
+        except Exception:        # not a DiagnosticArray: nothing to learn from it
+            return
+        if any(s.message in FINAL_LABELS for s in msg.status):
+            self._final_status_ns = stamp_to_ns(msg.header.stamp)
+
+    @property
+    def run_recorded(self) -> bool:
+        """The terrain's last run is in the bag to its end: its wheel inputs, the dynamics
+        outputs recorded here, and the dynamics node's final status (when comfort is
+        recorded; at most FINAL_STATUS_GRACE_S after the rest is in).
+        """
+        followed = [t for t in self._followed if t in self._recording]
+        if not self.tally.recorded(followed):
+            self._data_in_since = None
+            return False
+        run = self.tally.current
+        if self._comfort_topic not in self._recording or (
+                self._final_status_ns is not None and self._final_status_ns >= run.done_ns):
+            return True
+        now = self._steady.now().nanoseconds * 1e-9
+        if self._data_in_since is None:
+            self._data_in_since = now
+        if now - self._data_in_since < FINAL_STATUS_GRACE_S:
+            return False
+        self.get_logger().warning(
+            f'no final status of the dynamics node on {self._comfort_topic} within '
+            f'{FINAL_STATUS_GRACE_S:g} s of the run\'s last sample: ending without it')
+        return True
+
+    @property
+    def exit_when_done(self) -> bool:
+        return bool(self.get_parameter('exit_when_done').value)
+
+    def _mark(self, writer: BagWriter) -> None:
+        """The bag's completeness mark (afv_ride.run_tally) as it closes."""
+        self._acknowledge(self._acker.due())
+        try:
+            for key, value in self.tally.mark(self.stopped_by).items():
+                writer.set_custom_data(key, value)
+        except (BagError, OSError) as exc:
+            self.get_logger().error(f'{self.bag_path}: completeness mark not written: {exc}')
+
 
 def main(args: list[str] | None = None) -> int:
     from afv_interfaces.runner import run_node
     # run_node: a stop signal ends the spin between two callbacks; the bag is closed
     # (node.close) with the context still valid, whatever further signals arrive.
-    return run_node(RecorderNode, args)
+    return run_node(RecorderNode, args,
+                    until=lambda node: node.exit_when_done and node.run_recorded)
 
 if __name__ == '__main__':
     sys.exit(main())

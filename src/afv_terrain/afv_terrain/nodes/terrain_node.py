@@ -53,12 +53,15 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 
 from afv_interfaces import names
+from afv_interfaces.flow import DEFAULT_FLOW_WINDOW
 from afv_interfaces.messages import (
     diagnostic_array,
     diagnostic_status,
     ns_to_stamp,
+    stamp_to_ns,
     wheel_input_message,
 )
 from afv_interfaces.qos import qos_for
@@ -67,6 +70,7 @@ from afv_interfaces.specs import fields
 from afv_terrain.pacing import (
     MODES,
     THROTTLE_LIMITS,
+    Acknowledgements,
     ClockFollower,
     Pacer,
     Throttle,
@@ -119,9 +123,16 @@ _PARAMETERS = (
      'Fast: tick period (steady s); rate = fast_batch / fast_period_s', _limited('fast_period_s')),
     ('exit_when_done', False, 'main() returns when the run is complete', {}),
     ('min_subscribers', 0, 'Start streaming only once this many subscriptions match the wheel '
-     'inputs (after start_delay_s), so no process of the graph misses the first samples',
+     'inputs (after start_delay_s), so no process of the graph misses the first samples; '
+     'fast mode: and this many consumers have announced themselves on the acknowledgement '
+     'topic (a subscriber that never acknowledges, e.g. ros2 topic echo, is not one)',
      _integers(0, 100)),
+    ('flow_window', DEFAULT_FLOW_WINDOW, 'Fast mode: samples the stream may run ahead of the '
+     'slowest acknowledging consumer (well below the KEEP_LAST depth 5000 of the chain)',
+     _integers(1, 4000)),
 )
+#: Steady period of the check for consumers that left the graph (fast-mode flow control).
+CONSUMER_CHECK_PERIOD_S = 0.5
 
 
 class TerrainNode(Node):
@@ -152,6 +163,13 @@ class TerrainNode(Node):
                                                       qos_for(names.WHEEL_INPUTS))
         self._status_publisher = self.create_publisher(DiagnosticArray, names.TERRAIN_STATUS,
                                                        qos_for(names.TERRAIN_STATUS))
+        #: Fast-mode flow control across processes: the consumers' acknowledged progress.
+        self.acknowledgements = Acknowledgements()
+        self._ack_publishers_seen: set[str] = set()
+        self.create_subscription(Header, names.WHEEL_INPUTS_ACKNOWLEDGED, self._on_ack,
+                                 qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
+        self._consumer_timer = self.create_timer(CONSUMER_CHECK_PERIOD_S, self._check_consumers,
+                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._clock_publisher = None
         self._timer = None
         self._retime = False            # a throttle change: new timer period at the next tick
@@ -235,6 +253,8 @@ class TerrainNode(Node):
         if self._wheel_publisher.get_subscription_count() < wanted or (
                 self.start_when is not None and not self.start_when()):
             return      # the start timer fires again; stream once the graph is there
+        if self._paced_by_acks() and len(self.acknowledgements.consumers) < wanted:
+            return      # fast mode: wait until that many consumers have announced themselves
         self._start_timer.cancel()
         self.destroy_timer(self._start_timer)
         self._start_stream()
@@ -263,10 +283,14 @@ class TerrainNode(Node):
                                  clock_ns - (steady_ns - start_ns))
         self._pacer = Pacer(self._mode, run.sample_rate, run.sample_count, throttle,
                             start_ns=start_ns, stamp_origin_ns=origin)
+        self.acknowledgements.run_started(origin)
+        if self._paced_by_acks() and self.acknowledgements.waited:
+            self.get_logger().info('fast mode paced by the acknowledgements of '
+                                   f'{", ".join(self.acknowledgements.waited)}')
         # Real time on the system clock: samples go out when that clock reaches their stamps.
         follow = self._mode == 'realtime' and not self.get_clock().ros_time_is_active
         self._follower = ClockFollower(steady_ns, clock_ns) if follow else None
-        self._status_publisher.publish(self._status(origin, 'started', values))
+        self._status_publisher.publish(self._status(origin, names.RUN_STARTED, values))
         self._on_tick()     # sample 0 (and whatever fell due meanwhile) now
 
     def _make_timer(self, period_s: float) -> None:
@@ -280,10 +304,52 @@ class TerrainNode(Node):
             self.destroy_timer(self._timer)
             self._timer = None
 
+    # --- flow control across processes (fast mode) ---------------------------------------
+    def _paced_by_acks(self) -> bool:
+        """Fast mode without an in-process flow control: the consumers' acks pace the run."""
+        return self._mode == 'fast' and self.flow_control is None
+
+    def _on_ack(self, msg: Header) -> None:
+        consumer = msg.frame_id
+        if not consumer:
+            return
+        if consumer not in self.acknowledgements.stamps:
+            self.get_logger().info(f'consumer {consumer} acknowledges the wheel inputs')
+        self.acknowledgements.record(consumer, stamp_to_ns(msg.stamp))
+        pacer = self._pacer
+        if pacer is not None and pacer.mode == 'fast' and self._paced_by_acks() and \
+                not pacer.done:
+            self._on_tick()     # new credit: publish now, not at the next timer tick
+
+    def _check_consumers(self) -> None:
+        """Drop a consumer whose acknowledgement publisher has left the graph (it died or
+        ended): a dead consumer must not hold the run forever.
+        """
+        if not self.acknowledgements.stamps:
+            return
+        present = {names.absolute(info.node_name, info.node_namespace) for info in
+                   self.get_publishers_info_by_topic(
+                       self.resolve_topic_name(names.WHEEL_INPUTS_ACKNOWLEDGED))}
+        self._ack_publishers_seen |= present
+        for consumer in self.acknowledgements.consumers:
+            if consumer in self._ack_publishers_seen and consumer not in present:
+                self.acknowledgements.drop(consumer)
+                self._ack_publishers_seen.discard(consumer)
+                self.get_logger().warning(f'consumer {consumer} left the graph: no longer '
+                                          'waiting for its acknowledgements')
+                if self._pacer is not None and not self._pacer.done and \
+                        self._pacer.mode == 'fast':
+                    self._on_tick()
+
+    def _credit(self) -> int | None:
+        if self._pacer.mode != 'fast':
+            return None
+        if self.flow_control is not None:
+            return int(self.flow_control())
+        return self.acknowledgements.credit(self._pacer, self.get_parameter('flow_window').value)
+
     def _on_tick(self) -> None:
-        credit = None
-        if self._pacer.mode == 'fast' and self.flow_control is not None:
-            credit = int(self.flow_control())
+        credit = self._credit()
         now_ns = self._steady.now().nanoseconds
         if self._follower is not None:
             now_ns = self._follower.reading(now_ns, self.get_clock().now().nanoseconds)
@@ -334,7 +400,7 @@ class TerrainNode(Node):
         final_ns = (self._pacer.stamp_ns(published - 1) if published
                     else self._pacer.stamp_origin_ns)
         self._status_publisher.publish(
-            self._status(final_ns, 'done', self._run.done_values(published)))
+            self._status(final_ns, names.RUN_DONE, self._run.done_values(published)))
         self.get_logger().info(f'run complete: {published} samples')
 
 

@@ -1,0 +1,135 @@
+"""The ride graph as separate processes, started as ``ros2 run`` would (issue 15).
+
+terrain_node, dynamics_node and recorder_node are the console scripts, each with
+``--ros-args``, a ``--params-file`` and ``-p`` overrides (``use_sim_time`` on the dynamics
+node and the recorder in fast mode). The evidence is what each process leaves: its exit
+status (every node ends with the run, ``exit_when_done``), and the bag: every wheel input,
+seat and head acceleration (the independent oracle is the run's own definition, duration x
+rate = 6000 samples with stamps k ms), the dynamics node's final comfort status (complete,
+6000 samples seen) and the bag's completeness mark. Nothing here waits on time, only on
+processes ending (with deadlines), so it holds on a loaded machine
+(scripts/stress-test.sh).
+
+A recorder stopped by SIGINT mid-run leaves a bag marked ``interrupted``; ``afv-ride
+compare`` refuses it unless ``--accept-partial``.
+"""
+import os
+import signal
+import sys
+from pathlib import Path
+
+import yaml
+
+from afv_interfaces import names
+from afv_interfaces.messages import diagnostic_values
+from afv_interfaces.testing import LoggedProcess
+from afv_ride.bags import bag_info, read_messages
+from afv_ride.bags.completeness import bag_completeness
+from afv_ride.run_tally import header_stamp_ns
+
+VENV_BIN = Path(sys.executable).parent
+SRC = Path(__file__).resolve().parents[1] / 'src'
+RATE_HZ, DURATION_S = 1000.0, 6.0
+N = int(RATE_HZ * DURATION_S)
+END_TIMEOUT_S = 600.0
+#: What the launch file records: the graph's topics (relative: in the recorder's namespace).
+TOPICS = ('[terrain/wheel_inputs, terrain/status, dynamics/seat/imu, dynamics/head/imu, '
+          'dynamics/comfort, /clock]')       # a deadline for a loaded machine, not a measure
+
+
+def _env():
+    return dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+
+
+def _terrain_file(tmp_path, **values):
+    path = tmp_path / 'terrain.yaml'
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
+        'sample_rate_hz': RATE_HZ, 'duration_s': DURATION_S, 'min_subscribers': 2,
+        'start_delay_s': 0.2, 'exit_when_done': True, **values}}}))
+    return path
+
+
+def _argv(executable, params_file, *overrides):
+    argv = [VENV_BIN / executable, '--ros-args', '--params-file', params_file]
+    for override in overrides:
+        argv += ['-p', override]
+    return argv
+
+
+def _graph(tmp_path, bag, mode):
+    sim_time = 'true' if mode == 'fast' else 'false'
+    return (
+        _argv('recorder_node', SRC / 'afv_ride' / 'config' / 'recorder.yaml',
+              f'bag_path:={bag}', f'use_sim_time:={sim_time}', 'exit_when_done:=true',
+              f'topics:={TOPICS}'),
+        _argv('dynamics_node', SRC / 'afv_dynamics' / 'config' / 'dynamics.yaml',
+              f'use_sim_time:={sim_time}', 'exit_when_done:=true'),
+        _argv('terrain_node', _terrain_file(tmp_path, mode=mode)),
+    )
+
+
+def _stamps(bag, topic):
+    return [header_stamp_ns(raw) for _, _, _, raw in read_messages(bag, [topic])]
+
+
+def test_fast_mode_across_processes_loses_nothing_and_every_node_ends(tmp_path):
+    bag = tmp_path / 'bag'
+    recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'fast')
+    env = _env()
+    with LoggedProcess(recorder_argv, env=env) as recorder, \
+            LoggedProcess(dynamics_argv, env=env) as dynamics, \
+            LoggedProcess(terrain_argv, env=env) as terrain:
+        processes = {'terrain': terrain, 'dynamics': dynamics, 'recorder': recorder}
+        statuses = {name: p.wait(END_TIMEOUT_S) for name, p in processes.items()}
+        logs = {name: p.text[-3000:] for name, p in processes.items()}
+    assert statuses == {'terrain': 0, 'dynamics': 0, 'recorder': 0}, logs
+    expected = [round(k * 1e9 / RATE_HZ) for k in range(N)]     # the run's own stamps
+    for topic in (names.WHEEL_INPUTS, names.SEAT_IMU, names.HEAD_IMU):
+        assert _stamps(bag, names.absolute(topic)) == expected, (topic, logs)
+    finals = []
+    for _, _, _, raw in read_messages(bag, [names.absolute(names.COMFORT)]):
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.serialization import deserialize_message
+        array = deserialize_message(raw, DiagnosticArray)
+        finals += [diagnostic_values(s) for s in array.status if s.message == 'final']
+    assert finals, logs          # seat and head figures of the ended run
+    assert all((v['complete'], v['samples_seen']) == ('true', str(N)) for v in finals), [
+        (v['complete'], v['samples_seen']) for v in finals]
+    mark = bag_completeness(bag)
+    assert (mark.state, mark.samples_written, mark.samples_expected) == ('complete', N, N)
+    assert 'paced by the acknowledgements of /dynamics, /recorder' in logs['terrain'] or \
+        'paced by the acknowledgements of /recorder, /dynamics' in logs['terrain'], logs
+
+
+def test_a_recorder_stopped_mid_run_leaves_an_interrupted_bag_compare_refuses(tmp_path,
+                                                                               capsys):
+    from afv_ride.cli.main import main
+    bag = tmp_path / 'bag'
+    recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'realtime')
+    terrain_argv[terrain_argv.index('--params-file') + 1] = _terrain_file(
+        tmp_path, mode='realtime', duration_s=600.0)
+    env = _env()
+    with LoggedProcess(recorder_argv, env=env) as recorder, \
+            LoggedProcess(dynamics_argv, env=env) as dynamics, \
+            LoggedProcess(terrain_argv, env=env) as terrain:
+        # evidence of a run under way: the recorder has written wheel inputs and seat
+        # accelerations (its status on /diagnostics is in its log only at the end, so the
+        # bag's own side of the story: the terrain's 'streaming' line and the recorder's
+        # subscriptions)
+        assert terrain.wait_for_line('streaming', 120.0), terrain.text
+        assert recorder.wait_for_line(f'recording {names.absolute(names.SEAT_IMU)}', 120.0), \
+            recorder.text
+        recorder.signal(signal.SIGINT)
+        assert recorder.wait(60.0) == 0, recorder.text
+        logs = recorder.text + dynamics.text
+    mark = bag_completeness(bag)
+    assert mark.state == 'interrupted' and mark.interrupted_by == 'SIGINT', logs
+    assert mark.samples_expected == 600 * int(RATE_HZ)
+    assert mark.samples_written == bag_info(bag).topics[
+        names.absolute(names.WHEEL_INPUTS)].message_count
+    capsys.readouterr()
+    topic = names.absolute(names.SEAT_IMU)
+    argv = ['compare', str(bag), str(bag), '--topic-a', topic, '--topic-b', topic]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert 'interrupted recording' in err and 'SIGINT' in err and '--accept-partial' in err, err
