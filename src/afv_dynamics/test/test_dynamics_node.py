@@ -12,7 +12,7 @@ from afv_dynamics.model import build_model, load_preset, simulate
 from afv_dynamics.nodes.dynamics_node import RESET_SERVICE, DynamicsNode
 from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_values, joint_state, stamp_to_ns
-from afv_interfaces.qos import LATCHED, SIMULATION_CHAIN, STATUS
+from afv_interfaces.qos import qos_for, LATCHED, SIMULATION_CHAIN, STATUS
 from afv_interfaces.testing import executor_with, ros_context, spin_until
 
 RATE = 1000.0
@@ -247,7 +247,7 @@ def test_terrain_restart_starts_a_new_run_from_rest(graph):
     from afv_interfaces.messages import diagnostic_array, diagnostic_status
     ex, dyn, probe = graph
     status_pub = probe.node.create_publisher(DiagnosticArray, names.TERRAIN_STATUS,
-                                             STATUS)
+                                             qos_for(names.TERRAIN_STATUS))
     assert spin_until(ex, lambda: status_pub.get_subscription_count() > 0, 5.0)
     stamps, disp, vel = _road(120)
     for k in range(60):

@@ -20,7 +20,7 @@ from afv_interfaces.messages import (
     diagnostic_values,
     joint_state,
 )
-from afv_interfaces.qos import SIMULATION_CHAIN, STATUS
+from afv_interfaces.qos import qos_for, SIMULATION_CHAIN, STATUS
 from afv_interfaces.testing import executor_with, ros_context, spin_until
 
 PERIOD_NS = 1_000_000       # 1 kHz
@@ -35,7 +35,7 @@ class FakeTerrain:
         self.wheels = self.node.create_publisher(JointState, names.WHEEL_INPUTS,
                                                  SIMULATION_CHAIN)
         self.status = self.node.create_publisher(DiagnosticArray, names.TERRAIN_STATUS,
-                                                 STATUS)
+                                                 qos_for(names.TERRAIN_STATUS))
         self.seat, self.diag, self.comfort = [], [], []
         self.node.create_subscription(Imu, names.SEAT_IMU, self.seat.append,
                                       SIMULATION_CHAIN)

@@ -168,8 +168,7 @@ class TerrainNode(Node):
         self._ack_publishers_seen: set[str] = set()
         self.create_subscription(Header, names.WHEEL_INPUTS_ACKNOWLEDGED, self._on_ack,
                                  qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
-        self._consumer_timer = self.create_timer(CONSUMER_CHECK_PERIOD_S, self._check_consumers,
-                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._consumer_timer = None     # made with the first consumer (steady clock)
         self._clock_publisher = None
         self._timer = None
         self._retime = False            # a throttle change: new timer period at the next tick
@@ -315,6 +314,9 @@ class TerrainNode(Node):
             return
         if consumer not in self.acknowledgements.stamps:
             self.get_logger().info(f'consumer {consumer} acknowledges the wheel inputs')
+            if self._consumer_timer is None:
+                self._consumer_timer = self.create_timer(
+                    CONSUMER_CHECK_PERIOD_S, self._check_consumers, clock=self._steady)
         self.acknowledgements.record(consumer, stamp_to_ns(msg.stamp))
         pacer = self._pacer
         if pacer is not None and pacer.mode == 'fast' and self._paced_by_acks() and \
