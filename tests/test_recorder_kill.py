@@ -123,4 +123,6 @@ def test_killed_recorder_bag_is_recoverable(tmp_path, moment):
     again = subprocess.run([VENV_BIN / 'afv-ride', 'daq', 'recover', str(bag), '--json'],
                            env=env, capture_output=True, text=True, timeout=120)
     report = json.loads(again.stdout)
-    assert report['already_complete'] and report['messages'] == sum(map(len, by_topic.values()))
+    assert report['messages'] == sum(map(len, by_topic.values()))
+    # intact now, but a killed ride bag keeps its mark: it was not recorded to the end
+    assert (report['completeness'], report['already_complete']) == ('unfinished', False)

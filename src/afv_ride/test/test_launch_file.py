@@ -20,9 +20,27 @@ LAUNCH = SRC / 'afv_ride' / 'launch' / 'ride.launch.xml'
 FIND_SHARE = re.compile(r'^\$\(find-pkg-share (\w+)\)/(.+)$')
 
 
-def _nodes():
+EVAL = re.compile(r"^\$\(eval '(.*)'\)$")
+
+
+def _substitute(text: str, args: dict) -> str:
+    """launch's $(var NAME) and a whole-value $(eval 'EXPR') (a Python expression, as
+    launch's PythonExpression evaluates it; \\' is a quote inside it).
+    """
+    text = re.sub(r'\$\(var (\w+)\)', lambda m: args[m.group(1)], text)
+    found = EVAL.match(text)
+    if found:
+        text = str(eval(found.group(1).replace("\\'", "'")))     # noqa: S307 (our own file)
+    return text
+
+
+def _nodes(**arguments):
+    """Each node as launch would start it with the launch ``arguments`` given (name:=value)."""
     root = ET.parse(LAUNCH).getroot()
     args = {a.get('name'): a.get('default') for a in root.iter('arg')}
+    args.update(arguments)
+    for let in root.iter('let'):
+        args[let.get('name')] = _substitute(let.get('value'), args)
     for node in root.iter('node'):
         files, values = [], {}
         for param in node.iter('param'):
@@ -30,9 +48,33 @@ def _nodes():
                 package, rest = FIND_SHARE.match(param.get('from')).groups()
                 files.append(SRC / package / rest)          # share/<pkg>/X is <pkg>/X here
             else:
-                value = re.sub(r'\$\(var (\w+)\)', lambda m: args[m.group(1)], param.get('value'))
-                values[param.get('name')] = yaml.safe_load(value)
+                values[param.get('name')] = yaml.safe_load(_substitute(param.get('value'),
+                                                                       args))
         yield node.get('pkg'), node.get('exec'), node.get('name'), files, values
+
+
+@pytest.mark.parametrize('mode', ['realtime', 'fast'])
+def test_fast_mode_puts_dynamics_and_recorder_on_sim_time(mode):
+    values = {name: v for _, _, name, _, v in _nodes(mode=mode)}
+    assert values['terrain']['mode'] == mode
+    for name in ('dynamics', 'recorder'):
+        assert values[name]['use_sim_time'] is (mode == 'fast'), (name, values[name])
+
+
+def test_every_node_ends_with_the_run():
+    """The terrain's run ends the launch: each node exits with it (exit_when_done)."""
+    assert {name: v.get('exit_when_done') for _, _, name, _, v in _nodes()} == {
+        'terrain': True, 'dynamics': True, 'recorder': True}
+
+
+def test_a_namespace_argument_namespaces_every_node():
+    root = ET.parse(LAUNCH).getroot()
+    assert '/' in {a.get('default') for a in root.iter('arg') if a.get('name') == 'namespace'}
+    group, = root.iter('group')
+    first = list(group)[0]
+    assert (first.tag, first.get('namespace')) == ('push_ros_namespace', '$(var namespace)')
+    assert {n.get('name') for n in group.iter('node')} == {n.get('name') for n in
+                                                           root.iter('node')}
 
 
 def _node_class(package: str, executable: str):

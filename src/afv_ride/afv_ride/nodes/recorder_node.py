@@ -381,8 +381,12 @@ class RecorderNode(Node):
                                          frame_id=self.get_fully_qualified_name()))
 
     def _on_other_ack(self, msg: Header) -> None:
-        if msg.frame_id and msg.frame_id != self.get_fully_qualified_name():
+        if msg.frame_id and msg.frame_id != self.get_fully_qualified_name() and \
+                msg.frame_id not in self._other_consumers:
             self._other_consumers.add(msg.frame_id)
+            # a new consumer (the dynamics node) made its outputs before announcing itself:
+            # record them now, not at the next discovery period
+            self.discover()
 
     def _ready_to_announce(self) -> bool:
         """The wheel inputs are recorded, and: with ``topics`` given, every one of them
