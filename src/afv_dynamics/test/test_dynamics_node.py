@@ -12,7 +12,7 @@ from afv_dynamics.model import build_model, load_preset, simulate
 from afv_dynamics.nodes.dynamics_node import RESET_SERVICE, DynamicsNode
 from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_values, joint_state, stamp_to_ns
-from afv_interfaces.qos import qos_for, LATCHED, SIMULATION_CHAIN, STATUS
+from afv_interfaces.qos import LATCHED, SIMULATION_CHAIN, STATUS, qos_for
 from afv_interfaces.testing import executor_with, ros_context, spin_until
 
 RATE = 1000.0

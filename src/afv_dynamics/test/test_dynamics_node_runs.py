@@ -20,7 +20,7 @@ from afv_interfaces.messages import (
     diagnostic_values,
     joint_state,
 )
-from afv_interfaces.qos import qos_for, SIMULATION_CHAIN, STATUS
+from afv_interfaces.qos import SIMULATION_CHAIN, STATUS, qos_for
 from afv_interfaces.testing import executor_with, ros_context, spin_until
 
 PERIOD_NS = 1_000_000       # 1 kHz

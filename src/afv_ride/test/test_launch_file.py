@@ -24,8 +24,8 @@ EVAL = re.compile(r"^\$\(eval '(.*)'\)$")
 
 
 def _substitute(text: str, args: dict) -> str:
-    """launch's $(var NAME) and a whole-value $(eval 'EXPR') (a Python expression, as
-    launch's PythonExpression evaluates it; \\' is a quote inside it).
+    """Launch's $(var NAME) and a whole-value $(eval 'EXPR') (a Python expression, as
+    launch's PythonExpression evaluates it; a backslash-quote is a quote inside it).
     """
     text = re.sub(r'\$\(var (\w+)\)', lambda m: args[m.group(1)], text)
     found = EVAL.match(text)
