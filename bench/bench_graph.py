@@ -15,9 +15,14 @@
    probe received the wheel input of the same stamp (the old measure, without the tick
    wait). Median and p99 of each, against the target (<= 0.5 ms median, <= 1 ms p99).
 3. Where the time goes: a profiled fast run, its time split by category.
+4. Separate processes (issue 15): terrain_node, dynamics_node and recorder_node started as
+   ``ros2 run`` would, fast mode paced by the consumers' acknowledgements; its real-time
+   factor (the terrain's first sample to the dynamics node's last step, from their log
+   lines' wall-clock stamps) against the composed graph's with recorder, target: within
+   20 % (ratio >= 0.8). ``--processes-only`` runs just this comparison.
 
 Run:  .venv/bin/python bench/bench_graph.py [--duration 6] [--repeats 2] [--ticks 1 2 5 10]
-      [--latency-duration 4] [--no-profile]
+      [--latency-duration 4] [--no-profile] [--processes-only]
 DDS stays on the loopback (afv_interfaces.executables.localhost_only); the domain is
 ROS_DOMAIN_ID or 77.
 """
@@ -27,8 +32,11 @@ import argparse
 import cProfile
 import os
 import pstats
+import re
 import shutil
 import struct
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -50,6 +58,9 @@ from afv_ride.graph import run_graph  # noqa: E402
 from afv_ride.runs import RunSpec, run_offline  # noqa: E402
 
 TARGET_RTF = 5.0
+TARGET_PROCESS_RATIO = 0.8     # separate processes: within 20 % of the composed graph
+SRC = Path(__file__).resolve().parents[1] / 'src'
+LOG_STAMP = re.compile(r'\[(\d+\.\d+)\]')
 CDR_LE = b'\x00\x01'          # CDR encapsulation: plain CDR, little endian
 TARGET_LATENCY_MEDIAN_S = 0.5e-3
 TARGET_LATENCY_P99_S = 1.0e-3
@@ -99,6 +110,74 @@ def fast_runs(spec: RunSpec, repeats: int) -> list[tuple[str, float, int]]:
                 shutil.rmtree(tmp, ignore_errors=True)
         rows.append((label, best, messages))
     return rows
+
+
+def _log_time(text: str, pattern: str) -> float:
+    """The wall-clock stamp of the first ROS log line of ``text`` matching ``pattern``."""
+    for line in text.splitlines():
+        if re.search(pattern, line):
+            return float(LOG_STAMP.search(line).group(1))
+    raise RuntimeError(f'no log line {pattern!r} in:\n{text[-2000:]}')
+
+
+def process_run(duration_s: float) -> float:
+    """Real-time factor of one fast run of the three executables as separate processes."""
+    import yaml
+    bin_dir = Path(sys.executable).parent
+    tmp = Path(tempfile.mkdtemp(prefix='afv_bench_processes_'))
+    try:
+        terrain_file = tmp / 'terrain.yaml'
+        terrain_file.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
+            'mode': 'fast', 'duration_s': duration_s, 'min_subscribers': 2,
+            'start_delay_s': 0.2, 'exit_when_done': True}}}))
+        topics = ('[terrain/wheel_inputs, terrain/status, dynamics/seat/imu, '
+                  'dynamics/head/imu, dynamics/body_accelerations, dynamics/state, '
+                  'dynamics/comfort, /diagnostics, /clock]')
+        argvs = {
+            'recorder': [bin_dir / 'recorder_node', '--ros-args', '--params-file',
+                         SRC / 'afv_ride' / 'config' / 'recorder.yaml', '-p',
+                         f'bag_path:={tmp / "bag"}', '-p', 'use_sim_time:=true', '-p',
+                         'exit_when_done:=true', '-p', f'topics:={topics}'],
+            'dynamics': [bin_dir / 'dynamics_node', '--ros-args', '--params-file',
+                         SRC / 'afv_dynamics' / 'config' / 'dynamics.yaml', '-p',
+                         'use_sim_time:=true', '-p', 'exit_when_done:=true'],
+            'terrain': [bin_dir / 'terrain_node', '--ros-args', '--params-file', terrain_file],
+        }
+        env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+        procs = {name: subprocess.Popen([str(a) for a in argv], env=env, text=True,
+                                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+                 for name, argv in argvs.items()}
+        logs = {name: proc.communicate(timeout=600)[0] for name, proc in procs.items()}
+        if any(proc.returncode for proc in procs.values()):
+            raise RuntimeError(f'a process failed: {logs}')
+        start = _log_time(logs['terrain'], r'\] streaming ')
+        end = _log_time(logs['dynamics'], r'the terrain is done and every sample')
+        return duration_s / (end - start)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def process_comparison(spec: RunSpec, repeats: int) -> tuple[float, float]:
+    """Best real-time factors: (separate processes, composed graph with recorder)."""
+    processes = max(process_run(spec.duration_s) for _ in range(repeats))
+    composed = 0.0
+    for _ in range(repeats):
+        tmp = Path(tempfile.mkdtemp(prefix='afv_bench_'))
+        try:
+            composed = max(composed, run_graph(spec, bag_path=str(tmp / 'bag')).real_time_factor)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    return processes, composed
+
+
+def print_process_comparison(spec: RunSpec, repeats: int) -> None:
+    processes, composed = process_comparison(spec, repeats)
+    ratio = processes / composed
+    print(f'fast mode, separate processes (acknowledgement flow control) vs composed graph '
+          f'with recorder, {spec.duration_s:g} s, best of {repeats}:')
+    print(f'  separate processes RTF {processes:.2f}, composed RTF {composed:.2f}, ratio '
+          f'{ratio:.2f} ({"PASS" if ratio >= TARGET_PROCESS_RATIO else "MISS"} against '
+          f'>= {TARGET_PROCESS_RATIO:g}: within 20 %)')
 
 
 def cdr_stamp_ns(data: bytes) -> int:
@@ -201,8 +280,13 @@ def main() -> None:
     parser.add_argument('--latency-duration', type=float, default=4.0,
                         help='simulated seconds per real-time latency run')
     parser.add_argument('--no-profile', action='store_true', help='skip the profiled run')
+    parser.add_argument('--processes-only', action='store_true',
+                        help='only separate processes vs composed graph (fast mode)')
     args = parser.parse_args()
     spec = RunSpec.of(duration_s=args.duration)
+    if args.processes_only:
+        print_process_comparison(spec, args.repeats)
+        return
     samples = int(round(args.duration * spec.sample_rate_hz))
 
     t0 = time.perf_counter()
@@ -243,6 +327,8 @@ def main() -> None:
     fast_rtf = max(rtf for _, rtf, _ in rows)
     print(f'fast mode in the same run: best real-time factor {fast_rtf:.2f} '
           f'({"PASS" if fast_rtf >= TARGET_RTF else "MISS"} against >= {TARGET_RTF:g})')
+    print()
+    print_process_comparison(spec, args.repeats)
     if args.no_profile:
         return
     print()

@@ -280,3 +280,32 @@ def test_throttle_descriptors_are_the_pacing_table():
                                                                          limits.high)]
         finally:
             node.destroy_node()
+
+
+def test_a_late_joiner_gets_the_current_run_status():
+    """terrain/status is latched: a subscriber made during the run gets 'started', one made
+    after its end 'started' and 'done' (as ``ros2 topic echo --once``, which takes the
+    publisher's durability); a volatile subscriber still matches the publisher.
+    """
+    from afv_interfaces.qos import qos_for
+    with ros_context() as ctx:
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(
+            mode='realtime', profile='sinusoid', duration_s=0.5, sample_rate_hz=200.0,
+            start_delay_s=0.05))
+        late = rclpy.create_node('late_status', context=ctx)
+        during, after, volatile = [], [], []
+        with executor_with(ctx, node, late) as ex:
+            assert spin_until(ex, lambda: node.samples_published > 0, timeout=20.0)
+            late.create_subscription(DiagnosticArray, names.TERRAIN_STATUS, during.append,
+                                     qos_for(names.TERRAIN_STATUS))
+            volatile_sub = late.create_subscription(DiagnosticArray, names.TERRAIN_STATUS,
+                                                    volatile.append, STATUS)
+            assert spin_until(ex, lambda: during, timeout=20.0)
+            assert [m.status[0].message for m in during] == [names.RUN_STARTED]
+            assert spin_until(ex, lambda: node.done, timeout=20.0)
+            late.create_subscription(DiagnosticArray, names.TERRAIN_STATUS, after.append,
+                                     qos_for(names.TERRAIN_STATUS))
+            assert spin_until(ex, lambda: len(after) == 2 and len(during) == 2, timeout=20.0)
+            assert volatile_sub.get_publisher_count() == 1     # compatible, without history
+    assert [m.status[0].message for m in after] == [names.RUN_STARTED, names.RUN_DONE]
+    assert [m.status[0].message for m in volatile] == [names.RUN_DONE]
