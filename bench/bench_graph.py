@@ -150,7 +150,7 @@ def process_run(duration_s: float) -> float:
         logs = {name: proc.communicate(timeout=600)[0] for name, proc in procs.items()}
         if any(proc.returncode for proc in procs.values()):
             raise RuntimeError(f'a process failed: {logs}')
-        start = _log_time(logs['terrain'], r'\] streaming ')
+        start = _log_time(logs['terrain'], r'\]: streaming ')
         end = _log_time(logs['dynamics'], r'the terrain is done and every sample')
         return duration_s / (end - start)
     finally:

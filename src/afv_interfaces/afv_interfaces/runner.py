@@ -29,7 +29,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from afv_interfaces.executables import localhost_only, stop_signals
 
-__all__ = ['localhost_only', 'node_cli', 'ros_args_error', 'run_node']
+__all__ = ['events_executor', 'localhost_only', 'node_cli', 'ros_args_error', 'run_node']
 
 #: rcl's refusals of a command line: a malformed rule or file (RCLInvalidROSArgsError), an
 #: argument it does not know after --ros-args (UnknownROSArgsError).
@@ -83,6 +83,25 @@ def node_cli(args: list[str] | None, description: str | None, prog: str) -> list
         raise SystemExit(2) from None
     parser.parse_args(own)
     return argv
+
+
+def events_executor() -> Executor:
+    """The EventsExecutor of rclpy, the executor of the graph's executables: several times the
+    message rate of the SingleThreadedExecutor (a 1 kHz timer: ~40 us of CPU per tick against
+    ~500 us, measured on the project's 2-core machine); across processes the slowest consumer
+    sets the fast-mode pace. Deferred import: only executables need rclpy.experimental.
+    """
+    from rclpy.experimental import EventsExecutor
+    # It calls faulthandler.enable(), which needs a real stderr file (not so under capture).
+    saved = sys.stderr
+    try:
+        sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):
+        sys.stderr = sys.__stderr__
+    try:
+        return EventsExecutor()
+    finally:
+        sys.stderr = saved
 
 
 def run_node(factory: Callable[[], Node], args: list[str] | None = None,

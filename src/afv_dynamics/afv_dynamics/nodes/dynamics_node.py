@@ -72,7 +72,7 @@ from afv_interfaces.messages import (
 )
 from afv_interfaces.qos import qos_for
 from afv_interfaces.ros_parameters import declare
-from afv_interfaces.runner import run_node
+from afv_interfaces.runner import events_executor, run_node
 from afv_interfaces.specs import fields
 
 BODIES = ('head', 'upper_torso', 'lower_torso', 'thigh_pelvis', 'chassis_bounce', 'chassis_pitch')
@@ -483,5 +483,5 @@ LINGER_S = 1.0
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(DynamicsNode, args, until=lambda node: node.finished and node.exit_when_done,
-                    linger_s=LINGER_S)
+    return run_node(DynamicsNode, args, executor=events_executor,
+                    until=lambda node: node.finished and node.exit_when_done, linger_s=LINGER_S)

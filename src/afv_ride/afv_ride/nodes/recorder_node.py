@@ -484,10 +484,10 @@ class RecorderNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    from afv_interfaces.runner import run_node
+    from afv_interfaces.runner import events_executor, run_node
     # run_node: a stop signal ends the spin between two callbacks; the bag is closed
     # (node.close) with the context still valid, whatever further signals arrive.
-    return run_node(RecorderNode, args,
+    return run_node(RecorderNode, args, executor=events_executor,
                     until=lambda node: node.exit_when_done and node.run_recorded)
 
 if __name__ == '__main__':

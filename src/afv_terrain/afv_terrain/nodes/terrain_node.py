@@ -407,23 +407,11 @@ class TerrainNode(Node):
 
 
 def events_executor() -> EventsExecutor:
-    """The terrain executable's executor, rclpy's EventsExecutor.
-
-    A 1 kHz steady timer (the default real-time tick) costs ~40 us of CPU per tick on it
-    against ~500 us on the SingleThreadedExecutor (measured on the project's 2-core machine).
-    Deferred import: rclpy.experimental is only needed by the executable.
+    """The terrain executable's executor, rclpy's EventsExecutor
+    (:func:`afv_interfaces.runner.events_executor`).
     """
-    from rclpy.experimental import EventsExecutor
-    # It calls faulthandler.enable(), which needs a real stderr file (not so under capture).
-    saved = sys.stderr
-    try:
-        sys.stderr.fileno()
-    except (AttributeError, OSError, ValueError):
-        sys.stderr = sys.__stderr__
-    try:
-        return EventsExecutor()
-    finally:
-        sys.stderr = saved
+    from afv_interfaces.runner import events_executor as make
+    return make()
 
 
 def main(args: list[str] | None = None) -> int:
