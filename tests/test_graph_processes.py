@@ -18,11 +18,14 @@ import signal
 import sys
 from pathlib import Path
 
+import rclpy
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray
 
 from afv_interfaces import names
 from afv_interfaces.messages import diagnostic_values
-from afv_interfaces.testing import LoggedProcess
+from afv_interfaces.qos import STATUS
+from afv_interfaces.testing import LoggedProcess, executor_with, ros_context, spin_until
 from afv_ride.bags import bag_info, read_messages
 from afv_ride.bags.completeness import bag_completeness
 from afv_ride.run_tally import header_stamp_ns
@@ -87,9 +90,8 @@ def test_fast_mode_across_processes_loses_nothing_and_every_node_ends(tmp_path):
     for topic in (names.WHEEL_INPUTS, names.SEAT_IMU, names.HEAD_IMU):
         assert _stamps(bag, names.absolute(topic)) == expected, (topic, logs)
     finals = []
+    from rclpy.serialization import deserialize_message
     for _, _, _, raw in read_messages(bag, [names.absolute(names.COMFORT)]):
-        from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.serialization import deserialize_message
         array = deserialize_message(raw, DiagnosticArray)
         finals += [diagnostic_values(s) for s in array.status if s.message == 'final']
     assert finals, logs          # seat and head figures of the ended run
@@ -112,19 +114,27 @@ def test_a_recorder_stopped_mid_run_leaves_an_interrupted_bag_compare_refuses(tm
     with LoggedProcess(recorder_argv, env=env) as recorder, \
             LoggedProcess(dynamics_argv, env=env) as dynamics, \
             LoggedProcess(terrain_argv, env=env) as terrain:
-        # evidence of a run under way: the recorder has written wheel inputs and seat
-        # accelerations (its status on /diagnostics is in its log only at the end, so the
-        # bag's own side of the story: the terrain's 'streaming' line and the recorder's
-        # subscriptions)
-        assert terrain.wait_for_line('streaming', 120.0), terrain.text
-        assert recorder.wait_for_line(f'recording {names.absolute(names.SEAT_IMU)}', 120.0), \
-            recorder.text
+        # evidence of a run under way: the recorder's own count of wheel inputs written, on
+        # /diagnostics (it reports every discovery period)
+        with ros_context() as ctx:
+            probe = rclpy.create_node('interrupt_probe', context=ctx)
+            written = []
+
+            def on_diagnostics(array):
+                written.extend(int(diagnostic_values(s).get(wheels, 0)) for s in array.status
+                               if s.hardware_id == names.NODE_RECORDER)
+            wheels = names.absolute(names.WHEEL_INPUTS)
+            probe.create_subscription(DiagnosticArray, names.DIAGNOSTICS, on_diagnostics,
+                                      STATUS)
+            with executor_with(ctx, probe) as ex:
+                assert spin_until(ex, lambda: written and max(written) >= 100, 120.0), (
+                    terrain.text, recorder.text)
         recorder.signal(signal.SIGINT)
         assert recorder.wait(60.0) == 0, recorder.text
         logs = recorder.text + dynamics.text
     mark = bag_completeness(bag)
     assert mark.state == 'interrupted' and mark.interrupted_by == 'SIGINT', logs
-    assert mark.samples_expected == 600 * int(RATE_HZ)
+    assert mark.samples_expected == 600 * int(RATE_HZ) and mark.samples_written >= 100
     assert mark.samples_written == bag_info(bag).topics[
         names.absolute(names.WHEEL_INPUTS)].message_count
     capsys.readouterr()
