@@ -78,6 +78,10 @@ def _stamps(bag, topic):
 def test_fast_mode_across_processes_loses_nothing_and_every_node_ends(tmp_path):
     bag = tmp_path / 'bag'
     recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'fast')
+    # As fast as the terrain can: only the consumers' acknowledgements hold it back (without
+    # them the consumers' KEEP_LAST 5000 queues overflow)
+    terrain_argv[terrain_argv.index('--params-file') + 1] = _terrain_file(
+        tmp_path, mode='fast', fast_period_s=0.0, fast_batch=1000)
     env = _env()
     with LoggedProcess(recorder_argv, env=env) as recorder, \
             LoggedProcess(dynamics_argv, env=env) as dynamics, \
@@ -143,3 +147,27 @@ def test_a_recorder_stopped_mid_run_leaves_an_interrupted_bag_compare_refuses(tm
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert 'interrupted recording' in err and 'SIGINT' in err and '--accept-partial' in err, err
+
+
+def test_a_consumer_that_dies_mid_run_does_not_hold_the_run(tmp_path):
+    """SIGKILL on the dynamics node while the terrain waits for its acknowledgements: the
+    terrain drops it once its publisher has left the graph, streams the rest to the recorder
+    and ends; the recorder records every wheel input and ends too.
+    """
+    bag = tmp_path / 'bag'
+    recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'fast')
+    terrain_argv[terrain_argv.index('--params-file') + 1] = _terrain_file(
+        tmp_path, mode='fast', duration_s=60.0)
+    env = _env()
+    with LoggedProcess(recorder_argv, env=env) as recorder, \
+            LoggedProcess(dynamics_argv + ['-p', 'idle_reset_s:=0.0'], env=env) as dynamics, \
+            LoggedProcess(terrain_argv, env=env) as terrain:
+        assert terrain.wait_for_line('paced by the acknowledgements', 120.0), terrain.text
+        dynamics.signal(signal.SIGKILL)      # mid-run: it stops acknowledging
+        assert terrain.wait_for_line('consumer /dynamics left the graph', 120.0), terrain.text
+        assert terrain.wait(END_TIMEOUT_S) == 0, terrain.text
+        assert recorder.wait(END_TIMEOUT_S) == 0, recorder.text
+    n = int(60.0 * RATE_HZ)
+    assert _stamps(bag, names.absolute(names.WHEEL_INPUTS)) == [
+        round(k * 1e9 / RATE_HZ) for k in range(n)]
+    assert bag_completeness(bag).state == 'complete'

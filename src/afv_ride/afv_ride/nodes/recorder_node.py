@@ -451,12 +451,13 @@ class RecorderNode(Node):
         outputs recorded here, and the dynamics node's final status (when comfort is
         recorded; at most FINAL_STATUS_GRACE_S after the rest is in).
         """
-        followed = [t for t in self._followed if t in self._recording]
+        # the outputs of a dynamics node still there (one that died is not waited for)
+        followed = [t for t in self._followed if self.matched_publishers(t) > 0]
         if not self.tally.recorded(followed):
             self._data_in_since = None
             return False
         run = self.tally.current
-        if self._comfort_topic not in self._recording or (
+        if self.matched_publishers(self._comfort_topic) == 0 or (
                 self._final_status_ns is not None and self._final_status_ns >= run.done_ns):
             return True
         now = self._steady.now().nanoseconds * 1e-9
