@@ -75,6 +75,24 @@ def _stamps(bag, topic):
     return [header_stamp_ns(raw) for _, _, _, raw in read_messages(bag, [topic])]
 
 
+def _wait_recorded(topic, count, *processes):
+    """Until the recorder's own count of ``topic`` written, on /diagnostics (it reports every
+    discovery period), reaches ``count`` (a deadline for a loaded machine).
+    """
+    topic = names.absolute(topic)
+    with ros_context() as ctx:
+        probe = rclpy.create_node('graph_processes_probe', context=ctx)
+        written = [0]
+
+        def on_diagnostics(array):
+            written.extend(int(diagnostic_values(s).get(topic, 0)) for s in array.status
+                           if s.hardware_id == names.NODE_RECORDER)
+        probe.create_subscription(DiagnosticArray, names.DIAGNOSTICS, on_diagnostics, STATUS)
+        with executor_with(ctx, probe) as ex:
+            assert spin_until(ex, lambda: max(written) >= count, 120.0), [
+                p.text for p in processes]
+
+
 def test_fast_mode_across_processes_loses_nothing_and_every_node_ends(tmp_path):
     bag = tmp_path / 'bag'
     recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'fast')
@@ -118,21 +136,8 @@ def test_a_recorder_stopped_mid_run_leaves_an_interrupted_bag_compare_refuses(tm
     with LoggedProcess(recorder_argv, env=env) as recorder, \
             LoggedProcess(dynamics_argv, env=env) as dynamics, \
             LoggedProcess(terrain_argv, env=env) as terrain:
-        # evidence of a run under way: the recorder's own count of wheel inputs written, on
-        # /diagnostics (it reports every discovery period)
-        with ros_context() as ctx:
-            probe = rclpy.create_node('interrupt_probe', context=ctx)
-            written = []
-
-            def on_diagnostics(array):
-                written.extend(int(diagnostic_values(s).get(wheels, 0)) for s in array.status
-                               if s.hardware_id == names.NODE_RECORDER)
-            wheels = names.absolute(names.WHEEL_INPUTS)
-            probe.create_subscription(DiagnosticArray, names.DIAGNOSTICS, on_diagnostics,
-                                      STATUS)
-            with executor_with(ctx, probe) as ex:
-                assert spin_until(ex, lambda: written and max(written) >= 100, 120.0), (
-                    terrain.text, recorder.text)
+        # evidence of a run under way: the recorder has written wheel inputs
+        _wait_recorded(names.WHEEL_INPUTS, 100, terrain, recorder)
         recorder.signal(signal.SIGINT)
         assert recorder.wait(60.0) == 0, recorder.text
         logs = recorder.text + dynamics.text
@@ -163,6 +168,7 @@ def test_a_consumer_that_dies_mid_run_does_not_hold_the_run(tmp_path):
             LoggedProcess(dynamics_argv + ['-p', 'idle_reset_s:=0.0'], env=env) as dynamics, \
             LoggedProcess(terrain_argv, env=env) as terrain:
         assert terrain.wait_for_line('paced by the acknowledgements', 120.0), terrain.text
+        _wait_recorded(names.SEAT_IMU, 100, terrain, dynamics, recorder)
         dynamics.signal(signal.SIGKILL)      # mid-run: it stops acknowledging
         assert terrain.wait_for_line('consumer /dynamics left the graph', 120.0), terrain.text
         assert terrain.wait(END_TIMEOUT_S) == 0, terrain.text
@@ -170,4 +176,5 @@ def test_a_consumer_that_dies_mid_run_does_not_hold_the_run(tmp_path):
     n = int(60.0 * RATE_HZ)
     assert _stamps(bag, names.absolute(names.WHEEL_INPUTS)) == [
         round(k * 1e9 / RATE_HZ) for k in range(n)]
-    assert bag_completeness(bag).state == 'complete'
+    # every wheel input, but the dynamics outputs stop at the kill: the bag says so
+    assert bag_completeness(bag).state == 'incomplete'

@@ -8,13 +8,14 @@ it has written. From that it knows
   wheel inputs up to its 'done' stamp (or its announced count) and the dynamics outputs it
   follows up to that stamp;
 * the bag's mark when it closes (:meth:`RunTally.mark`): ``complete`` (no run, or every run
-  recorded to its end with all its announced samples), ``incomplete`` (a run ended, samples
-  of it are missing), ``interrupted`` (closed mid-run: a stop signal, with its name).
+  recorded to its end with all its announced samples: wheel inputs, and the outputs of a
+  dynamics node that took part in it), ``incomplete`` (a run ended, samples of it are
+  missing), ``interrupted`` (closed mid-run: a stop signal, with its name).
 """
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from afv_ride.bags.completeness import COMPLETE, INCOMPLETE, INTERRUPTED
 
@@ -40,15 +41,25 @@ class Run:
     announced: int | None           # None: endless (or not said)
     written: int = 0                # wheel inputs of the run written
     done_ns: int | None = None      # the run's last stamp, once the terrain said 'done'
+    followers: dict[str, int] = field(default_factory=dict)    # topic -> messages of the run
 
     @property
     def ended(self) -> bool:
         return self.done_ns is not None
 
+    def contains(self, stamp_ns: int) -> bool:
+        return self.start_ns <= stamp_ns and (self.done_ns is None or stamp_ns <= self.done_ns)
+
     @property
     def whole(self) -> bool:
-        """Every announced sample of the run is written."""
+        """Every announced wheel input of the run is written."""
         return self.announced is not None and self.written >= self.announced
+
+    @property
+    def all_outputs(self) -> bool:
+        """Every followed topic that has messages of the run has all its samples."""
+        return self.announced is not None and all(
+            count >= self.announced for count in self.followers.values())
 
 
 class RunTally:
@@ -76,15 +87,20 @@ class RunTally:
                 run.done_ns = last_ns
                 return
 
+    def _run_of(self, stamp_ns: int) -> Run | None:
+        return next((run for run in reversed(self.runs) if run.contains(stamp_ns)), None)
+
     def wheel_input(self, stamp_ns: int) -> None:
         self.last_wheel_ns = stamp_ns
-        for run in reversed(self.runs):
-            if run.start_ns <= stamp_ns and (run.done_ns is None or stamp_ns <= run.done_ns):
-                run.written += 1
-                return
+        run = self._run_of(stamp_ns)
+        if run is not None:
+            run.written += 1
 
     def follower(self, topic: str, stamp_ns: int) -> None:
         self.last_ns[topic] = max(stamp_ns, self.last_ns.get(topic, stamp_ns))
+        run = self._run_of(stamp_ns)
+        if run is not None:
+            run.followers[topic] = run.followers.get(topic, 0) + 1
 
     # --- what it knows ------------------------------------------------------------------------
     @property
@@ -114,7 +130,8 @@ class RunTally:
         if run is not None and not run.ended and not run.whole:
             values['completeness'] = INTERRUPTED
             values['interrupted_by'] = stopped_by or 'close'
-        elif any(r.announced is not None and not r.whole for r in self.runs):
+        elif any(r.announced is not None and not (r.whole and r.all_outputs)
+                 for r in self.runs):
             values['completeness'] = INCOMPLETE
         else:
             values['completeness'] = COMPLETE

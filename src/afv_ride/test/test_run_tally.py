@@ -33,7 +33,9 @@ def _run(tally, n, start_ms=0, written=None, seat_until=None, done=True):
 def test_a_run_recorded_to_its_end_is_complete():
     tally = RunTally()
     assert tally.mark(None)['completeness'] == COMPLETE and not tally.recorded([])
-    _run(tally, 100, seat_until=98)
+    _run(tally, 100)
+    for k in range(99):
+        tally.follower(SEAT, k * MS)
     assert not tally.recorded([SEAT])               # the last seat acceleration is missing
     tally.follower(SEAT, 99 * MS)
     assert tally.recorded([SEAT])
@@ -55,6 +57,17 @@ def test_a_run_that_ended_with_samples_lost_is_incomplete():
     tally.wheel_input(99 * MS)       # its last one came: it ended, 9 are lost
     assert tally.recorded([])
     assert tally.mark(None)['completeness'] == INCOMPLETE
+
+
+def test_a_run_whose_dynamics_outputs_are_short_is_incomplete():
+    tally = RunTally()
+    _run(tally, 10)
+    for k in range(7):          # the dynamics node died after 7 samples
+        tally.follower(SEAT, k * MS)
+    assert tally.mark(None)['completeness'] == INCOMPLETE
+    for k in range(7, 10):
+        tally.follower(SEAT, k * MS)
+    assert tally.mark(None)['completeness'] == COMPLETE
 
 
 def test_runs_are_counted_apart_and_the_status_twice_is_once():
