@@ -18,6 +18,11 @@ Publishes   /dynamics/seat/imu      sensor_msgs/Imu, seat vertical acceleration,
             /diagnostics            diagnostic_msgs/DiagnosticArray, input-stream counters
                                     (gaps, ..., completeness) and the real-time lag
 Service     /dynamics/reset         std_srvs/Trigger: end the run; pending parameters apply
+            /terrain/wheel_inputs/acknowledged  std_msgs/Header: the last wheel input
+                                    stepped (fast-mode flow control, afv_interfaces.flow)
+
+``exit_when_done``: the run ends once every sample up to the terrain's 'done' is stepped (or
+the input went idle after it); the node publishes the final status and main() returns.
 
 Each sample advances the model exactly from the previous input stamp to its own, so
 outputs depend only on the input sequence. A run ends on a reset call, when the input

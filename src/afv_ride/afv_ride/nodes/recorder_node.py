@@ -19,6 +19,14 @@ status 2 before any bag exists.
 Every ``discovery_period_s`` the node reports the messages written so far per topic on
 /diagnostics (status ``recorder: bag``, one value per topic), as ROS drivers report.
 
+The terrain's runs (own methods at the end, :mod:`afv_ride.run_tally`): the recorder
+acknowledges the wheel inputs it has written (fast-mode flow control,
+:mod:`afv_interfaces.flow`; it announces itself once it records its ``topics``, see
+``_ready_to_announce``); with ``exit_when_done`` main() returns once the terrain's run is in
+the bag to its end; the bag's custom data carry ``completeness`` (``unfinished`` while
+writing, then ``complete``, ``interrupted`` with ``interrupted_by``, or ``incomplete``) as
+an import's do (:mod:`afv_ride.bags.completeness`).
+
 Ctrl-C and SIGTERM (any number of them) end the spin, and ``main`` closes the writer
 before the context goes (``afv_interfaces.runner.run_node``), so the bag is complete.
 The bag is on disk from the start: its MCAP header when the node logs ``recording into

@@ -22,11 +22,17 @@ out when that clock reaches their stamps (small steps and slews of the system cl
 followed, see afv_terrain.pacing; with use_sim_time, steady time). After a stall
 the overdue samples go out at the next ticks, in order with their own stamps, at most
 ``Pacer.max_burst`` per tick. 'fast': fast_batch samples every fast_period_s (steady clock),
-never more than ``flow_control`` allows; stamps start at 0 and /clock follows the last
-published stamp, so a graph on use_sim_time runs on simulation time. The single-threaded
-executor takes one message per subscription per wait, so the throttle (fast_batch /
-fast_period_s samples/s) must stay below what the subscribers can take, or their KEEP_LAST
-queues overflow.
+never more than the flow control allows; stamps start at 0 and /clock follows the last
+published stamp, so a graph on use_sim_time runs on simulation time. Flow control: in one
+process the composed graph's ``flow_control`` callable; across processes the consumers'
+acknowledgements on WHEEL_INPUTS_ACKNOWLEDGED (afv_interfaces.flow,
+afv_terrain.pacing.Acknowledgements): at most ``flow_window`` samples beyond the slowest
+acknowledging consumer, a new ack ticks at once, and ``min_subscribers`` in fast mode also
+counts announced consumers. Without either (no consumer acknowledges) the throttle alone
+(fast_batch / fast_period_s samples/s) sets the pace, and a slower subscriber's KEEP_LAST
+queue may overflow: a subscriber that never acknowledges (ros2 topic echo) is never waited
+for. A consumer whose ack publisher leaves the graph is dropped (CONSUMER_CHECK_PERIOD_S).
+The status (TERRAIN_STATUS) is latched: a late joiner gets the current run's.
 
 Parameter changes: changing any stream parameter (profile, speed, amplitude, ..., mode,
 wheel_positions_m) while running restarts the stream at once with a new 'started' status; time keeps
