@@ -61,6 +61,9 @@ def test_live_graph_equals_offline_model_and_bag_is_complete(tmp_path, executor)
     assert len(messages[absolute(names.SEAT_IMU)]) == n
     assert len(messages[absolute(names.HEAD_IMU)]) == n
     assert len(messages[absolute(names.STATE)]) == n // 10
+    from afv_ride.bags.completeness import bag_completeness
+    mark = bag_completeness(bag)        # a ride bag says it is whole, as an import does
+    assert (mark.state, mark.samples_written, mark.samples_expected) == ('complete', n, n)
     wheel_stamps = [d.header.stamp.sec * 10**9 + d.header.stamp.nanosec
                     for _, _, d in messages[absolute(names.WHEEL_INPUTS)]]
     seat_stamps = [d.header.stamp.sec * 10**9 + d.header.stamp.nanosec
