@@ -161,6 +161,10 @@ def test_ride_stopped_while_streaming(tmp_path, sig):
         status = proc.wait(timeout=60.0, repeat=sig)
     _assert_clean_end(proc, exe, status, 'while streaming')
     assert 'interrupted after' in proc.stderr, proc.text
+    # the ride's bag says so, as an interrupted import's does (compare refuses it)
+    from afv_ride.bags.completeness import bag_completeness
+    mark = bag_completeness(tmp_path / 'ride')
+    assert (mark.state, mark.interrupted_by) == ('interrupted', sig.name), proc.text
 
 
 #: (executable, malformed ROS argument, text the one line must quote)
