@@ -352,7 +352,7 @@ class Graph:
         self.terrain = self._add(TerrainNode(
             context=ctx,
             flow_control=self._credit if self.mode == 'fast' else None,
-            start_when=lambda: self._ready,
+            start_when=lambda: self._ready, acknowledged=False,
             parameter_overrides=_terrain_overrides(spec, self.mode) + [
                 Parameter('min_subscribers', value=consumers)] + [
                 Parameter(name, value=value)

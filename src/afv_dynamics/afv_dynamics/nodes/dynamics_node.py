@@ -149,7 +149,7 @@ class DynamicsNode(Node):
         self._ack_pub = self.create_publisher(Header, names.WHEEL_INPUTS_ACKNOWLEDGED,
                                               qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
         self._acker = Acknowledger()
-        self._acknowledge(0)
+        self._acknowledge(0, announce=True)
         #: The current run's end as the terrain said it ('done' stamp); set: exit_when_done
         #: ends the run once every sample up to it is stepped.
         self._done_stamp_ns: int | None = None
@@ -175,8 +175,10 @@ class DynamicsNode(Node):
         self._ack_timer = self.create_timer(ACK_PERIOD_S, self._on_ack_timer, clock=self._steady)
 
     # --- flow control and the end of a run --------------------------------------------------
-    def _acknowledge(self, stamp_ns: int | None) -> None:
-        if stamp_ns is not None:
+    def _acknowledge(self, stamp_ns: int | None, announce: bool = False) -> None:
+        # Only while a terrain listens (the announcement always: it is latched for one that
+        # comes later); in the composed graph no ack is sent.
+        if stamp_ns is not None and (announce or self._ack_pub.get_subscription_count()):
             self._ack_pub.publish(Header(stamp=ns_to_stamp(stamp_ns),
                                          frame_id=self.get_fully_qualified_name()))
 

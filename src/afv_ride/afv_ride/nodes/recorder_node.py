@@ -377,14 +377,19 @@ class RecorderNode(Node):
         self._acker = Acknowledger()
         self._announced = False
         self._other_consumers: set[str] = set()
-        self.create_subscription(Header, names.WHEEL_INPUTS_ACKNOWLEDGED, self._on_other_ack,
-                                 qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
+        if not self._wanted:        # recording everything: learn who else consumes
+            self.create_subscription(Header, names.WHEEL_INPUTS_ACKNOWLEDGED,
+                                     self._on_other_ack,
+                                     qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
         self.create_subscription(DiagnosticArray, names.TERRAIN_STATUS, self._on_run_status,
                                  qos_for(names.TERRAIN_STATUS))
         self._ack_timer = self.create_timer(ACK_PERIOD_S, self._on_ack_timer, clock=self._steady)
 
-    def _acknowledge(self, stamp_ns: int | None) -> None:
-        if stamp_ns is not None and self._announced and self.context.ok():
+    def _acknowledge(self, stamp_ns: int | None, announce: bool = False) -> None:
+        # Only while a terrain listens (the announcement always: it is latched for one that
+        # comes later); in the composed graph no ack is sent.
+        if stamp_ns is not None and self._announced and self.context.ok() and (
+                announce or self._ack_pub.get_subscription_count()):
             self._ack_pub.publish(Header(stamp=ns_to_stamp(stamp_ns),
                                          frame_id=self.get_fully_qualified_name()))
 
@@ -417,7 +422,7 @@ class RecorderNode(Node):
             if not self._ready_to_announce():
                 return
             self._announced = True
-            self._acknowledge(self._acker.last_ns or 0)
+            self._acknowledge(self._acker.last_ns or 0, announce=True)
             return
         self._acknowledge(self._acker.due())
 

@@ -147,8 +147,12 @@ class TerrainNode(Node):
     executable = 'terrain_node'
 
     def __init__(self, *, flow_control: Callable[[], int] | None = None,
-                 start_when: Callable[[], bool] | None = None, **kwargs: Any) -> None:
-        """``flow_control`` and ``start_when``: see the attributes of the same names."""
+                 start_when: Callable[[], bool] | None = None, acknowledged: bool = True,
+                 **kwargs: Any) -> None:
+        """``flow_control`` and ``start_when``: see the attributes of the same names.
+        ``acknowledged``: listen to the consumers' acknowledgements (False: the composed
+        graph, whose in-process flow control needs none; no ack then reaches its executor).
+        """
         super().__init__(names.NODE_TERRAIN, **kwargs)
         for name, default, description, constraints in _PARAMETERS:
             self.declare_parameter(name, default,
@@ -172,8 +176,9 @@ class TerrainNode(Node):
         #: Fast-mode flow control across processes: the consumers' acknowledged progress.
         self.acknowledgements = Acknowledgements()
         self._ack_publishers_seen: set[str] = set()
-        self.create_subscription(Header, names.WHEEL_INPUTS_ACKNOWLEDGED, self._on_ack,
-                                 qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
+        if acknowledged:
+            self.create_subscription(Header, names.WHEEL_INPUTS_ACKNOWLEDGED, self._on_ack,
+                                     qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
         self._consumer_timer = None     # made with the first consumer (steady clock)
         self._clock_publisher = None
         self._timer = None
