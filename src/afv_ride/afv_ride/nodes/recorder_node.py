@@ -404,15 +404,17 @@ class RecorderNode(Node):
     def _ready_to_announce(self) -> bool:
         """The wheel inputs are recorded, and: with ``topics`` given, every one of them
         (but /clock, which the terrain advertises as it starts); with every topic, the
-        seat and head accelerations once another consumer (the dynamics node) announced.
+        seat and head accelerations once another consumer (the dynamics node) announced or
+        they have a publisher.
         """
         if self._wheel_topic not in self._recording:
             return False
         if self._wanted:
             clock = self.resolve_topic_name(names.CLOCK)
             return all(self.matched_publishers(t) > 0 for t in self._wanted if t != clock)
-        return not self._other_consumers or all(
-            self.matched_publishers(t) > 0 for t in self._followed)
+        dynamics_there = bool(self._other_consumers) or any(
+            self.count_publishers(t) for t in self._followed)
+        return not dynamics_there or all(self.matched_publishers(t) > 0 for t in self._followed)
 
     def _on_ack_timer(self) -> None:
         if not self._announced:
@@ -465,12 +467,14 @@ class RecorderNode(Node):
         recorded; at most FINAL_STATUS_GRACE_S after the rest is in).
         """
         # the outputs of a dynamics node still there (one that died is not waited for)
-        followed = [t for t in self._followed if self.matched_publishers(t) > 0]
+        followed = [t for t in self._followed if (not self._wanted or t in self._wanted)
+                    and self.count_publishers(t) > 0]
         if not self.tally.recorded(followed):
             self._data_in_since = None
             return False
         run = self.tally.current
-        if self.matched_publishers(self._comfort_topic) == 0 or (
+        if (self._wanted and self._comfort_topic not in self._wanted) or \
+                self.count_publishers(self._comfort_topic) == 0 or (
                 self._final_status_ns is not None and self._final_status_ns >= run.done_ns):
             return True
         now = self._steady.now().nanoseconds * 1e-9
