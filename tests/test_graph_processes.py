@@ -59,7 +59,8 @@ def _argv(executable, params_file, *overrides):
     return argv
 
 
-def _graph(tmp_path, bag, mode):
+def _graph(tmp_path, bag, mode, **terrain):
+    """The three command lines; ``terrain``: more values of the terrain's parameter file."""
     sim_time = 'true' if mode == 'fast' else 'false'
     return (
         _argv('recorder_node', SRC / 'afv_ride' / 'config' / 'recorder.yaml',
@@ -67,7 +68,7 @@ def _graph(tmp_path, bag, mode):
               f'topics:={TOPICS}'),
         _argv('dynamics_node', SRC / 'afv_dynamics' / 'config' / 'dynamics.yaml',
               f'use_sim_time:={sim_time}', 'exit_when_done:=true'),
-        _argv('terrain_node', _terrain_file(tmp_path, mode=mode)),
+        _argv('terrain_node', _terrain_file(tmp_path, mode=mode, **terrain)),
     )
 
 
@@ -95,11 +96,10 @@ def _wait_recorded(topic, count, *processes):
 
 def test_fast_mode_across_processes_loses_nothing_and_every_node_ends(tmp_path):
     bag = tmp_path / 'bag'
-    recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'fast')
     # As fast as the terrain can: only the consumers' acknowledgements hold it back (without
     # them the consumers' KEEP_LAST 5000 queues overflow)
-    terrain_argv[terrain_argv.index('--params-file') + 1] = _terrain_file(
-        tmp_path, mode='fast', fast_period_s=0.0, fast_batch=1000)
+    recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'fast',
+                                                        fast_period_s=0.0, fast_batch=1000)
     env = _env()
     with LoggedProcess(recorder_argv, env=env) as recorder, \
             LoggedProcess(dynamics_argv, env=env) as dynamics, \
@@ -129,9 +129,8 @@ def test_a_recorder_stopped_mid_run_leaves_an_interrupted_bag_compare_refuses(tm
                                                                                capsys):
     from afv_ride.cli.main import main
     bag = tmp_path / 'bag'
-    recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'realtime')
-    terrain_argv[terrain_argv.index('--params-file') + 1] = _terrain_file(
-        tmp_path, mode='realtime', duration_s=600.0)
+    recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'realtime',
+                                                        duration_s=600.0)
     env = _env()
     with LoggedProcess(recorder_argv, env=env) as recorder, \
             LoggedProcess(dynamics_argv, env=env) as dynamics, \
@@ -160,9 +159,7 @@ def test_a_consumer_that_dies_mid_run_does_not_hold_the_run(tmp_path):
     and ends; the recorder records every wheel input and ends too.
     """
     bag = tmp_path / 'bag'
-    recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'fast')
-    terrain_argv[terrain_argv.index('--params-file') + 1] = _terrain_file(
-        tmp_path, mode='fast', duration_s=60.0)
+    recorder_argv, dynamics_argv, terrain_argv = _graph(tmp_path, bag, 'fast', duration_s=60.0)
     env = _env()
     with LoggedProcess(recorder_argv, env=env) as recorder, \
             LoggedProcess(dynamics_argv + ['-p', 'idle_reset_s:=0.0'], env=env) as dynamics, \
