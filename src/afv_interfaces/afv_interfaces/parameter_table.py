@@ -36,6 +36,7 @@ PARAMETERS: dict[str, dict[str, str]] = {
     },
     'dynamics': {
         'comfort_period_s': 'double',
+        'exit_when_done': 'bool',
         'gap_factor': 'double',
         'idle_reset_s': 'double',
         'input_mode': 'string',
@@ -64,6 +65,7 @@ PARAMETERS: dict[str, dict[str, str]] = {
         'bag_path': 'string',
         'chunk_compression': 'string',
         'discovery_period_s': 'double',
+        'exit_when_done': 'bool',
         'run_metadata': 'string',
         'start_type_description_service': 'bool',
         'strict_parameters': 'bool',
@@ -136,6 +138,7 @@ PARAMETERS: dict[str, dict[str, str]] = {
         'exit_when_done': 'bool',
         'fast_batch': 'integer',
         'fast_period_s': 'double',
+        'flow_window': 'integer',
         'min_subscribers': 'integer',
         'mode': 'string',
         'profile': 'string',

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -42,8 +43,8 @@ from afv_interfaces.start_parameters import (
     given_parameters,
 )
 
-__all__ = ['check_start_parameters', 'declare_start_parameters', 'localhost_only', 'node_cli',
-           'ros_args_error', 'run_node']
+__all__ = ['check_start_parameters', 'declare_start_parameters', 'events_executor',
+           'localhost_only', 'node_cli', 'ros_args_error', 'run_node']
 
 #: rcl's refusals of a command line: a malformed rule or file (RCLInvalidROSArgsError), an
 #: argument it does not know after --ros-args (UnknownROSArgsError).
@@ -99,6 +100,25 @@ def node_cli(args: list[str] | None, description: str | None, prog: str) -> list
     return argv
 
 
+def events_executor() -> Executor:
+    """The EventsExecutor of rclpy, the executor of the graph's executables: several times the
+    message rate of the SingleThreadedExecutor (a 1 kHz timer: ~40 us of CPU per tick against
+    ~500 us, measured on the project's 2-core machine); across processes the slowest consumer
+    sets the fast-mode pace. Deferred import: only executables need rclpy.experimental.
+    """
+    from rclpy.experimental import EventsExecutor
+    # It calls faulthandler.enable(), which needs a real stderr file (not so under capture).
+    saved = sys.stderr
+    try:
+        sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):
+        sys.stderr = sys.__stderr__
+    try:
+        return EventsExecutor()
+    finally:
+        sys.stderr = saved
+
+
 def run_node(factory: Callable[[], Node], args: list[str] | None = None,
              executor: Callable[[], Executor] = SingleThreadedExecutor,
              until: Callable[[Node], bool] | None = None, linger_s: float = 0.0,
@@ -149,6 +169,8 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
             end = time.monotonic() + linger_s
             while running() and time.monotonic() < end:
                 ex.spin_once(timeout_sec=0.05)
+        if stop.requested is not None and hasattr(node, 'stopped_by'):
+            node.stopped_by = signal.Signals(stop.requested).name    # e.g. a bag's mark
         if exit_code is not None:
             status = exit_code(node)
     except ExternalShutdownException:

@@ -22,11 +22,17 @@ out when that clock reaches their stamps (small steps and slews of the system cl
 followed, see afv_terrain.pacing; with use_sim_time, steady time). After a stall
 the overdue samples go out at the next ticks, in order with their own stamps, at most
 ``Pacer.max_burst`` per tick. 'fast': fast_batch samples every fast_period_s (steady clock),
-never more than ``flow_control`` allows; stamps start at 0 and /clock follows the last
-published stamp, so a graph on use_sim_time runs on simulation time. The single-threaded
-executor takes one message per subscription per wait, so the throttle (fast_batch /
-fast_period_s samples/s) must stay below what the subscribers can take, or their KEEP_LAST
-queues overflow.
+never more than the flow control allows; stamps start at 0 and /clock follows the last
+published stamp, so a graph on use_sim_time runs on simulation time. Flow control: in one
+process the composed graph's ``flow_control`` callable; across processes the consumers'
+acknowledgements on WHEEL_INPUTS_ACKNOWLEDGED (afv_interfaces.flow,
+afv_terrain.pacing.Acknowledgements): at most ``flow_window`` samples beyond the slowest
+acknowledging consumer, a new ack ticks at once, and ``min_subscribers`` in fast mode also
+counts announced consumers. Without either (no consumer acknowledges) the throttle alone
+(fast_batch / fast_period_s samples/s) sets the pace, and a slower subscriber's KEEP_LAST
+queue may overflow: a subscriber that never acknowledges (ros2 topic echo) is never waited
+for. A consumer whose ack publisher leaves the graph is dropped (CONSUMER_CHECK_PERIOD_S).
+The status (TERRAIN_STATUS) is latched: a late joiner gets the current run's.
 
 Parameter changes: changing any stream parameter (profile, speed, amplitude, ..., mode,
 wheel_positions_m) while running restarts the stream at once with a new 'started' status; time keeps
@@ -53,12 +59,15 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 
 from afv_interfaces import names
+from afv_interfaces.flow import DEFAULT_FLOW_WINDOW
 from afv_interfaces.messages import (
     diagnostic_array,
     diagnostic_status,
     ns_to_stamp,
+    stamp_to_ns,
     wheel_input_message,
 )
 from afv_interfaces.qos import qos_for
@@ -67,6 +76,7 @@ from afv_interfaces.specs import fields
 from afv_terrain.pacing import (
     MODES,
     THROTTLE_LIMITS,
+    Acknowledgements,
     ClockFollower,
     Pacer,
     Throttle,
@@ -119,9 +129,16 @@ _PARAMETERS = (
      'Fast: tick period (steady s); rate = fast_batch / fast_period_s', _limited('fast_period_s')),
     ('exit_when_done', False, 'main() returns when the run is complete', {}),
     ('min_subscribers', 0, 'Start streaming only once this many subscriptions match the wheel '
-     'inputs (after start_delay_s), so no process of the graph misses the first samples',
+     'inputs (after start_delay_s), so no process of the graph misses the first samples; '
+     'fast mode: and this many consumers have announced themselves on the acknowledgement '
+     'topic (a subscriber that never acknowledges, e.g. ros2 topic echo, is not one)',
      _integers(0, 100)),
+    ('flow_window', DEFAULT_FLOW_WINDOW, 'Fast mode: samples the stream may run ahead of the '
+     'slowest acknowledging consumer (well below the KEEP_LAST depth 5000 of the chain)',
+     _integers(1, 4000)),
 )
+#: Steady period of the check for consumers that left the graph (fast-mode flow control).
+CONSUMER_CHECK_PERIOD_S = 0.5
 
 
 class TerrainNode(Node):
@@ -130,8 +147,12 @@ class TerrainNode(Node):
     executable = 'terrain_node'
 
     def __init__(self, *, flow_control: Callable[[], int] | None = None,
-                 start_when: Callable[[], bool] | None = None, **kwargs: Any) -> None:
-        """``flow_control`` and ``start_when``: see the attributes of the same names."""
+                 start_when: Callable[[], bool] | None = None, acknowledged: bool = True,
+                 **kwargs: Any) -> None:
+        """``flow_control`` and ``start_when``: see the attributes of the same names.
+        ``acknowledged``: listen to the consumers' acknowledgements (False: the composed
+        graph, whose in-process flow control needs none; no ack then reaches its executor).
+        """
         super().__init__(names.NODE_TERRAIN, **kwargs)
         for name, default, description, constraints in _PARAMETERS:
             self.declare_parameter(name, default,
@@ -152,6 +173,13 @@ class TerrainNode(Node):
                                                       qos_for(names.WHEEL_INPUTS))
         self._status_publisher = self.create_publisher(DiagnosticArray, names.TERRAIN_STATUS,
                                                        qos_for(names.TERRAIN_STATUS))
+        #: Fast-mode flow control across processes: the consumers' acknowledged progress.
+        self.acknowledgements = Acknowledgements()
+        self._ack_publishers_seen: set[str] = set()
+        if acknowledged:
+            self.create_subscription(Header, names.WHEEL_INPUTS_ACKNOWLEDGED, self._on_ack,
+                                     qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
+        self._consumer_timer = None     # made with the first consumer (steady clock)
         self._clock_publisher = None
         self._timer = None
         self._retime = False            # a throttle change: new timer period at the next tick
@@ -235,6 +263,8 @@ class TerrainNode(Node):
         if self._wheel_publisher.get_subscription_count() < wanted or (
                 self.start_when is not None and not self.start_when()):
             return      # the start timer fires again; stream once the graph is there
+        if self._paced_by_acks() and len(self.acknowledgements.consumers) < wanted:
+            return      # fast mode: wait until that many consumers have announced themselves
         self._start_timer.cancel()
         self.destroy_timer(self._start_timer)
         self._start_stream()
@@ -263,10 +293,14 @@ class TerrainNode(Node):
                                  clock_ns - (steady_ns - start_ns))
         self._pacer = Pacer(self._mode, run.sample_rate, run.sample_count, throttle,
                             start_ns=start_ns, stamp_origin_ns=origin)
+        self.acknowledgements.run_started(origin)
+        if self._paced_by_acks() and self.acknowledgements.waited:
+            self.get_logger().info('fast mode paced by the acknowledgements of '
+                                   f'{", ".join(self.acknowledgements.waited)}')
         # Real time on the system clock: samples go out when that clock reaches their stamps.
         follow = self._mode == 'realtime' and not self.get_clock().ros_time_is_active
         self._follower = ClockFollower(steady_ns, clock_ns) if follow else None
-        self._status_publisher.publish(self._status(origin, 'started', values))
+        self._status_publisher.publish(self._status(origin, names.RUN_STARTED, values))
         self._on_tick()     # sample 0 (and whatever fell due meanwhile) now
 
     def _make_timer(self, period_s: float) -> None:
@@ -280,10 +314,55 @@ class TerrainNode(Node):
             self.destroy_timer(self._timer)
             self._timer = None
 
+    # --- flow control across processes (fast mode) ---------------------------------------
+    def _paced_by_acks(self) -> bool:
+        """Fast mode without an in-process flow control: the consumers' acks pace the run."""
+        return self._mode == 'fast' and self.flow_control is None
+
+    def _on_ack(self, msg: Header) -> None:
+        consumer = msg.frame_id
+        if not consumer:
+            return
+        if consumer not in self.acknowledgements.stamps:
+            self.get_logger().info(f'consumer {consumer} acknowledges the wheel inputs')
+            if self._consumer_timer is None:
+                self._consumer_timer = self.create_timer(
+                    CONSUMER_CHECK_PERIOD_S, self._check_consumers, clock=self._steady)
+        self.acknowledgements.record(consumer, stamp_to_ns(msg.stamp))
+        pacer = self._pacer
+        if pacer is not None and pacer.mode == 'fast' and self._paced_by_acks() and \
+                not pacer.done:
+            self._on_tick()     # new credit: publish now, not at the next timer tick
+
+    def _check_consumers(self) -> None:
+        """Drop a consumer whose acknowledgement publisher has left the graph (it died or
+        ended): a dead consumer must not hold the run forever.
+        """
+        if not self.acknowledgements.stamps:
+            return
+        present = {names.absolute(info.node_name, info.node_namespace) for info in
+                   self.get_publishers_info_by_topic(
+                       self.resolve_topic_name(names.WHEEL_INPUTS_ACKNOWLEDGED))}
+        self._ack_publishers_seen |= present
+        for consumer in self.acknowledgements.consumers:
+            if consumer in self._ack_publishers_seen and consumer not in present:
+                self.acknowledgements.drop(consumer)
+                self._ack_publishers_seen.discard(consumer)
+                self.get_logger().warning(f'consumer {consumer} left the graph: no longer '
+                                          'waiting for its acknowledgements')
+                if self._pacer is not None and not self._pacer.done and \
+                        self._pacer.mode == 'fast':
+                    self._on_tick()
+
+    def _credit(self) -> int | None:
+        if self._pacer.mode != 'fast':
+            return None
+        if self.flow_control is not None:
+            return int(self.flow_control())
+        return self.acknowledgements.credit(self._pacer, self.get_parameter('flow_window').value)
+
     def _on_tick(self) -> None:
-        credit = None
-        if self._pacer.mode == 'fast' and self.flow_control is not None:
-            credit = int(self.flow_control())
+        credit = self._credit()
         now_ns = self._steady.now().nanoseconds
         if self._follower is not None:
             now_ns = self._follower.reading(now_ns, self.get_clock().now().nanoseconds)
@@ -337,28 +416,16 @@ class TerrainNode(Node):
         final_ns = (self._pacer.stamp_ns(published - 1) if published
                     else self._pacer.stamp_origin_ns)
         self._status_publisher.publish(
-            self._status(final_ns, 'done', self._run.done_values(published)))
+            self._status(final_ns, names.RUN_DONE, self._run.done_values(published)))
         self.get_logger().info(f'run complete: {published} samples')
 
 
 def events_executor() -> EventsExecutor:
-    """The terrain executable's executor, rclpy's EventsExecutor.
-
-    A 1 kHz steady timer (the default real-time tick) costs ~40 us of CPU per tick on it
-    against ~500 us on the SingleThreadedExecutor (measured on the project's 2-core machine).
-    Deferred import: rclpy.experimental is only needed by the executable.
+    """The terrain executable's executor, rclpy's EventsExecutor
+    (:func:`afv_interfaces.runner.events_executor`).
     """
-    from rclpy.experimental import EventsExecutor
-    # It calls faulthandler.enable(), which needs a real stderr file (not so under capture).
-    saved = sys.stderr
-    try:
-        sys.stderr.fileno()
-    except (AttributeError, OSError, ValueError):
-        sys.stderr = sys.__stderr__
-    try:
-        return EventsExecutor()
-    finally:
-        sys.stderr = saved
+    from afv_interfaces.runner import events_executor as make
+    return make()
 
 
 def main(args: list[str] | None = None) -> int:
