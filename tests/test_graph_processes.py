@@ -87,7 +87,7 @@ def _wait_recorded(topic, count, *processes):
 
         def on_diagnostics(array):
             written.extend(int(diagnostic_values(s).get(topic, 0)) for s in array.status
-                           if s.hardware_id == names.NODE_RECORDER)
+                           if s.hardware_id == names.absolute(names.NODE_RECORDER))
         probe.create_subscription(DiagnosticArray, names.DIAGNOSTICS, on_diagnostics, STATUS)
         with executor_with(ctx, probe) as ex:
             assert spin_until(ex, lambda: max(written) >= count, 120.0), [

@@ -13,9 +13,9 @@ A recorder in a namespace (``-r __ns:=/vehicle_1``) records:
   in its namespace (``own_statuses``).
 
 A recorder in the root namespace ``/`` records every topic, as ``ros2 bag record -a``
-does: everything is under ``/``, other vehicles' namespaces included. ``/rosout`` and
-``/parameter_events`` are never recorded by default. Explicit ``topics`` are recorded as
-given, whole.
+does: everything is under ``/``, other vehicles' namespaces included. ``/rosout``,
+``/parameter_events`` and the flow control's ``terrain/wheel_inputs/acknowledged`` are
+never recorded by default. Explicit ``topics`` are recorded as given, whole.
 """
 from __future__ import annotations
 
@@ -53,7 +53,9 @@ def default_scope(topic: str, namespace: str,
     topic's publishers as (node namespace, node name); asked only for a topic outside the
     namespace.
     """
-    if topic in IGNORED_TOPICS:
+    if topic in IGNORED_TOPICS or topic.endswith('/' + names.WHEEL_INPUTS_ACKNOWLEDGED):
+        # flow control of the live graph, not data: a bag that held it would, replayed,
+        # acknowledge samples on behalf of consumers that are not there
         return None
     if in_namespace(topic, namespace):
         return WHOLE
