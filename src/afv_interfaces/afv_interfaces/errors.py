@@ -18,6 +18,11 @@ one line naming the input and exit status 2. Per area (callers catch these):
 from __future__ import annotations
 
 import math
+import os
+import tempfile
+import time
+import traceback
+from pathlib import Path
 from typing import Any
 
 
@@ -27,6 +32,30 @@ class AfvRideError(Exception):
 
 class InputError(AfvRideError, ValueError):
     """Bad input from a user: the message names the file, field or value and what was expected."""
+
+
+def internal_error(prog: str, exc: BaseException) -> str:
+    """The one line that reports a bug (an exception that is not an :class:`InputError`).
+
+    The full traceback goes to a file of its own (``<temp dir>/afv_ride/PROG-TIME-PID-*.txt``),
+    which the line names: ``PROG: internal error: EXC; the full traceback is in FILE``. If the
+    file cannot be written, the line says so and carries the traceback itself.
+    """
+    text = ''.join(traceback.format_exception(exc))
+    stamp = time.strftime('%Y%m%dT%H%M%SZ', time.gmtime())
+    what = f'{type(exc).__name__}: {exc}'
+    try:
+        folder = Path(tempfile.gettempdir()) / 'afv_ride'
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(
+                'w', encoding='utf-8', dir=folder, suffix='.txt', delete=False,
+                prefix=f'{prog.replace(" ", "_").replace("/", "_")}-{stamp}-{os.getpid()}-'
+        ) as file:
+            file.write(text)
+    except OSError as write_error:
+        return (f'{prog}: internal error: {what}; the traceback could not be written to a '
+                f'file ({write_error}):\n{text.rstrip()}')
+    return f'{prog}: internal error: {what}; the full traceback is in {file.name}'
 
 
 def check_positive(value: Any, field: str, *, error: type[InputError] = InputError,

@@ -5,7 +5,10 @@ starts). Stop signals: rclpy's own handlers are not installed (they shut the con
 from the signal, under a callback that may be publishing); SIGINT and SIGTERM only ask the
 spin loop to stop, and the node is cleaned up with its context valid
 (:mod:`afv_interfaces.executables`). A node that cannot start (a refused parameter, a bad
-file, a malformed ROS argument) prints one line naming the reason and exits 2.
+file, a malformed ROS argument: an :class:`~afv_interfaces.errors.InputError` or rclpy's
+refusal of a parameter) prints one line naming the reason and exits 2. Any other exception
+(out of the node's construction, a callback or its clean-up) is a bug: one line naming it and
+the file that holds its traceback (:func:`afv_interfaces.errors.internal_error`), exit 1.
 
 Start parameters: every node the runner starts declares ``strict_parameters``, and the
 start parameters of its command line and parameter files that it does not take (a typo,
@@ -29,10 +32,10 @@ from rclpy.exceptions import (
     ParameterException,
 )
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from afv_interfaces.errors import InputError, internal_error
 from afv_interfaces.executables import localhost_only, stop_signals
 from afv_interfaces.ros_parameters import declare, declared_types
 from afv_interfaces.start_parameters import (
@@ -45,9 +48,33 @@ from afv_interfaces.start_parameters import (
 __all__ = ['check_start_parameters', 'declare_start_parameters', 'localhost_only', 'node_cli',
            'ros_args_error', 'run_node']
 
+
+
+def _ros_args_error_classes() -> tuple[type[RuntimeError], type[RuntimeError]]:
+    """The classes of rcl's refusals of a command line, checked here at import.
+
+    A private API, on purpose: ``rclpy.utilities.remove_ros_args`` and ``rclpy.init`` raise
+    these two classes of rclpy's C extension, which no public module re-exports (Jazzy's
+    ``rclpy.exceptions`` has neither), and a node must tell a malformed rule or file
+    (RCLInvalidROSArgsError) from an argument rcl does not know (UnknownROSArgsError) to
+    name it in one line. rclpy is pinned in requirements.txt (ros-jazzy-rclpy); should a
+    release move them, every node fails at import with this message, not at a user's typo,
+    and ``src/afv_interfaces/test/test_ros_args_errors.py`` checks the wording of both.
+    """
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+    found = tuple(getattr(rclpy_implementation, name, None)
+                  for name in ('RCLInvalidROSArgsError', 'UnknownROSArgsError'))
+    if not all(isinstance(cls, type) and issubclass(cls, RuntimeError) for cls in found):
+        raise ImportError('afv_interfaces.runner needs rclpy_implementation.RCLInvalidROSArgsError '
+                          'and UnknownROSArgsError (RuntimeError subclasses), as in the rclpy '
+                          'pinned in requirements.txt; this rclpy has not them')
+    return found
+
+
 #: rcl's refusals of a command line: a malformed rule or file (RCLInvalidROSArgsError), an
 #: argument it does not know after --ros-args (UnknownROSArgsError).
-ROS_ARGS_ERRORS = (_rclpy.RCLInvalidROSArgsError, _rclpy.UnknownROSArgsError)
+ROS_ARGS_ERRORS = _ros_args_error_classes()
+INVALID_ROS_ARGS, UNKNOWN_ROS_ARGS = ROS_ARGS_ERRORS
 
 _HINTS = {
     'parameter override rule': "expected -p NAME:=VALUE with a YAML value, e.g. "
@@ -59,8 +86,12 @@ _HINTS = {
 
 
 def ros_args_error(prog: str, exc: Exception) -> str:
-    """The message of rcl for a refused ROS argument, as one line naming the argument."""
-    if isinstance(exc, _rclpy.UnknownROSArgsError):
+    """The message of rcl for a refused ROS argument, as one line naming the argument.
+
+    rcl's text is parsed (it has no structured form); what does not match is shown as it
+    is, after 'bad ROS arguments:'.
+    """
+    if isinstance(exc, UNKNOWN_ROS_ARGS):
         unknown = ' '.join(re.findall(r"'([^']*)'", str(exc))) or str(exc)
         return (f'{prog}: error: unknown ROS argument(s) after --ros-args: {unknown}; '
                 'expected -p NAME:=VALUE, --params-file FILE, -r FROM:=TO, --log-level LEVEL')
@@ -105,9 +136,11 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None,
              exit_code: Callable[[Node], int] | None = None) -> int:
     """Init rclpy, build the node, spin until SIGINT/SIGTERM (or ``until(node)``), clean up.
 
-    A node that cannot start (a parameter refused at declaration, a bad file) prints one
-    line naming the reason and returns 2, without a traceback. After ``until`` is met the
-    node keeps spinning ``linger_s`` seconds so that its last reliable messages get out.
+    A node that cannot start (a parameter refused at declaration, a bad file: an
+    InputError) prints one line naming the reason and returns 2, without a traceback; any
+    other exception is a bug: one line naming it and its traceback file, status 1. After
+    ``until`` is met the node keeps spinning ``linger_s`` seconds so that its last reliable
+    messages get out.
     ``exit_code(node)`` gives the status of the run (default 0); a stop signal is a
     normal end (0), however many arrive and whenever.
     """
@@ -154,16 +187,18 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
     except ExternalShutdownException:
         pass
     except (ParameterException, InvalidParameterValueException, InvalidParameterTypeException,
-            ValueError, OSError) as exc:
+            InputError) as exc:
+        # a start parameter refused by rclpy or a spec, or an input the node checked
         print(f'{prog}: error: {parameter_error_text(exc)}', file=sys.stderr)
         status = 2
-    except Exception:
+    except Exception as exc:
         # RCLError and the like once the context is gone (shut down from outside the
-        # process's loop): part of a normal end. With the context valid, a real error.
+        # process's loop): part of a normal end. With the context valid, a bug.
         if context.ok():
-            raise
+            print(internal_error(prog, exc), file=sys.stderr)
+            status = 1
     finally:
-        _clean_up(node, ex, context)
+        status = _clean_up(node, ex, context, prog, status)
     return status
 
 
@@ -236,9 +271,10 @@ def _report(node: Node, argv: list[str], own: dict[str, str], strict: bool) -> l
     return found
 
 
-def _clean_up(node, ex, context) -> None:
+def _clean_up(node, ex, context, prog: str, status: int) -> int:
     """Executor, node and context, in that order; errors of a context already shut down
-    from outside are part of a normal end.
+    from outside are part of a normal end. Returns ``status``, or 1 after reporting the
+    first error of a clean-up with the context valid (a bug).
     """
     steps = []
     if ex is not None:
@@ -256,5 +292,7 @@ def _clean_up(node, ex, context) -> None:
             if context.ok() and error is None:
                 error = exc
     rclpy.try_shutdown()
-    if error is not None:
-        raise error
+    if error is None:
+        return status
+    print(internal_error(prog, error), file=sys.stderr)
+    return 1

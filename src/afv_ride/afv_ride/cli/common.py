@@ -7,14 +7,14 @@ import sys
 from typing import Any
 
 from afv_dynamics.jsonable import jsonable
-from afv_interfaces.errors import AfvRideError
+from afv_interfaces.errors import InputError
 
 #: What each subcommand's ``register(sub)`` is given: ``ArgumentParser.add_subparsers()``.
 Subparsers = argparse._SubParsersAction
 
 
-class CliError(AfvRideError):
-    """A user-facing error: printed without a traceback, exit status 2."""
+class CliError(InputError):
+    """A command's refusal of what it was given: printed without a traceback, exit status 2."""
 
 
 def add_json_flag(parser: argparse.ArgumentParser) -> None:

@@ -99,16 +99,21 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(argv: list[str] | None) -> int:
-    from afv_interfaces.errors import AfvRideError
+    from afv_interfaces.errors import InputError, internal_error
     parser = build_parser()
     args = parse_command_line(parser, argv)
+    prog = f'afv-ride {args.command}'
     try:
         return int(args.func(args) or 0)
-    # AfvRideError: the project's own (CliError, GraphError, every InputError); ValueError
-    # and OSError stay for what the libraries raise on a user's input (YAML, numbers, files).
-    except (AfvRideError, ValueError, OSError) as exc:
-        print(f'afv-ride {args.command}: error: {exc}', file=sys.stderr)
+    # The project's own refusals of an input (raised where it is checked, every library
+    # error on a user's input converted there): one line, status 2.
+    except InputError as exc:
+        print(f'{prog}: error: {exc}', file=sys.stderr)
         return 2
+    # Anything else is a bug: said so, with where the traceback went, status 1.
+    except Exception as exc:
+        print(internal_error(prog, exc), file=sys.stderr)
+        return 1
 
 
 if __name__ == '__main__':
