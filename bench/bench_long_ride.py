@@ -59,7 +59,7 @@ else:
         stamps, values = read_series(bag, topic, 'linear_acceleration.z', stamps_ns=True)
         series[label + '.acceleration'] = values
     time_s = (stamps - stamps[0]) * 1e-9
-    figures = run_figures(time_s, series, 1000.0)
+    figures = run_figures(series, 1000.0)
     plot_run(sys.argv[3], time_s, series, 'read-back bench')
     seat = figures['seat']['weighted_rms_m_s2']
 print(json.dumps({'wall_s': time.perf_counter() - start, 'seat_weighted_rms': seat,

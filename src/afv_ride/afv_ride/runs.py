@@ -255,8 +255,7 @@ def run_offline(spec: RunSpec) -> tuple[WheelInputs, SimulationResult]:
     return inputs, simulate(model, inputs.time, inputs.displacement, inputs.velocity)
 
 
-def run_figures(time: np.ndarray, outputs: dict[str, np.ndarray],
-                sample_rate_hz: float) -> dict[str, Any]:
+def run_figures(outputs: dict[str, np.ndarray], sample_rate_hz: float) -> dict[str, Any]:
     """``{'seat': {...}, 'head': {...}}``: the :class:`~afv_dynamics.comfort.SignalFigures`
     (``to_dict()``, Wk) of the named vertical acceleration series.
     """

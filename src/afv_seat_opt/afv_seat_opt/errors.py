@@ -32,17 +32,3 @@ def check_nonnegative(value: Any, field: str) -> float:
         raise SeatOptError(f'{field}: expected a finite number >= 0, got {value!r}')
     return number
 
-
-def check_bounds(bounds: Any, field: str, positive: bool = True) -> tuple[float, float]:
-    """A ``(low, high)`` pair with ``low <= high`` (and ``low > 0`` if ``positive``)."""
-    try:
-        low, high = (float(v) for v in bounds)
-    except (TypeError, ValueError):
-        raise SeatOptError(f'{field}: expected a pair (low, high), got {bounds!r}') from None
-    if not (math.isfinite(low) and math.isfinite(high)):
-        raise SeatOptError(f'{field}: expected finite bounds, got {bounds!r}')
-    if positive and low <= 0.0:
-        raise SeatOptError(f'{field}: expected a positive lower bound, got {low!r}')
-    if low > high:
-        raise SeatOptError(f'{field}: lower bound {low!r} is above upper bound {high!r}')
-    return low, high

@@ -23,7 +23,7 @@ from afv_seat_opt.invariant_points import (
     Method2Result,
     evaluate_point,
 )
-from afv_seat_opt.two_dof import PAPER_NOMINAL, PAPER_TRACK_SPEED_KMH, RATE_HZ, SeatModel2Dof
+from afv_seat_opt.two_dof import PAPER_NOMINAL, PAPER_TRACK_SPEED_KMH, SeatModel2Dof
 
 #: The figures whose improvement is reported (those of them both sides have).
 IMPROVEMENT_KEYS = ('peak_m_s2', 'rms_m_s2', 'weighted_rms_m_s2', 'vdv_m_s1_75',
@@ -72,12 +72,6 @@ def two_dof_figures(point: dict[str, float], base: BaseMotion) -> dict[str, Any]
     res = base_response(two_dof_model(point), base)
     return {'seat': acceleration_figures(res['seat.acceleration'], base.rate),
             'occupant': acceleration_figures(res['occupant.acceleration'], base.rate)}
-
-
-def two_dof_track_figures(point: dict[str, float], speed_kmh: float = PAPER_TRACK_SPEED_KMH,
-                          fs: float = RATE_HZ) -> dict[str, Any]:
-    """Seat (mt) and occupant (ms) acceleration figures on the paper's track, base = track."""
-    return two_dof_figures(point, track_base('paper-track', speed_kmh, rate=fs))
 
 
 def two_dof_before_after(points: dict[str, dict[str, float]], base: BaseMotion,

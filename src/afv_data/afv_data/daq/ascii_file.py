@@ -938,7 +938,3 @@ def iter_values(scan: ScanResult, *, time_column: bool | None = None,
     for columns, numbers, _ in _iter_blocks(scan.layout, block_lines, on_bytes):
         if len(numbers):
             yield columns[value_index]
-
-
-def file_size(path: str | Path) -> int:
-    return os.path.getsize(path)

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import collections
 import math
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from fractions import Fraction
@@ -168,20 +168,6 @@ def _own_part(out: np.ndarray, start: int, length: int | None, up: int, down: in
               ) -> np.ndarray:
     begin = start * up // down
     return out[begin:] if length is None else out[begin:begin + length * up // down]
-
-
-def overlapped(blocks: Iterable[np.ndarray], func: Callable[[np.ndarray], np.ndarray], *,
-               pad: int, step: int, up: int = 1, down: int = 1) -> Iterator[np.ndarray]:
-    """Apply a local operation ``func`` (``len(out) = ceil(len(in) * up / down)``) block-wise.
-
-    Windows start on multiples of ``down`` (so output samples line up), cover
-    ``step`` new input samples plus ``pad`` on each side (less at the ends),
-    and yield the part of ``func(window)`` that belongs to the ``step`` samples.
-    """
-    if step % down or pad % down or step <= 0 or pad < 0:
-        raise DaqError(f'step {step} and pad {pad} must be multiples of down={down}, step > 0')
-    for window, start, length in _windows(blocks, pad=pad, step=step):
-        yield _own_part(func(window), start, length, up, down)
 
 
 def condition_blocks(blocks: Iterable[np.ndarray], conditioning: Conditioning,

@@ -73,10 +73,6 @@ class VehicleOccupantModel:
             return list(range(len(self.output_names)))
         return [self.output_index(n) for n in names]
 
-    @property
-    def state_names(self) -> tuple[str, ...]:
-        return STATE_NAMES
-
 
 def _second_order_to_state_space(mech: MechanicalSystem, input_mode: str
                                  ) -> tuple[np.ndarray, np.ndarray]:

@@ -22,13 +22,6 @@ def add_json_flag(parser: argparse.ArgumentParser) -> None:
                         help='print one machine-readable JSON document on stdout instead of text')
 
 
-def add_preset_option(parser: argparse.ArgumentParser) -> None:
-    """``--preset``, the model's preset setting (afv_dynamics.settings.ModelSettings)."""
-    from afv_dynamics.settings import ModelSettings
-    from afv_interfaces.specs import add_options
-    add_options(parser, ModelSettings, names=('preset',))
-
-
 def emit_json(payload: Any) -> None:
     json.dump(jsonable(payload), sys.stdout, indent=2)
     sys.stdout.write('\n')

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         stepper = result.stats.to_dict()
     validity = validity_figures(inputs.time, travel, load, model.params)
     series = {name: result.output(name) for name in ('seat.acceleration', 'head.acceleration')}
-    figures = run_figures(inputs.time, series, spec.sample_rate_hz)
+    figures = run_figures(series, spec.sample_rate_hz)
     if args.png:
         plot_run(args.png, inputs.time, series,
                  f'{spec.profile} at {spec.speed_kmh:g} km/h, preset {spec.preset} (offline)')

@@ -247,11 +247,6 @@ class LiveViewNode(Node):
             self.server.broadcast_time(due)
 
     # --- state -----------------------------------------------------------------------------
-    @property
-    def served_topics(self) -> list[str]:
-        """Topics advertised to viewers."""
-        return sorted(self._served)
-
     def viewer_ready(self) -> bool:
         """A viewer is subscribed, and every topic it asked for is subscribed here and matched
         with its publishers (nothing it wants from now on is lost on the ROS side).
