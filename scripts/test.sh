@@ -18,6 +18,19 @@ phase_done setup
 # Lint first (ruff.toml: pycodestyle, pyflakes, import order, pep257, in the spirit of
 # ament_flake8/ament_pep257): zero findings or the run stops here.
 .venv/bin/ruff check --no-cache .
+# Unused code (vulture, at 60 %: unused functions, classes, methods and attributes too);
+# vulture_whitelist.py lists what a framework uses by name (callbacks, fields, fixtures).
+# Not counted for now (still read, so their uses count): graph.py and dynamics_node.py,
+# being changed by another engineer (issue 18 flow work); what vulture says of them
+# (graph.py latency_s, a field never read, and exc_info of __exit__; dynamics_node.py
+# _idle_timer, a timer kept alive) is theirs to settle: drop the filter once merged.
+status=0
+unused=$(.venv/bin/vulture src tests bench scripts conftest.py vulture_whitelist.py \
+    --min-confidence 60) || status=$?
+[ "$status" -eq 0 ] || [ "$status" -eq 3 ] || { echo "$unused"; exit "$status"; }  # 3: found
+unused=$(grep -v -E '^src/(afv_ride/afv_ride/graph|afv_dynamics/afv_dynamics/nodes/dynamics_node)[.]py:' \
+    <<<"$unused" || true)
+[ -z "$unused" ] || { echo "$unused"; echo 'test.sh: unused code (vulture); remove it'; exit 1; }
 # The architecture as import contracts (.importlinter: packages depend one way, the core
 # needs no ROS 2, no import cycles inside a package).
 .venv/bin/lint-imports --no-cache

@@ -42,10 +42,6 @@ def _env(**extra) -> dict[str, str]:
     return env
 
 
-def _not_loopback(pid: int) -> list:
-    return [s for s in bound_sockets(pid) if not s.loopback]
-
-
 def test_ride_graph_and_a_node_bind_only_the_loopback(tmp_path):
     """``afv-ride ride`` streaming, a node in its own process and this test's context."""
     ride = LoggedProcess([VENV_BIN / 'afv-ride', 'ride', '--realtime', '--duration-s', '30',

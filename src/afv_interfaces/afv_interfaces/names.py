@@ -30,10 +30,6 @@ FRAME_CHASSIS = 'base_link'      # chassis frame at the c.g., x forward, z up (R
 FRAME_SEAT = 'crew_seat'         # seat frame, z up
 FRAME_HEAD = 'crew_head'
 
-#: Topics of ROS itself, global by convention; never recorded by default.
-ROSOUT = '/rosout'
-PARAMETER_EVENTS = '/parameter_events'
-
 #: The QoS keys of :class:`TopicSpec` (profiles: afv_interfaces.qos).
 QOS_KEYS = ('simulation_chain', 'status', 'latched', 'clock')
 

@@ -74,7 +74,7 @@ def _ros_args_error_classes() -> tuple[type[RuntimeError], type[RuntimeError]]:
 #: rcl's refusals of a command line: a malformed rule or file (RCLInvalidROSArgsError), an
 #: argument it does not know after --ros-args (UnknownROSArgsError).
 ROS_ARGS_ERRORS = _ros_args_error_classes()
-INVALID_ROS_ARGS, UNKNOWN_ROS_ARGS = ROS_ARGS_ERRORS
+UNKNOWN_ROS_ARGS = ROS_ARGS_ERRORS[1]
 
 _HINTS = {
     'parameter override rule': "expected -p NAME:=VALUE with a YAML value, e.g. "

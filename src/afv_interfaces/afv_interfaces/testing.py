@@ -175,16 +175,6 @@ class LoggedProcess:
             reader.join(5.0)
 
 
-def caught_signals(pid: int) -> set[int]:
-    """Signals ``pid`` has a handler for (SigCgt of /proc/PID/status); empty if it ended."""
-    try:
-        with open(f'/proc/{pid}/status') as f:
-            mask = next(int(line.split()[1], 16) for line in f if line.startswith('SigCgt:'))
-    except (OSError, StopIteration):
-        return set()
-    return {n for n in range(1, 65) if mask >> (n - 1) & 1}
-
-
 def mapped_files(pid: int) -> set[str]:
     """Files mapped into ``pid`` (shared libraries, extension modules); empty if it ended."""
     try:

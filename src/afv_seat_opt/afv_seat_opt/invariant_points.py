@@ -262,10 +262,10 @@ def method2_optimise(settings: InvariantGaRequest | None = None, *, polish: bool
                                 run_seed))
     best = min(runs, key=lambda run: run[1])
     u0, f0, n_gen, history = best
-    u_best, f_best = u0, f0
+    u_best = u0
     if polish:
         monitor.stage('polish')
-        u_best, f_best = _polish(fun, u0, f0)
+        u_best, _ = _polish(fun, u0, f0)
     x = fun.physical(u_best)
     point = dict(zip(VARIABLES, (float(v) for v in x), strict=True))
     ev = evaluate_point(point, w)

@@ -127,8 +127,3 @@ class ProgressBoard:
                 return None
             self._fresh = False
             return self._latest
-
-    @property
-    def latest(self) -> Any:
-        with self._lock:
-            return self._latest

@@ -103,11 +103,6 @@ class SeatModel2Dof:
     def replace(self, **changes: float) -> SeatModel2Dof:
         return dataclasses.replace(self, **changes)
 
-    def symbols(self) -> dict[str, float]:
-        """The paper's symbols: ms, mt, Cs, Ks, Kt (and Ct)."""
-        return {'ms': self.occupant_mass, 'mt': self.seat_mass, 'Cs': self.cushion_damping,
-                'Ks': self.cushion_stiffness, 'Kt': self.seat_stiffness, 'Ct': self.seat_damping}
-
     # -- matrices ----------------------------------------------------------------------
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Mass, damping and stiffness matrices for q = (Xs, Xt)."""

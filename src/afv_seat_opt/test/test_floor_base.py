@@ -146,7 +146,7 @@ def test_track_base_is_the_papers_closed_form_track():
     z, dz = track_by_hand(V * base.t)
     np.testing.assert_allclose(base.displacement, z, atol=1e-12)
     np.testing.assert_allclose(base.velocity, V * dz, atol=1e-12)
-    zp, vp = paper_track_base(base.t, 40.0)
+    zp, _ = paper_track_base(base.t, 40.0)
     np.testing.assert_allclose(base.displacement, zp, atol=1e-12)
     # the crossing (8 m at 11.1 m/s) plus 3 s of settling
     assert base.t.size / base.rate == pytest.approx(8.0 / V + 3.0, abs=1.5e-3)

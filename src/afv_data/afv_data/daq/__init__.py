@@ -24,7 +24,7 @@ _WHERE = {
     'DAQ_IMU_TOPIC': 'options', 'ImportOptions': 'options',
     'ImportReport': 'importer', 'import_recording': 'importer',
     'StopSignals': 'stopping',
-    'STANDARD_GRAVITY': 'units', 'scale_to_si': 'units', 'to_si': 'units',
+    'STANDARD_GRAVITY': 'units', 'scale_to_si': 'units',
 }
 
 __all__ = list(_WHERE)

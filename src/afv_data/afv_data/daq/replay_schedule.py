@@ -79,7 +79,6 @@ class ReplaySchedule:
         self.anchor: Anchor | None = None
         self.loops = 0
         self.loop_length_ns: int | None = None     # span + period, known after the first pass
-        self.released = 0                          # messages taken, all passes
         self.pass_released = 0                     # messages taken in the current pass
         self._pass_first_ns: int | None = None
         self._pass_last_ns: int | None = None
@@ -138,7 +137,6 @@ class ReplaySchedule:
         if self._pass_first_ns is None:
             self._pass_first_ns = t_ns
         self._pass_last_ns = t_ns
-        self.released += 1
         self.pass_released += 1
         return release
 

@@ -3,8 +3,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from afv_data.daq.errors import DaqError
 from afv_data.daq.options import UNITS
 
@@ -37,7 +35,3 @@ def scale_to_si(units: str, sensitivity_mv_per_g: float | None = None) -> float:
         raise DaqError(f'sensitivity_mv_per_g must be a positive number of mV/g, '
                        f'got {sensitivity_mv_per_g!r}')
     return 1000.0 / sensitivity_mv_per_g * STANDARD_GRAVITY
-
-
-def to_si(values: np.ndarray, units: str, sensitivity_mv_per_g: float | None = None) -> np.ndarray:
-    return np.asarray(values, dtype=float) * scale_to_si(units, sensitivity_mv_per_g)

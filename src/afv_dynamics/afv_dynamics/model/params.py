@@ -29,9 +29,6 @@ PRESETS = ('paper', 'plausible')
 #: Upper limits of the seat suspension overrides (with_seat, the dynamics node's ranges).
 SEAT_STIFFNESS_MAX = 1e8       # Kp, N/m
 SEAT_DAMPING_MAX = 1e7         # Cp, N s/m
-#: Where the seat may be: on the hull, between the rear and the front road wheel.
-SEAT_X_RULE = 'between the rear and front road wheels of the preset (vehicle.wheels.positions)'
-
 _ELEMENT = {'stiffness': None, 'damping': None}
 #: A bump or rebound stop (non-linear model only): clearance from static equilibrium (m),
 #: stiffness at contact (N/m) and cubic stiffening (N/m^3).

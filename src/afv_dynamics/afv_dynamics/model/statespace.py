@@ -24,7 +24,6 @@ import numpy as np
 
 from afv_dynamics.model.assembly import (
     DOF_NAMES,
-    DOF_SYMBOLS,
     N_DOF,
     SEAT,
     MechanicalSystem,
@@ -39,9 +38,6 @@ QUANTITIES = ('displacement', 'velocity', 'acceleration')
 
 STATE_NAMES: tuple[str, ...] = tuple(
     f'{dof}.{q}' for dof in DOF_NAMES for q in ('displacement', 'velocity'))
-STATE_SYMBOLS: tuple[str, ...] = tuple(s for sym in DOF_SYMBOLS for s in (sym, f'd{sym}'))
-INPUT_NAMES: tuple[str, ...] = (tuple(f'wheel_{i}.road_displacement' for i in range(1, 8))
-                                + tuple(f'wheel_{i}.road_velocity' for i in range(1, 8)))
 
 
 @dataclass(frozen=True)

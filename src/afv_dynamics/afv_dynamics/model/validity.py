@@ -40,7 +40,6 @@ from afv_dynamics.model.statespace import N_STATES, VehicleOccupantModel
 
 #: At most this many warnings are listed (the count of all is given beside them).
 MAX_WARNINGS = 50
-WARNING_KINDS = ('lift-off', 'bump stop', 'rebound stop')
 
 
 def weights(params: ModelParams) -> np.ndarray:
