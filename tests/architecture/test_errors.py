@@ -44,6 +44,32 @@ def test_every_project_exception_derives_from_the_base():
     assert strays == []
 
 
+#: The contract package's classes, which every area may derive from.
+CONTRACT = {'afv_interfaces.errors.AfvRideError', 'afv_interfaces.errors.InputError',
+            'afv_interfaces.specs.SpecError'}
+
+
+def _name(cls: type) -> str:
+    return f'{cls.__module__}.{cls.__qualname__}'
+
+
+def test_each_error_has_one_project_base_from_its_own_package_or_the_contract():
+    """No cross-area inheritance: an error of the terrain is not also a profile, sampling
+    and spec error, a ride-limit error is not a terrain one. Builtin bases (ValueError,
+    RuntimeError) beside the one project base are fine.
+    """
+    wrong = []
+    for name, cls in project_exception_classes().items():
+        if name in NOT_ERRORS or cls is AfvRideError:
+            continue
+        bases = [base for base in cls.__bases__ if issubclass(base, AfvRideError)]
+        package = name.partition('.')[0]
+        if len(bases) != 1 or not (_name(bases[0]) in CONTRACT
+                                   or _name(bases[0]).partition('.')[0] == package):
+            wrong.append(f'{name}({", ".join(_name(base) for base in bases)})')
+    assert wrong == []
+
+
 def test_input_errors_stay_value_errors():
     # numpy-style callers and the CLI's one-line handler catch ValueError.
     assert issubclass(InputError, ValueError)

@@ -9,7 +9,6 @@ import pytest
 from afv_data.daq.errors import DaqError
 from afv_data.daq.replay_schedule import (
     SINGLE_MESSAGE_PERIOD_NS,
-    ReplayRateError,
     ReplaySchedule,
 )
 
@@ -189,10 +188,10 @@ def test_start_offset_skips_and_anchors_on_the_first_played_message():
 
 @pytest.mark.parametrize('rate', [0.0, -1.0, float('nan'), float('inf')])
 def test_bad_rate_is_refused(rate):
-    with pytest.raises(ReplayRateError, match='rate') as info:
+    with pytest.raises(DaqError, match='rate') as info:
         ReplaySchedule(rate=rate)
     assert isinstance(info.value, DaqError)
     schedule = ReplaySchedule(rate=1.0)
-    with pytest.raises(ReplayRateError):
+    with pytest.raises(DaqError):
         schedule.set_rate(rate, 0)
     assert schedule.rate == 1.0

@@ -8,7 +8,7 @@ import pytest
 from scipy import signal
 
 from afv_dynamics.comfort import (
-    SignalError,
+    ComfortError,
     absorbed_power_coefficient,
     absorbed_power_from_spectrum,
     absorbed_power_vertical,
@@ -86,9 +86,9 @@ def test_leading_axes_and_bad_spectra():
     psd = np.vstack([np.ones(50), 4 * np.ones(50)])
     power = absorbed_power_from_spectrum(freq, psd)
     assert power.shape == (2,) and power[1] == pytest.approx(4 * power[0])
-    with pytest.raises(SignalError, match='negative'):
+    with pytest.raises(ComfortError, match='negative'):
         absorbed_power_from_spectrum(freq, -np.ones(50))
-    with pytest.raises(SignalError, match='increasing'):
+    with pytest.raises(ComfortError, match='increasing'):
         absorbed_power_from_spectrum(freq[::-1], np.ones(50))
-    with pytest.raises(SignalError, match='unknown'):
+    with pytest.raises(ComfortError, match='unknown'):
         absorbed_power_from_spectrum(freq, np.ones(50), kind='dB')

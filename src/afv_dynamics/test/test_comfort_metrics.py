@@ -6,7 +6,7 @@ import pytest
 
 from afv_dynamics.comfort import (
     FIGURE_KEYS,
-    SignalError,
+    ComfortError,
     SignalFigures,
     comfort_reaction,
     comfort_reactions,
@@ -104,16 +104,16 @@ def test_comfort_reaction_cut_points():
     assert comfort_reaction(2.5) == 'extremely uncomfortable'
     # The standard's own bands overlap.
     assert comfort_reactions(0.9) == ('fairly uncomfortable', 'uncomfortable')
-    with pytest.raises(SignalError):
+    with pytest.raises(ComfortError):
         comfort_reaction(-0.1)
 
 
 def test_bad_signals_raise_value_errors():
-    with pytest.raises(SignalError, match='non-finite'):
+    with pytest.raises(ComfortError, match='non-finite'):
         rms([1.0, np.nan])
-    with pytest.raises(SignalError, match='1-D'):
+    with pytest.raises(ComfortError, match='1-D'):
         rms([])
     with pytest.raises(ValueError, match='fs'):
         vdv([1.0, 2.0], 0.0)
-    with pytest.raises(SignalError, match='exponential'):
+    with pytest.raises(ComfortError, match='exponential'):
         running_rms([1.0], FS, method='box')

@@ -11,9 +11,8 @@ import pytest
 
 from afv_dynamics.comfort import (
     FIGURE_KEYS,
+    ComfortError,
     RunningComfort,
-    SampleRateError,
-    SignalError,
     SignalFiguresAccumulator,
     absorbed_power_vertical,
     apply_weighting,
@@ -97,9 +96,9 @@ def test_empty_and_bad_blocks_leave_the_state_unchanged():
     stream.update(np.ones(100))
     before = stream.figures()
     stream.update(np.zeros(0))
-    with pytest.raises(SignalError):
+    with pytest.raises(ComfortError):
         stream.update(np.array([1.0, np.inf]))
-    with pytest.raises(SignalError):
+    with pytest.raises(ComfortError):
         stream.update(np.ones((2, 2)))
     assert stream.figures() == before
     stream.reset()
@@ -107,7 +106,7 @@ def test_empty_and_bad_blocks_leave_the_state_unchanged():
 
 
 def test_the_accumulator_refuses_a_rate_the_weighting_cannot_take():
-    with pytest.raises(SampleRateError, match='Wk'):
+    with pytest.raises(ComfortError, match='Wk'):
         SignalFiguresAccumulator(200.0, 'Wk')
 
 

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from afv_dynamics.comfort import SignalError, apply_weighting, rms, weighted_rms_from_spectrum
+from afv_dynamics.comfort import ComfortError, apply_weighting, rms, weighted_rms_from_spectrum
 
 FS = 2000.0  # bilinear error < 0.5 % over 0.63..63 Hz (README §1.3)
 
@@ -54,9 +54,9 @@ def test_batched_rows_and_errors():
     rows = np.array([[1.0, 0.0], [0.0, 1.0]])
     got = weighted_rms_from_spectrum(freq, rows, 'Wk', kind='amplitude')
     assert got.shape == (2,)
-    with pytest.raises(SignalError, match='kind'):
+    with pytest.raises(ComfortError, match='kind'):
         weighted_rms_from_spectrum(freq, rows, 'Wk', kind='fft')
-    with pytest.raises(SignalError, match='increasing'):
+    with pytest.raises(ComfortError, match='increasing'):
         weighted_rms_from_spectrum(freq[::-1], [1.0, 1.0], 'Wk')
-    with pytest.raises(SignalError, match='shape'):
+    with pytest.raises(ComfortError, match='shape'):
         weighted_rms_from_spectrum(freq, [1.0, 2.0, 3.0], 'Wk')

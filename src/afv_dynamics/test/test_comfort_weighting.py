@@ -11,8 +11,7 @@ from scipy import signal
 
 from afv_dynamics.comfort import (
     WEIGHTING_NAMES,
-    SampleRateError,
-    UnknownWeightingError,
+    ComfortError,
     analog_zpk,
     apply_weighting,
     minimum_sample_rate,
@@ -127,16 +126,16 @@ def test_apply_weighting_starts_from_rest_and_resumes_from_state():
 
 def test_low_sample_rate_raises_with_the_minimum():
     assert minimum_sample_rate('Wk') == 500.0
-    with pytest.raises(SampleRateError, match='500'):
+    with pytest.raises(ComfortError, match='500'):
         weighting_sos('Wk', 200.0)
-    with pytest.raises(SampleRateError):
+    with pytest.raises(ComfortError):
         weighting_sos('Wd', -1.0)
     weighting_sos('Wf', 50.0)  # motion-sickness band: f2 = 0.63 Hz, far lower rates are fine
 
 
 def test_unknown_weighting_names_the_choices():
-    with pytest.raises(UnknownWeightingError, match='Wk'):
+    with pytest.raises(ComfortError, match='Wk'):
         weighting_response('Wz', 1.0)
-    assert isinstance(UnknownWeightingError('x'), ValueError)
+    assert isinstance(ComfortError('x'), ValueError)
     assert {'Wk', 'Wd', 'Wf', 'Wc', 'We', 'Wj'} <= set(WEIGHTING_NAMES)
     np.testing.assert_array_equal(weighting_response('wk', [1.0]), weighting_response('Wk', [1.0]))

@@ -24,7 +24,6 @@ from afv_terrain.profiles import RoadProfile
 from afv_terrain.run import (
     LIMITS,
     PROFILE_SETTINGS,
-    SettingError,
     TerrainRun,
     TerrainSettings,
     plan_run,
@@ -50,7 +49,7 @@ DERIVED_TERRAIN = ('wheel_positions_m',)
 S = TypeVar('S', TerrainSettings, ModelSettings)
 
 
-class RunSpecError(SettingError):
+class RunSpecError(SpecError):
     """A run that cannot be ridden (option not taken by the profile, too short, ...)."""
 
 

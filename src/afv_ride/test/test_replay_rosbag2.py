@@ -33,7 +33,7 @@ from afv_interfaces.qos import CLOCK_QOS, SIMULATION_CHAIN, STATUS
 from afv_interfaces.testing import executor_with, ros_context, spin_until
 from afv_ride.cli.main import main
 from afv_ride.nodes import daq_replay_node
-from afv_ride.nodes.daq_replay_node import DaqReplayNode, StartOffsetError
+from afv_ride.nodes.daq_replay_node import BagError, DaqReplayNode
 
 T0 = 1_700_000_000_000_000_000
 IMU_TOPIC = '/vehicle/seat/imu'
@@ -207,7 +207,7 @@ def test_start_offset_beyond_the_bag_is_refused_at_start(tmp_path):
     bag = record_all_bag(tmp_path / 'bag', IMU, imu_data(20, 1))
     span_s = 19e-3
     with ros_context() as ctx:
-        with pytest.raises(StartOffsetError) as error:
+        with pytest.raises(BagError) as error:
             _replay(ctx, bag.path, start_offset_s=0.5)
     text = str(error.value)
     assert 'start_offset_s 0.5 s' in text and f'{span_s:g} s long' in text and str(bag.path) in text

@@ -17,10 +17,10 @@ import numpy as np
 
 from afv_interfaces.specs import Field, Settings, SpecError, fields, setting
 
-from .profiles import PROFILE_NAMES, ProfileError, RoadProfile, make_profile
+from .profiles import PROFILE_NAMES, RoadProfile, make_profile
 from .profiles.closed_form import PAPER_AMPLITUDE, PAPER_WAVELENGTH
 from .profiles.iso8608 import DEFAULT_LENGTH, ROAD_CLASSES
-from .wheels import SamplingError, WheelSampler, speed_from_kmh
+from .wheels import WheelSampler, speed_from_kmh
 
 #: Section 2.2 of the paper: the test track is ridden at 40 km/h.
 PAPER_SPEED_KMH = 40.0
@@ -29,8 +29,8 @@ PAPER_SPEED_KMH = 40.0
 PAPER_WHEEL_POSITIONS_M = (2.5, 1.7, 0.8, 0.0, -0.8, -1.6, -2.7)
 
 
-class SettingError(ProfileError, SamplingError, SpecError):
-    """A run setting outside its range (a profile, sampling and spec error: all catch it)."""
+class SettingError(SpecError):
+    """A terrain run setting outside its range (a spec error of the settings framework)."""
 
 
 def _number_text(value: Any) -> str:
@@ -145,7 +145,7 @@ class TerrainSettings(Settings):
             super().__post_init__()
         except SettingError:
             raise
-        except SpecError as exc:     # the area's own error, so profile/sampling callers see it
+        except SpecError as exc:     # the area's own error, so terrain callers see it
             raise SettingError(str(exc)) from None
 
     @classmethod

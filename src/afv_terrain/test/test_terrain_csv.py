@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from afv_terrain.profiles import ProfileError, ProfileFileError, load_csv_profile, make_profile
+from afv_terrain.profiles import ProfileError, load_csv_profile, make_profile
 
 AMPLITUDE, WAVELENGTH = 0.05, 3.0
 
@@ -55,7 +55,7 @@ def test_two_rows_are_a_straight_line(tmp_path):
 ])
 def test_malformed_rows_name_file_line_and_value(tmp_path, text, line, value):
     path = write(tmp_path, text)
-    with pytest.raises(ProfileFileError) as error:
+    with pytest.raises(ProfileError) as error:
         load_csv_profile(path)
     message = str(error.value)
     assert f'{path}:{line}:' in message
@@ -65,12 +65,12 @@ def test_malformed_rows_name_file_line_and_value(tmp_path, text, line, value):
 @pytest.mark.parametrize('text', ['', 'distance,elevation\n', 'distance,elevation\n0,1\n'])
 def test_fewer_than_two_rows(tmp_path, text):
     path = write(tmp_path, text)
-    with pytest.raises(ProfileFileError, match='at least 2 data rows'):
+    with pytest.raises(ProfileError, match='at least 2 data rows'):
         load_csv_profile(path)
 
 
 def test_missing_file_and_empty_path(tmp_path):
-    with pytest.raises(ProfileFileError, match='cannot read'):
+    with pytest.raises(ProfileError, match='cannot read'):
         load_csv_profile(tmp_path / 'absent.csv')
     with pytest.raises(ProfileError, match='path'):
         make_profile('csv', path='')
@@ -124,7 +124,7 @@ def test_a_byte_order_mark_keeps_the_first_row(tmp_path):
 def test_wrong_column_count_names_file_line_and_what_was_expected(tmp_path, text, line,
                                                                   separators, got):
     path = write(tmp_path, text)
-    with pytest.raises(ProfileFileError) as error:
+    with pytest.raises(ProfileError) as error:
         load_csv_profile(path)
     message = str(error.value)
     assert message.startswith(f'{path}:{line}: expected 2 columns (distance m, elevation m) '
@@ -134,14 +134,14 @@ def test_wrong_column_count_names_file_line_and_what_was_expected(tmp_path, text
 
 def test_a_long_bad_line_is_quoted_cut(tmp_path):
     path = write(tmp_path, '0,0\n' + ','.join(['1.0'] * 200) + '\n')
-    with pytest.raises(ProfileFileError, match=f'{path}:2: expected 2 columns') as error:
+    with pytest.raises(ProfileError, match=f'{path}:2: expected 2 columns') as error:
         load_csv_profile(path)
     assert len(str(error.value)) < len(str(path)) + 200
 
 
 def test_a_decimal_comma_is_named(tmp_path):
     path = write(tmp_path, '0;0,05\n1;0,1\n')
-    with pytest.raises(ProfileFileError, match=r":1: elevation: expected a number \(decimal "
+    with pytest.raises(ProfileError, match=r":1: elevation: expected a number \(decimal "
                                                r"point '\.', not ','\), got '0,05'"):
         load_csv_profile(path)
 
@@ -154,12 +154,12 @@ def test_a_decimal_comma_is_named(tmp_path):
 ])
 def test_bad_values_with_any_separator(tmp_path, text, line, words):
     path = write(tmp_path, text)
-    with pytest.raises(ProfileFileError, match=f'{path}:{line}: .*{words}'):
+    with pytest.raises(ProfileError, match=f'{path}:{line}: .*{words}'):
         load_csv_profile(path)
 
 
 @pytest.mark.parametrize('text, where', [('x y\n0 0\n', ':2'), ('0;0\n', ':1'), ('# only\n', '')])
 def test_a_single_row_is_refused_with_its_line(tmp_path, text, where):
     path = write(tmp_path, text)
-    with pytest.raises(ProfileFileError, match=f'^{path}{where}: expected at least 2 data rows'):
+    with pytest.raises(ProfileError, match=f'^{path}{where}: expected at least 2 data rows'):
         load_csv_profile(path)

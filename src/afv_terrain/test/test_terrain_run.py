@@ -3,9 +3,7 @@ import pytest
 
 from afv_interfaces.specs import SpecError, fields
 from afv_terrain.profiles import ProfileError
-from afv_terrain.profiles.base import ProfileFileError
 from afv_terrain.run import LIMITS, SettingError, TerrainSettings, plan_run
-from afv_terrain.wheels import SamplingError
 
 
 def test_default_run_is_the_paper_case():
@@ -27,14 +25,18 @@ def test_duration_zero():
 
 
 @pytest.mark.parametrize('changes, error, message', [
-    ({'profile': 'cobbles'}, ProfileError, 'cobbles'),
-    ({'speed_kmh': 0.0}, SamplingError, 'speed'),
-    ({'road_class': 'Z'}, ProfileError, 'road_class'),
-    ({'profile': 'csv', 'csv_path': '/nonexistent/profile.csv'}, ProfileFileError,
+    ({'profile': 'cobbles'}, SettingError, 'cobbles'),
+    ({'speed_kmh': 0.0}, SettingError, 'speed'),
+    ({'road_class': 'Z'}, SettingError, 'road_class'),
+    ({'profile': 'csv', 'csv_path': '/nonexistent/profile.csv'}, ProfileError,
      'cannot read'),
 ])
 def test_refused_settings(changes, error, message):
-    """Each refusal is the area's own error (what the node and CLI catch), naming the field."""
+    """Each refusal is the area's own error (what the node and CLI catch), naming the field:
+    a setting refused by its spec is the terrain run's SettingError (a SpecError, and no
+    profile or sampling error: one area each), a profile file that cannot be read a
+    ProfileError.
+    """
     with pytest.raises(error, match=message):
         plan_run(TerrainSettings(**changes))
 

@@ -37,13 +37,9 @@ REALTIME_MAX_PER_TICK = 5000    # messages per call at most in real time (catch-
 SINGLE_MESSAGE_PERIOD_NS = 1_000_000_000   # loop period of a one-message pass
 
 
-class ReplayRateError(DaqError):
-    """A replay rate that is not a finite number > 0."""
-
-
 def check_rate(rate: float) -> float:
     if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
-        raise ReplayRateError(f'rate: expected a finite factor > 0, got {rate!r}')
+        raise DaqError(f'rate: expected a finite factor > 0, got {rate!r}')
     return float(rate)
 
 

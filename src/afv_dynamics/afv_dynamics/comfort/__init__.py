@@ -15,7 +15,7 @@ from .absorbed_power import (
     absorbed_power_sos,
     absorbed_power_vertical,
 )
-from .errors import ComfortError, SampleRateError, SignalError, UnknownWeightingError
+from .errors import ComfortError
 from .figures import (
     FIGURE_KEYS,
     SPECTRUM_FIGURE_KEYS,
@@ -62,8 +62,8 @@ from .weighting import (
 __all__ = [
     'COMFORT_REACTION_BANDS', 'COMFORT_REACTION_CUT_POINTS', 'DEFAULT_TAU', 'FIGURE_KEYS',
     'MTVV_RATIO_LIMIT', 'SPECTRUM_FIGURE_KEYS', 'VDV_RATIO_LIMIT', 'WEIGHTING_NAMES',
-    'ComfortError', 'RunningComfort', 'SampleRateError', 'SignalError', 'SignalFigures',
-    'SignalFiguresAccumulator', 'UnknownWeightingError', 'WeightingParameters',
+    'ComfortError', 'RunningComfort', 'SignalFigures', 'SignalFiguresAccumulator',
+    'WeightingParameters',
     'absorbed_power_coefficient', 'absorbed_power_from_spectrum', 'absorbed_power_response',
     'absorbed_power_sos', 'absorbed_power_vertical',
     'additional_methods_needed', 'analog_sections', 'analog_zpk', 'apply_weighting',

@@ -5,16 +5,7 @@ from afv_interfaces.errors import InputError
 
 
 class ComfortError(InputError):
-    """Base class: an argument of a comfort function is outside its domain."""
-
-
-class UnknownWeightingError(ComfortError):
-    """The weighting name is not one of :data:`~.weighting.WEIGHTING_NAMES`."""
-
-
-class SampleRateError(ComfortError):
-    """The sample rate is not positive, or too low for the bilinear weighting filter."""
-
-
-class SignalError(ComfortError):
-    """The acceleration signal or spectrum is empty, not finite, or mis-shaped."""
+    """An argument of a comfort function is outside its domain: a weighting name not in
+    :data:`~.weighting.WEIGHTING_NAMES`, a sample rate not positive or too low for the
+    bilinear weighting filter, a signal or spectrum empty, not finite or mis-shaped.
+    """

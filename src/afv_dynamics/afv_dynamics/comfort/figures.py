@@ -103,7 +103,7 @@ class SignalFiguresAccumulator:
     ----------
     sample_rate_hz : float
         Sample rate, Hz; at least the weighting's minimum (500 Hz for Wk and Wd, see
-        :func:`~.weighting.minimum_sample_rate`), else :class:`~.errors.SampleRateError`
+        :func:`~.weighting.minimum_sample_rate`), else :class:`~.errors.ComfortError`
         (:func:`signal_figures` upsamples a record sampled slower).
     weighting : str or None
         ISO 2631-1 weighting name (``'Wk'``, ``'Wd'``, ...); None evaluates unweighted.
@@ -131,7 +131,7 @@ class SignalFiguresAccumulator:
         """Add a block of accelerations (m/s^2, 1-D, any length; empty changes nothing).
 
         A block that is not 1-D or holds non-finite values raises
-        :class:`~.errors.SignalError` and leaves the state unchanged.
+        :class:`~.errors.ComfortError` and leaves the state unchanged.
         """
         x = np.asarray(samples, dtype=float)
         if x.size == 0:

@@ -13,7 +13,7 @@ from scipy import signal
 
 from afv_interfaces import errors
 
-from .errors import SampleRateError, SignalError
+from .errors import ComfortError
 
 DEFAULT_TAU = 1.0  # s, the 'slow' integration time recommended by ISO 2631-1 §6.3.1
 MTVV_RATIO_LIMIT = 1.5  # ISO 2631-1 Eq. (7)
@@ -22,12 +22,12 @@ RUNNING_RMS_METHODS = ('exponential', 'linear')
 
 
 def as_signal(accel: ArrayLike, name: str = 'accel') -> np.ndarray:
-    """Return ``accel`` as a non-empty, finite, 1-D float array, else raise SignalError."""
+    """Return ``accel`` as a non-empty, finite, 1-D float array, else raise ComfortError."""
     x = np.asarray(accel, dtype=float)
     if x.ndim != 1 or x.size == 0:
-        raise SignalError(f'{name} has shape {x.shape}; expected a non-empty 1-D array')
+        raise ComfortError(f'{name} has shape {x.shape}; expected a non-empty 1-D array')
     if not np.all(np.isfinite(x)):
-        raise SignalError(f'{name} holds {np.count_nonzero(~np.isfinite(x))} non-finite '
+        raise ComfortError(f'{name} holds {np.count_nonzero(~np.isfinite(x))} non-finite '
                           'samples; expected finite accelerations in m/s^2')
     return x
 
@@ -35,7 +35,7 @@ def as_signal(accel: ArrayLike, name: str = 'accel') -> np.ndarray:
 def check_positive(value: float, name: str, unit: str) -> float:
     """Return ``value`` as float if finite and > 0, else raise the matching error."""
     return errors.check_positive(value, name, unit=unit,
-                                 error=SampleRateError if name == 'fs' else SignalError)
+                                 error=ComfortError if name == 'fs' else ComfortError)
 
 
 def rms(accel: ArrayLike) -> float:
@@ -105,7 +105,7 @@ def running_rms(weighted_accel: ArrayLike, fs: float, tau: float = DEFAULT_TAU,
         lagged = cumulative[np.maximum(np.arange(1, x.size + 1) - window, 0)]
         mean_square = (cumulative[1:] - lagged) / window
     else:
-        raise SignalError(f'running r.m.s. method {method!r} is unknown; expected one of '
+        raise ComfortError(f'running r.m.s. method {method!r} is unknown; expected one of '
                           f'{", ".join(RUNNING_RMS_METHODS)}')
     # Cumulative-sum differences can go a few ulp negative.
     return np.sqrt(np.maximum(mean_square, 0.0))

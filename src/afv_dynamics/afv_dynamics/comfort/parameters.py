@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .errors import UnknownWeightingError
+from .errors import ComfortError
 
 INF = math.inf
 
@@ -59,13 +59,13 @@ def canonical_name(name: str) -> str:
 
     Raises
     ------
-    UnknownWeightingError
+    ComfortError
         If ``name`` is not a known weighting.
     """
     try:
         return _BY_LOWER_NAME[str(name).lower()]
     except KeyError:
-        raise UnknownWeightingError(
+        raise ComfortError(
             f'weighting {name!r} is unknown; expected one of {", ".join(WEIGHTING_NAMES)}'
         ) from None
 

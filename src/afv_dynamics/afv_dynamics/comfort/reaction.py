@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from .errors import SignalError
+from .errors import ComfortError
 
 # The standard's bands (m/s^2) overlap on purpose: reactions depend on more than a_w.
 COMFORT_REACTION_BANDS: tuple[tuple[str, float, float], ...] = (
@@ -23,7 +23,7 @@ COMFORT_REACTION_LABELS: tuple[str, ...] = tuple(band[0] for band in COMFORT_REA
 def _check(weighted_rms: float) -> float:
     value = float(weighted_rms)
     if not math.isfinite(value) or value < 0.0:
-        raise SignalError(f'weighted r.m.s. = {value} m/s^2; expected a finite value >= 0')
+        raise ComfortError(f'weighted r.m.s. = {value} m/s^2; expected a finite value >= 0')
     return value
 
 

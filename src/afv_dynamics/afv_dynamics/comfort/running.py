@@ -53,7 +53,7 @@ class RunningComfort:
         """Add a block of acceleration samples (m/s^2, 1-D); return its weighted samples.
 
         An empty block changes nothing. A block that is not 1-D or holds non-finite
-        values raises :class:`~.errors.SignalError` and leaves the state unchanged.
+        values raises :class:`~.errors.ComfortError` and leaves the state unchanged.
         """
         x = np.asarray(samples, dtype=float)
         if x.size == 0:

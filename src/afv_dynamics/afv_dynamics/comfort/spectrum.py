@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import SignalError
+from .errors import ComfortError
 from .weighting import weighting_response
 
 SPECTRUM_KINDS = ('psd', 'amplitude')
@@ -54,17 +54,17 @@ def spectral_integral(freq_hz: ArrayLike, amplitude_or_psd: ArrayLike, gain: Arr
     freq = np.asarray(freq_hz, dtype=float)
     values = np.asarray(amplitude_or_psd, dtype=float)
     if freq.ndim != 1 or values.ndim == 0 or values.shape[-1] != freq.size or freq.size == 0:
-        raise SignalError(f'spectrum of shape {values.shape} on frequencies of shape '
+        raise ComfortError(f'spectrum of shape {values.shape} on frequencies of shape '
                           f'{freq.shape}; expected the last axis to match a 1-D frequency grid')
     if not (np.all(np.isfinite(freq)) and np.all(np.isfinite(values))) or np.any(freq < 0):
-        raise SignalError('freq_hz and amplitude_or_psd must be finite, with freq_hz >= 0')
+        raise ComfortError('freq_hz and amplitude_or_psd must be finite, with freq_hz >= 0')
     if kind == 'psd':
         if freq.size < 2 or np.any(np.diff(freq) <= 0):
-            raise SignalError('freq_hz for a PSD must hold >= 2 strictly increasing values')
+            raise ComfortError('freq_hz for a PSD must hold >= 2 strictly increasing values')
         if np.any(values < 0):
-            raise SignalError('a PSD cannot be negative; got a value < 0 in amplitude_or_psd')
+            raise ComfortError('a PSD cannot be negative; got a value < 0 in amplitude_or_psd')
         return np.trapezoid(gain * values, freq, axis=-1)
     if kind == 'amplitude':
         return np.sum(gain * values * values, axis=-1) / 2.0
-    raise SignalError(f'spectrum kind {kind!r} is unknown; expected one of '
+    raise ComfortError(f'spectrum kind {kind!r} is unknown; expected one of '
                       f'{", ".join(SPECTRUM_KINDS)}')

@@ -11,7 +11,7 @@ four sections, each held here as a zpk triple in rad/s:
 The digital filter maps each section separately with the bilinear transform (no
 pre-warping, which makes the fit worse) and stacks the biquads as second-order sections.
 The bilinear filter meets the ISO 8041-1 Table 5 tolerance (+12/-11 %, 0.63..63 Hz for Wk)
-for fs >= 500 Hz = 5 f2. Lower rates raise :class:`SampleRateError` rather than
+for fs >= 500 Hz = 5 f2. Lower rates raise :class:`ComfortError` rather than
 upsampling silently: the caller decides how to resample (``scipy.signal.resample_poly``)
 or uses the frequency-domain path (:func:`~.spectrum.weighted_rms_from_spectrum`).
 """
@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import signal
 
-from .errors import SampleRateError, SignalError
+from .errors import ComfortError
 from .parameters import canonical_name, weighting_parameters
 
 Zpk = tuple[np.ndarray, np.ndarray, float]
@@ -118,10 +118,10 @@ def minimum_sample_rate(name: str) -> float:
 def _check_sample_rate(name: str, fs: float) -> float:
     fs = float(fs)
     if not math.isfinite(fs) or fs <= 0.0:
-        raise SampleRateError(f'sample rate fs = {fs} Hz; expected a finite value > 0')
+        raise ComfortError(f'sample rate fs = {fs} Hz; expected a finite value > 0')
     minimum = minimum_sample_rate(name)
     if fs < minimum:
-        raise SampleRateError(
+        raise ComfortError(
             f'sample rate fs = {fs:g} Hz is below the {minimum:g} Hz minimum for the bilinear '
             f'{canonical_name(name)} weighting (ISO 8041-1 Table 5 tolerance); upsample first '
             '(scipy.signal.resample_poly) or use weighted_rms_from_spectrum')
@@ -156,7 +156,7 @@ def weighting_sos(name: str, fs: float) -> np.ndarray:
 
     Raises
     ------
-    SampleRateError
+    ComfortError
         If ``fs`` is not positive or below the minimum rate.
     """
     fs = _check_sample_rate(name, fs)
@@ -193,7 +193,7 @@ def apply_weighting(name: str, accel: ArrayLike, fs: float, zi: ArrayLike | None
     """
     x = np.asarray(accel, dtype=float)
     if x.ndim == 0:
-        raise SignalError('accel is a scalar; expected an array of samples in time')
+        raise ComfortError('accel is a scalar; expected an array of samples in time')
     sos = weighting_sos(name, fs)
     if zi is None:
         return signal.sosfilt(sos, x, axis=axis)

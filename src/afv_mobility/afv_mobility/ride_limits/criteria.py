@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from afv_dynamics.comfort.absorbed_power import NRMM_RIDE_LIMIT_POWER
+from afv_interfaces.errors import InputError
 from afv_terrain.run import Limits, SettingError
 
 #: Standard gravity (m/s^2), for criteria in g.
@@ -13,7 +14,7 @@ STANDARD_GRAVITY = 9.80665
 INCH = 0.0254  # m
 
 
-class RideLimitError(SettingError):
+class RideLimitError(InputError):
     """A ride-limit setting (criterion, scan, terrain, run) outside its domain."""
 
 

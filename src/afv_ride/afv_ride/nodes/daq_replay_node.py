@@ -46,7 +46,7 @@ node raises :class:`~afv_data.bags.BagError` from its constructor and the execut
 one line ``daq_replay_node: error: ...`` and exits 2 (no bag_path, a missing or unreadable
 bag, no messages, a partial import without ``accept_partial``, a ``topics`` name not in
 it, an uninstalled type, a graph topic of another type, a ``start_offset_s`` beyond its
-last message: :class:`StartOffsetError`).
+last message: :class:`BagError`).
 
 The timing (anchor, rate changes, loop shifts, catch-up, start offset) is a pure scheduler,
 :class:`afv_data.daq.replay_schedule.ReplaySchedule`; this node reads the bag, asks it at
@@ -104,12 +104,8 @@ TICK_S = 0.002              # steady timer period
 GRAPH_TOPIC_TYPES = {spec.absolute: spec.type for spec in names.TOPICS}
 
 
-class StartOffsetError(BagError):
-    """``start_offset_s`` is beyond the bag's last message: nothing would be played."""
-
-
 def start_offset_error(bag: str | Path, offset_s: float, info: BagInfo,
-                       option: str = 'start_offset_s') -> StartOffsetError | None:
+                       option: str = 'start_offset_s') -> BagError | None:
     """The refusal of an ``offset_s`` past the last message of ``bag`` (None if it is inside).
 
     The offset counts from the bag's first message; at the span exactly, the last message
@@ -118,7 +114,7 @@ def start_offset_error(bag: str | Path, offset_s: float, info: BagInfo,
     if not info.message_count:
         return None
     if int(round(offset_s * 1e9)) > info.end_ns - info.start_ns:
-        return StartOffsetError(
+        return BagError(
             f'{option} {offset_s:g} s is beyond the end of bag {bag}: it is '
             f'{info.duration_s:.6g} s long (first to last message), so nothing would be '
             'replayed')

@@ -17,11 +17,9 @@ from afv_interfaces.errors import check_positive as _check_positive
 
 
 class ProfileError(InputError):
-    """A profile option is missing, unknown or outside its domain."""
-
-
-class ProfileFileError(ProfileError):
-    """A profile file cannot be read or holds a bad row (message names file and line)."""
+    """A profile option is missing, unknown or outside its domain, or a profile file cannot
+    be read or holds a bad row (the message names the file and line).
+    """
 
 
 class RoadProfile(ABC):

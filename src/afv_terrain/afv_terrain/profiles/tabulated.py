@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
-from .base import ProfileError, ProfileFileError, RoadProfile, distances
+from .base import ProfileError, RoadProfile, distances
 
 COLUMNS = ('distance', 'elevation')
 
@@ -95,10 +95,10 @@ def _number(text: str, column: str, where: str) -> float:
         value = float(text)
     except ValueError:
         hint = " (decimal point '.', not ',')" if ',' in text else ''
-        raise ProfileFileError(f'{where}: {column}: expected a number{hint}, '
+        raise ProfileError(f'{where}: {column}: expected a number{hint}, '
                                f'got {_quoted(text)}') from None
     if not math.isfinite(value):
-        raise ProfileFileError(f'{where}: {column}: expected a finite number, got {text!r}')
+        raise ProfileError(f'{where}: {column}: expected a finite number, got {text!r}')
     return value
 
 
@@ -118,7 +118,7 @@ def load_csv_profile(path: str | Path) -> TabulatedProfile:
         text = path.read_text(encoding='utf-8-sig')
     except (OSError, UnicodeDecodeError) as exc:
         reason = getattr(exc, 'strerror', None) or str(exc)
-        raise ProfileFileError(f'{path}: cannot read profile: {reason}') from exc
+        raise ProfileError(f'{path}: cannot read profile: {reason}') from exc
     rows: list[tuple[float, float]] = []
     separator: str | None = None
     separator_name = ''         # set by the first data line
@@ -138,19 +138,19 @@ def load_csv_profile(path: str | Path) -> TabulatedProfile:
                 continue
         where = f'{path}:{line}'
         if len(cells) != len(COLUMNS):
-            raise ProfileFileError(
+            raise ProfileError(
                 f'{where}: expected 2 columns (distance m, elevation m) separated by '
                 f'{separator_name}, got {len(cells)}: {_quoted(content)}')
         distance = _number(cells[0], 'distance', where)
         elevation = _number(cells[1], 'elevation', where)
         if rows and distance <= rows[-1][0]:
-            raise ProfileFileError(f'{where}: distance: expected > {rows[-1][0]!r} m (strictly '
+            raise ProfileError(f'{where}: distance: expected > {rows[-1][0]!r} m (strictly '
                                    f'increasing), got {cells[0]!r}')
         rows.append((distance, elevation))
         last_line = line
     if len(rows) < 2:
         where = f'{path}:{last_line}' if rows else str(path)
-        raise ProfileFileError(f'{where}: expected at least 2 data rows (distance m, elevation '
+        raise ProfileError(f'{where}: expected at least 2 data rows (distance m, elevation '
                                f'm), got {len(rows)}')
     table = np.array(rows)
     return TabulatedProfile(table[:, 0], table[:, 1], source=str(path))
