@@ -59,7 +59,7 @@ def _ros_args_error_classes() -> tuple[type[RuntimeError], type[RuntimeError]]:
     (RCLInvalidROSArgsError) from an argument rcl does not know (UnknownROSArgsError) to
     name it in one line. rclpy is pinned in requirements.txt (ros-jazzy-rclpy); should a
     release move them, every node fails at import with this message, not at a user's typo,
-    and ``src/afv_interfaces/test/test_ros_args_errors.py`` checks the wording of both.
+    and ``src/afv_interfaces/test/test_runner_errors.py`` checks the wording of both.
     """
     from rclpy.impl.implementation_singleton import rclpy_implementation
     found = tuple(getattr(rclpy_implementation, name, None)
@@ -67,7 +67,7 @@ def _ros_args_error_classes() -> tuple[type[RuntimeError], type[RuntimeError]]:
     if not all(isinstance(cls, type) and issubclass(cls, RuntimeError) for cls in found):
         raise ImportError('afv_interfaces.runner needs rclpy_implementation.RCLInvalidROSArgsError '
                           'and UnknownROSArgsError (RuntimeError subclasses), as in the rclpy '
-                          'pinned in requirements.txt; this rclpy has not them')
+                          'pinned in requirements.txt; the installed rclpy lacks them')
     return found
 
 

@@ -103,3 +103,15 @@ def test_rcl_refusals_of_the_command_line_read_as_one_line(args, line, capsys):
         node_cli(['prog', '--ros-args', *args], None, 'prog')
     assert end.value.code == 2
     assert capsys.readouterr().err == line + '\n'
+
+
+def test_the_private_rclpy_classes_are_checked_at_import(monkeypatch):
+    """A release that moved rcl's ROS-argument errors fails every node at import, naming why."""
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+
+    from afv_interfaces import runner
+    assert runner.ROS_ARGS_ERRORS == (rclpy_implementation.RCLInvalidROSArgsError,
+                                      rclpy_implementation.UnknownROSArgsError)
+    monkeypatch.delattr(rclpy_implementation, 'UnknownROSArgsError')
+    with pytest.raises(ImportError, match='pinned in requirements.txt'):
+        runner._ros_args_error_classes()
