@@ -50,7 +50,7 @@ def test_an_input_error_is_still_one_line_and_status_2(temp_dir, capsys):
     err = capsys.readouterr().err
     assert err.startswith('afv-ride modes: error: ') and err.count('\n') == 1, err
     assert 'no_such_preset' in err
-    assert not list(temp_dir.rglob('*.txt'))
+    assert not (temp_dir / 'afv_ride').exists()
 
 
 def test_an_unwritable_temp_dir_puts_the_traceback_on_stderr(tmp_path, capsys, monkeypatch):
@@ -67,3 +67,27 @@ def test_an_unwritable_temp_dir_puts_the_traceback_on_stderr(tmp_path, capsys, m
     assert err.startswith('afv-ride modes: internal error: RuntimeError: solver diverged; the '
                           'traceback could not be written to a file (')
     assert 'Traceback (most recent call last):' in err and 'in broken' in err
+
+
+def _not_text(tmp_path):
+    path = tmp_path / 'preset.yaml'
+    path.write_bytes(b'vehicle:\n  chassis_mass: \xf0\x28\x8c\x28\n')   # 0xf0 at byte 9 + 16
+    return path
+
+
+@pytest.mark.parametrize('argv, line', [
+    # a library's UnicodeDecodeError (a ValueError) on a user's file: refused where it is read
+    (lambda tmp: ['modes', '--preset', str(_not_text(tmp))],
+     lambda tmp: f'afv-ride modes: error: {_not_text(tmp)}: cannot read parameter file: not '
+                 'UTF-8 text (invalid continuation byte at byte 25); expected a YAML '
+                 'parameter file'),
+    # matplotlib's FileNotFoundError (an OSError) on a user's output path
+    (lambda tmp: ['freqresp', '--png', str(tmp / 'no_such_dir' / 'bode.png')],
+     lambda tmp: f'afv-ride freqresp: error: {tmp / "no_such_dir" / "bode.png"}: cannot write '
+                 'the plot: No such file or directory'),
+])
+def test_a_library_error_on_a_users_file_is_converted_where_the_file_is_used(
+        temp_dir, capsys, argv, line):
+    assert main(argv(temp_dir)) == 2
+    assert capsys.readouterr().err == line(temp_dir) + '\n'
+    assert not (temp_dir / 'afv_ride').exists()        # no traceback file: not a bug

@@ -22,6 +22,7 @@ from numpy.typing import ArrayLike
 from afv_data.bags.reader import IMU_TYPE, SeriesBlock, iter_series_blocks
 from afv_dynamics.comfort import SignalFiguresAccumulator
 from afv_interfaces import names
+from afv_interfaces.errors import user_path
 
 #: The plotted and reported outputs: label -> topic (as in the bag).
 RIDE_OUTPUTS = {'seat': names.absolute(names.SEAT_IMU), 'head': names.absolute(names.HEAD_IMU)}
@@ -266,5 +267,6 @@ def plot_ride(path: str | Path, plot_series: dict[str, tuple[np.ndarray, np.ndar
     axes[-1, 0].set_xlabel('time (s)')
     axes[0, 0].set_title(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with user_path(path, 'write the plot'):
+        fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -22,6 +22,8 @@ import os
 import tempfile
 import time
 import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +34,20 @@ class AfvRideError(Exception):
 
 class InputError(AfvRideError, ValueError):
     """Bad input from a user: the message names the file, field or value and what was expected."""
+
+
+@contextmanager
+def user_path(path: str | os.PathLike[str], doing: str,
+              error: type[InputError] = InputError) -> Iterator[None]:
+    """Inside: an ``OSError`` on ``path``, a file a user named, is ``error`` naming it.
+
+    ``with user_path(path, 'write the plot'): fig.savefig(path)`` refuses a directory that
+    does not exist as ``PATH: cannot write the plot: No such file or directory``.
+    """
+    try:
+        yield
+    except OSError as exc:
+        raise error(f'{os.fspath(path)}: cannot {doing}: {exc.strerror or exc}') from None
 
 
 def internal_error(prog: str, exc: BaseException) -> str:

@@ -19,6 +19,7 @@ from afv_dynamics.comfort.weighting import minimum_sample_rate
 from afv_dynamics.model import ModelParams, VehicleOccupantModel, build_model
 from afv_dynamics.model.stepper import SimulationResult, simulate
 from afv_dynamics.settings import ModelSettings
+from afv_interfaces.errors import user_path
 from afv_interfaces.specs import SpecError, add_options, fields, given_options
 from afv_terrain.profiles import RoadProfile
 from afv_terrain.run import (
@@ -287,5 +288,6 @@ def plot_run(path: str, time: np.ndarray, outputs: dict[str, np.ndarray], title:
     axes[-1].set_xlabel('time (s)')
     axes[0].set_title(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with user_path(path, 'write the plot'):
+        fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from afv_dynamics.comfort import FIGURE_KEYS, signal_figures
+from afv_interfaces.errors import user_path
 from afv_seat_opt.floor_base import BaseMotion, base_response, describe_base, track_base
 from afv_seat_opt.invariant_points import (
     PAPER_METHOD2_POINT,
@@ -143,7 +144,8 @@ def before_after_png(path: str, t: ArrayLike, series: dict[str, np.ndarray], tit
     fig, ax = plt.subplots(figsize=(8, 4))
     _draw_curves(ax, t, series, title, xlabel, ylabel, log)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with user_path(path, 'write the plot'):
+        fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
@@ -195,5 +197,6 @@ def series_png(path: str, series: dict[str, Any], pareto: dict[str, Any] | None 
     _draw_curves(top, *args)
     _draw_pareto(bottom, pareto)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with user_path(path, 'write the plot'):
+        fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from afv_data.compare.result import ComparisonResult
+from afv_interfaces.errors import user_path
 
 
 def save_comparison_png(result: ComparisonResult, path: str | Path, label_a: str = 'A',
@@ -35,5 +36,6 @@ def save_comparison_png(result: ComparisonResult, path: str | Path, label_a: str
     spectrum.grid(True, which='both', alpha=0.3)
     spectrum.legend(loc='upper right', fontsize=8)
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110)
+    with user_path(path, 'write the plot'):
+        figure.savefig(path, dpi=110)
     return path

@@ -373,6 +373,10 @@ def load_params(path: str | Path) -> ModelParams:
         text = path.read_text(encoding='utf-8')
     except OSError as exc:
         raise ParameterFileError(f'{path}: cannot read parameter file: {exc.strerror}') from exc
+    except UnicodeDecodeError as exc:
+        raise ParameterFileError(f'{path}: cannot read parameter file: not UTF-8 text '
+                                 f'({exc.reason} at byte {exc.start}); expected a YAML '
+                                 'parameter file') from None
     try:
         tree = yaml.safe_load(text)
     except yaml.YAMLError as exc:

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 import pyarrow as pa
 
+from afv_interfaces.errors import user_path
 from afv_mobility.ride_limits import AT_LOWEST, INCH, NOT_REACHED, VehicleSpec
 
 from .spec import Campaign
@@ -132,7 +133,8 @@ def plot_mobility_map(table: pa.Table, path: str | Path, campaign: Campaign) -> 
     fig = mobility_map_figure(table, campaign)
     if fig is None:
         return False
-    fig.savefig(path, dpi=100)
+    with user_path(path, 'write the plot'):
+        fig.savefig(path, dpi=100)
     return True
 
 

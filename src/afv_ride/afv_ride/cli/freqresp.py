@@ -5,6 +5,7 @@ import argparse
 
 import numpy as np
 
+from afv_interfaces.errors import user_path
 from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json
 
 QUANTITIES = ('displacement', 'velocity', 'acceleration')
@@ -101,5 +102,6 @@ def _plot(path: str, freq: np.ndarray, pairs: list[dict], preset: str) -> None:
         ax.grid(True, which='both', alpha=0.3)
     mag.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with user_path(path, 'write the plot'):
+        fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -14,6 +14,7 @@ import argparse
 from typing import TYPE_CHECKING, Any
 
 from afv_dynamics.settings import ModelSettings
+from afv_interfaces.errors import user_path
 from afv_interfaces.specs import add_options
 from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json, print_table
 from afv_ride.runs import OPTION_NAMES, check_output_file, settings_from_args
@@ -235,5 +236,6 @@ def plot(path: str, payload: dict[str, Any], heading: str) -> None:
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with user_path(path, 'write the plot'):
+        fig.savefig(path, dpi=110)
     plt.close(fig)

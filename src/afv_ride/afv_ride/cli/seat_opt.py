@@ -52,6 +52,7 @@ from typing import Any, TextIO
 
 from afv_mobility.ride_limits.seat_settings import AFV_RIDE_REQUEST_TYPES, RideLimitRequest
 
+from afv_interfaces.errors import user_path
 from afv_interfaces.specs import add_options, fields, from_options
 from afv_ride.cli.common import Subparsers, add_json_flag, emit_json, print_table
 from afv_seat_opt.settings import REQUEST_TYPES
@@ -448,5 +449,6 @@ def _plot_ride_limit(path: str, result: dict) -> None:
     ax.set_ylim(0, min(top * 1.05, 4 * criterion['limit']))
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with user_path(path, 'write the plot'):
+        fig.savefig(path, dpi=110)
     plt.close(fig)
