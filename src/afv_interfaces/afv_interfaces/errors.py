@@ -1,19 +1,25 @@
-"""The project's one base exception, and the one for bad input (no rclpy).
+"""The project's one base exception, the one for bad input, and how a bug is reported (no rclpy).
 
-Every package's errors derive from :class:`AfvRideError`. Errors about what a user gave
-(a file, a field, a value) derive from :class:`InputError`, which is also a ``ValueError``
-so that numpy/scipy-style callers keep working; the CLI and the node runner turn it into
-one line naming the input and exit status 2. Per area (callers catch these):
+Every package's errors derive from :class:`AfvRideError`, each from one project base of its
+own package or of this contract (``tests/architecture/test_errors.py``). Errors about what a
+user gave (a file, a field, a value) derive from :class:`InputError`, which is also a
+``ValueError`` so that numpy/scipy-style callers keep working; the CLI and the node runner
+turn it, and only it, into one line naming the input and exit status 2 (where a library
+raises ``ValueError``/``OSError`` on a user's input, the code that reads it converts it
+there: :func:`user_path`). Anything else is a bug: :func:`internal_error`, exit 1. Per area
+(callers catch these; the table is in docs/ARCHITECTURE.md, "What failures look like"):
 
 * ``afv_dynamics``: ``ParameterFileError`` (model YAML), ``ComfortError`` (signals and
   weightings), ``BatchInputError``, ``WheelInputError``, ``StampError``;
 * ``afv_interfaces``: ``SpecError`` (a setting outside its spec), ``StartParameterError``
-  (start parameters a node does not take, under ``strict_parameters``);
-* ``afv_terrain``: ``ProfileError`` (road profiles and files), ``SamplingError``,
-  ``SettingError`` (a run's settings);
+  (start parameters a node does not take, under ``strict_parameters``), ``NamespaceError``;
+* ``afv_terrain``: ``SettingError`` (a run's settings, a ``SpecError``), ``ProfileError``
+  (road profiles and files), ``SamplingError``;
 * ``afv_seat_opt``: ``SeatOptError``;
-* ``afv_ride``: ``BagError`` (bags), ``DaqError`` (DAQ files), ``CompareError``,
-  ``RideLimitError`` / ``CampaignError``, ``LiveViewError``, ``CliError``, ``GraphError``.
+* ``afv_mobility``: ``RideLimitError``, ``CampaignError``;
+* ``afv_data``: ``BagError`` (bags), ``DaqError`` (DAQ files), ``CompareError``;
+* ``afv_ride``: ``CliError``, ``RunSpecError``, ``GraphSettingError``, ``GraphError``,
+  ``LiveViewError``.
 """
 from __future__ import annotations
 
