@@ -4,6 +4,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import pkgutil
+import re
 from pathlib import Path
 
 import pytest
@@ -68,6 +69,21 @@ def test_each_error_has_one_project_base_from_its_own_package_or_the_contract():
                                    or _name(bases[0]).partition('.')[0] == package):
             wrong.append(f'{name}({", ".join(_name(base) for base in bases)})')
     assert wrong == []
+
+
+def test_the_architecture_table_names_every_error_class():
+    """docs/ARCHITECTURE.md's table of the errors per area is the inventory: no class missing
+    from it, none listed that is gone.
+    """
+    text = (Path(__file__).resolve().parents[2] / 'docs' / 'ARCHITECTURE.md').read_text()
+    table = text.partition('| area (package) | classes callers catch (base) |')[2]
+    table = table.partition('\n\n')[0]
+    named = set(re.findall(r'`(\w+(?:Error|Cancelled))`', table)) - {'ValueError',
+                                                                     'RuntimeError'}
+    walked = {name.rpartition('.')[2] for name in project_exception_classes()
+              if name not in NOT_ERRORS}
+    assert named - walked == set(), 'listed, but no such class'
+    assert walked - named == set(), 'a class the table does not list'
 
 
 def test_input_errors_stay_value_errors():
