@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import inspect
 import pkgutil
 import re
@@ -82,8 +83,9 @@ def test_the_architecture_table_names_every_error_class():
                                                                      'RuntimeError'}
     walked = {name.rpartition('.')[2] for name in project_exception_classes()
               if name not in NOT_ERRORS}
-    assert named - walked == set(), 'listed, but no such class'
     assert walked - named == set(), 'a class the table does not list'
+    if importlib.util.find_spec('rclpy') is not None:    # else the walk skipped ROS modules
+        assert named - walked == set(), 'listed, but no such class'
 
 
 def test_input_errors_stay_value_errors():
