@@ -271,13 +271,9 @@ class DaqReplayNode(Node):
         self.error: str | None = None
         self._state = 'waiting for subscribers' if self._wait_for else 'starting'
         self._tick = self._status_timer = None
-        try:
-            self._prepare()
-        except BagError:
-            raise                   # a start parameter refused: the node does not start
-        except Exception as exc:    # noqa: BLE001 - what a reader raises on a bad file
-            # refused like a BagError (one line from the runner, exit 2), naming the bag
-            raise BagError(self._reason(exc)) from None
+        # a bag refused (a BagError, as the bag reader raises on a bad file) ends the start:
+        # one line from the runner, exit 2; anything else is a bug (exit 1)
+        self._prepare()
         self._tick = self.create_timer(TICK_S, self._on_tick, clock=self._steady)
         self._status_timer = self.create_timer(0.5, self._publish_status, clock=self._steady)
 
