@@ -24,10 +24,12 @@ phase_done setup
 # being changed by another engineer (issue 18 flow work); what vulture says of them
 # (graph.py latency_s, a field never read, and exc_info of __exit__; dynamics_node.py
 # _idle_timer, a timer kept alive) is theirs to settle: drop the filter once merged.
-status=0
+vulture_status=0
 unused=$(.venv/bin/vulture src tests bench scripts conftest.py vulture_whitelist.py \
-    --min-confidence 60) || status=$?
-[ "$status" -eq 0 ] || [ "$status" -eq 3 ] || { echo "$unused"; exit "$status"; }  # 3: found
+    --min-confidence 60) || vulture_status=$?
+# vulture's status 3 is "found unused code"; any other but 0 is its own failure
+[ "$vulture_status" -eq 0 ] || [ "$vulture_status" -eq 3 ] \
+    || { echo "$unused"; exit "$vulture_status"; }
 unused=$(grep -v -E '^src/(afv_ride/afv_ride/graph|afv_dynamics/afv_dynamics/nodes/dynamics_node)[.]py:' \
     <<<"$unused" || true)
 [ -z "$unused" ] || { echo "$unused"; echo 'test.sh: unused code (vulture); remove it'; exit 1; }
