@@ -32,6 +32,7 @@ cushion_stiffness_bounds_n_per_m, rms_band_0011_283, damping_n_s_per_m
 # a method that must exist for a test of type hints (tests/architecture/test_type_hints.py)
 _._private
 
-# NOT false positives: dead, in modules another engineer refactors now (issue 18, complexity
-# of scan_file and write_rosbag2_bag); remove with that change, then drop these lines.
+# NOT false positives: dead (daq/ascii_file.py iter_raw_blocks and iter_values; bags/testing.py
+# messages_on), in modules another engineer was refactoring (issue 18: scan_file,
+# write_rosbag2_bag) while this check came in; delete them there, then drop this line.
 iter_raw_blocks, iter_values, _.messages_on
