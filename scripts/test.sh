@@ -18,6 +18,15 @@ phase_done setup
 # Lint first (ruff.toml: pycodestyle, pyflakes, import order, pep257, in the spirit of
 # ament_flake8/ament_pep257): zero findings or the run stops here.
 .venv/bin/ruff check --no-cache .
+# Unused code (vulture, at 60 %: unused functions, classes, methods and attributes too);
+# vulture_whitelist.py lists what a framework uses by name (callbacks, fields, fixtures).
+vulture_status=0
+unused=$(.venv/bin/vulture src tests bench scripts conftest.py vulture_whitelist.py \
+    --min-confidence 60) || vulture_status=$?
+# vulture's status 3 is "found unused code"; any other but 0 is its own failure
+[ "$vulture_status" -eq 0 ] || [ "$vulture_status" -eq 3 ] \
+    || { echo "$unused"; exit "$vulture_status"; }
+[ -z "$unused" ] || { echo "$unused"; echo 'test.sh: unused code (vulture); remove it'; exit 1; }
 # The architecture as import contracts (.importlinter: packages depend one way, the core
 # needs no ROS 2, no import cycles inside a package).
 .venv/bin/lint-imports --no-cache

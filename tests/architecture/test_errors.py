@@ -2,8 +2,10 @@
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import inspect
 import pkgutil
+import re
 from pathlib import Path
 
 import pytest
@@ -42,6 +44,48 @@ def test_every_project_exception_derives_from_the_base():
     strays = sorted(name for name, cls in classes.items()
                     if name not in NOT_ERRORS and not issubclass(cls, AfvRideError))
     assert strays == []
+
+
+#: The contract package's classes, which every area may derive from.
+CONTRACT = {'afv_interfaces.errors.AfvRideError', 'afv_interfaces.errors.InputError',
+            'afv_interfaces.specs.SpecError'}
+
+
+def _name(cls: type) -> str:
+    return f'{cls.__module__}.{cls.__qualname__}'
+
+
+def test_each_error_has_one_project_base_from_its_own_package_or_the_contract():
+    """No cross-area inheritance: an error of the terrain is not also a profile, sampling
+    and spec error, a ride-limit error is not a terrain one. Builtin bases (ValueError,
+    RuntimeError) beside the one project base are fine.
+    """
+    wrong = []
+    for name, cls in project_exception_classes().items():
+        if name in NOT_ERRORS or cls is AfvRideError:
+            continue
+        bases = [base for base in cls.__bases__ if issubclass(base, AfvRideError)]
+        package = name.partition('.')[0]
+        if len(bases) != 1 or not (_name(bases[0]) in CONTRACT
+                                   or _name(bases[0]).partition('.')[0] == package):
+            wrong.append(f'{name}({", ".join(_name(base) for base in bases)})')
+    assert wrong == []
+
+
+def test_the_architecture_table_names_every_error_class():
+    """docs/ARCHITECTURE.md's table of the errors per area is the inventory: no class missing
+    from it, none listed that is gone.
+    """
+    text = (Path(__file__).resolve().parents[2] / 'docs' / 'ARCHITECTURE.md').read_text()
+    table = text.partition('| area (package) | classes callers catch (base) |')[2]
+    table = table.partition('\n\n')[0]
+    named = set(re.findall(r'`(\w+(?:Error|Cancelled))`', table)) - {'ValueError',
+                                                                     'RuntimeError'}
+    walked = {name.rpartition('.')[2] for name in project_exception_classes()
+              if name not in NOT_ERRORS}
+    assert walked - named == set(), 'a class the table does not list'
+    if importlib.util.find_spec('rclpy') is not None:    # else the walk skipped ROS modules
+        assert named - walked == set(), 'listed, but no such class'
 
 
 def test_input_errors_stay_value_errors():

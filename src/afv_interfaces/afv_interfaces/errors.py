@@ -1,23 +1,36 @@
-"""The project's one base exception, and the one for bad input (no rclpy).
+"""The project's one base exception, the one for bad input, and how a bug is reported (no rclpy).
 
-Every package's errors derive from :class:`AfvRideError`. Errors about what a user gave
-(a file, a field, a value) derive from :class:`InputError`, which is also a ``ValueError``
-so that numpy/scipy-style callers keep working; the CLI and the node runner turn it into
-one line naming the input and exit status 2. Per area (callers catch these):
+Every package's errors derive from :class:`AfvRideError`, each from one project base of its
+own package or of this contract (``tests/architecture/test_errors.py``). Errors about what a
+user gave (a file, a field, a value) derive from :class:`InputError`, which is also a
+``ValueError`` so that numpy/scipy-style callers keep working; the CLI and the node runner
+turn it, and only it, into one line naming the input and exit status 2 (where a library
+raises ``ValueError``/``OSError`` on a user's input, the code that reads it converts it
+there: :func:`user_path`). Anything else is a bug: :func:`internal_error`, exit 1. Per area
+(callers catch these; the table is in docs/ARCHITECTURE.md, "What failures look like"):
 
 * ``afv_dynamics``: ``ParameterFileError`` (model YAML), ``ComfortError`` (signals and
   weightings), ``BatchInputError``, ``WheelInputError``, ``StampError``;
 * ``afv_interfaces``: ``SpecError`` (a setting outside its spec), ``StartParameterError``
-  (start parameters a node does not take, under ``strict_parameters``);
-* ``afv_terrain``: ``ProfileError`` (road profiles and files), ``SamplingError``,
-  ``SettingError`` (a run's settings);
+  (start parameters a node does not take, under ``strict_parameters``), ``NamespaceError``;
+* ``afv_terrain``: ``SettingError`` (a run's settings, a ``SpecError``), ``ProfileError``
+  (road profiles and files), ``SamplingError``;
 * ``afv_seat_opt``: ``SeatOptError``;
-* ``afv_ride``: ``BagError`` (bags), ``DaqError`` (DAQ files), ``CompareError``,
-  ``RideLimitError`` / ``CampaignError``, ``LiveViewError``, ``CliError``, ``GraphError``.
+* ``afv_mobility``: ``RideLimitError``, ``CampaignError``;
+* ``afv_data``: ``BagError`` (bags), ``DaqError`` (DAQ files), ``CompareError``;
+* ``afv_ride``: ``CliError``, ``RunSpecError``, ``GraphSettingError``, ``GraphError``,
+  ``LiveViewError``.
 """
 from __future__ import annotations
 
 import math
+import os
+import tempfile
+import time
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 
@@ -27,6 +40,44 @@ class AfvRideError(Exception):
 
 class InputError(AfvRideError, ValueError):
     """Bad input from a user: the message names the file, field or value and what was expected."""
+
+
+@contextmanager
+def user_path(path: str | os.PathLike[str], doing: str,
+              error: type[InputError] = InputError) -> Iterator[None]:
+    """Inside: an ``OSError`` on ``path``, a file a user named, is ``error`` naming it.
+
+    ``with user_path(path, 'write the plot'): fig.savefig(path)`` refuses a directory that
+    does not exist as ``PATH: cannot write the plot: No such file or directory``.
+    """
+    try:
+        yield
+    except OSError as exc:
+        raise error(f'{os.fspath(path)}: cannot {doing}: {exc.strerror or exc}') from None
+
+
+def internal_error(prog: str, exc: BaseException) -> str:
+    """The one line that reports a bug (an exception that is not an :class:`InputError`).
+
+    The full traceback goes to a file of its own (``<temp dir>/afv_ride/PROG-TIME-PID-*.txt``),
+    which the line names: ``PROG: internal error: EXC; the full traceback is in FILE``. If the
+    file cannot be written, the line says so and carries the traceback itself.
+    """
+    text = ''.join(traceback.format_exception(exc))
+    stamp = time.strftime('%Y%m%dT%H%M%SZ', time.gmtime())
+    what = f'{type(exc).__name__}: {exc}'
+    try:
+        folder = Path(tempfile.gettempdir()) / 'afv_ride'
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(
+                'w', encoding='utf-8', dir=folder, suffix='.txt', delete=False,
+                prefix=f'{prog.replace(" ", "_").replace("/", "_")}-{stamp}-{os.getpid()}-'
+        ) as file:
+            file.write(text)
+    except OSError as write_error:
+        return (f'{prog}: internal error: {what}; the traceback could not be written to a '
+                f'file ({write_error}):\n{text.rstrip()}')
+    return f'{prog}: internal error: {what}; the full traceback is in {file.name}'
 
 
 def check_positive(value: Any, field: str, *, error: type[InputError] = InputError,

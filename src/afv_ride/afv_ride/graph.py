@@ -34,7 +34,6 @@ wall clock (:attr:`GraphRun.lag`).
 """
 from __future__ import annotations
 
-import os
 import signal
 import sys
 import time
@@ -113,27 +112,12 @@ class Collector:
 
     stamps_ns: dict[str, list[int]] = field(default_factory=lambda: {'seat': [], 'head': []})
     values: dict[str, list[float]] = field(default_factory=lambda: {'seat': [], 'head': []})
-    latency_s: list[float] = field(default_factory=list)
 
     def callback(self, where: str) -> Callable[[Imu], None]:
         def on_imu(msg: Imu) -> None:
             self.stamps_ns[where].append(stamp_to_ns(msg.header.stamp))
             self.values[where].append(msg.linear_acceleration.z)
         return on_imu
-
-    @classmethod
-    def from_bag(cls, bag_path: str | os.PathLike[str],
-                 seat_topic: str = names.absolute(names.SEAT_IMU),
-                 head_topic: str = names.absolute(names.HEAD_IMU)) -> Collector:
-        """The seat and head accelerations recorded in a bag (on these resolved topics)."""
-        from afv_data.bags import read_series
-        collector = cls()
-        for where, topic in (('seat', seat_topic), ('head', head_topic)):
-            stamps, values = read_series(bag_path, topic, 'linear_acceleration.z',
-                                         msgtype='sensor_msgs/msg/Imu', stamps_ns=True)
-            collector.stamps_ns[where] = stamps.tolist()
-            collector.values[where] = values.tolist()
-        return collector
 
     def series(self, where: str) -> tuple[np.ndarray, np.ndarray]:
         return (np.array(self.stamps_ns[where], dtype=np.int64),
@@ -303,7 +287,7 @@ class Graph:
         self.set_up()
         return self
 
-    def __exit__(self, *exc_info) -> None:
+    def __exit__(self, *_exc_info: object) -> None:
         self.teardown()
 
     # --- set-up --------------------------------------------------------------------------

@@ -18,12 +18,12 @@ from afv_dynamics.comfort.parameters import minimum_sample_rate
 from afv_dynamics.model.params import ModelParams
 from afv_dynamics.model.statespace import VehicleOccupantModel, build_model
 from afv_dynamics.settings import ModelSettings
+from afv_interfaces.errors import user_path
 from afv_interfaces.specs import SpecError, add_options, fields, given_options
 from afv_terrain.profiles import RoadProfile
 from afv_terrain.run import (
     LIMITS,
     PROFILE_SETTINGS,
-    SettingError,
     TerrainRun,
     TerrainSettings,
     plan_run,
@@ -52,7 +52,7 @@ DERIVED_TERRAIN = ('wheel_positions_m',)
 S = TypeVar('S', TerrainSettings, ModelSettings)
 
 
-class RunSpecError(SettingError):
+class RunSpecError(SpecError):
     """A run that cannot be ridden (option not taken by the profile, too short, ...)."""
 
 
@@ -258,8 +258,7 @@ def run_offline(spec: RunSpec) -> tuple[WheelInputs, SimulationResult]:
     return inputs, simulate(model, inputs.time, inputs.displacement, inputs.velocity)
 
 
-def run_figures(time: np.ndarray, outputs: dict[str, np.ndarray],
-                sample_rate_hz: float) -> dict[str, Any]:
+def run_figures(outputs: dict[str, np.ndarray], sample_rate_hz: float) -> dict[str, Any]:
     """``{'seat': {...}, 'head': {...}}``: the :class:`~afv_dynamics.comfort.SignalFigures`
     (``to_dict()``, Wk) of the named vertical acceleration series.
     """
@@ -292,4 +291,5 @@ def plot_run(path: str, time: np.ndarray, outputs: dict[str, np.ndarray], title:
     axes[-1].set_xlabel('time (s)')
     axes[0].set_title(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with user_path(path, 'write the plot'):
+        fig.savefig(path, dpi=110)

@@ -20,5 +20,5 @@ __all__, __getattr__, __dir__ = lazy_exports(__name__, {
     '.options': ('DAQ_IMU_TOPIC', 'ImportOptions'),
     '.importer': ('ImportReport', 'import_recording'),
     '.stopping': ('StopSignals',),
-    '.units': ('STANDARD_GRAVITY', 'scale_to_si', 'to_si'),
+    '.units': ('STANDARD_GRAVITY', 'scale_to_si'),
 })

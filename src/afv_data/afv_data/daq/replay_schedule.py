@@ -37,13 +37,9 @@ REALTIME_MAX_PER_TICK = 5000    # messages per call at most in real time (catch-
 SINGLE_MESSAGE_PERIOD_NS = 1_000_000_000   # loop period of a one-message pass
 
 
-class ReplayRateError(DaqError):
-    """A replay rate that is not a finite number > 0."""
-
-
 def check_rate(rate: float) -> float:
     if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
-        raise ReplayRateError(f'rate: expected a finite factor > 0, got {rate!r}')
+        raise DaqError(f'rate: expected a finite factor > 0, got {rate!r}')
     return float(rate)
 
 
@@ -79,7 +75,6 @@ class ReplaySchedule:
         self.anchor: Anchor | None = None
         self.loops = 0
         self.loop_length_ns: int | None = None     # span + period, known after the first pass
-        self.released = 0                          # messages taken, all passes
         self.pass_released = 0                     # messages taken in the current pass
         self._pass_first_ns: int | None = None
         self._pass_last_ns: int | None = None
@@ -138,7 +133,6 @@ class ReplaySchedule:
         if self._pass_first_ns is None:
             self._pass_first_ns = t_ns
         self._pass_last_ns = t_ns
-        self.released += 1
         self.pass_released += 1
         return release
 

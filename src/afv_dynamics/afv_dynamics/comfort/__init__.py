@@ -17,7 +17,7 @@ __all__, __getattr__, __dir__ = lazy_exports(__name__, {
     '.absorbed_power': ('absorbed_power_coefficient', 'absorbed_power_from_spectrum',
                         'absorbed_power_response', 'absorbed_power_sos',
                         'absorbed_power_vertical'),
-    '.errors': ('ComfortError', 'SampleRateError', 'SignalError', 'UnknownWeightingError'),
+    '.errors': ('ComfortError',),
     '.figures': ('FIGURE_KEYS', 'SPECTRUM_FIGURE_KEYS', 'SignalFigures',
                  'SignalFiguresAccumulator', 'signal_figures', 'spectrum_figures',
                  'upsampling_factor'),
@@ -30,6 +30,6 @@ __all__, __getattr__, __dir__ = lazy_exports(__name__, {
                   'comfort_reactions'),
     '.running': ('RunningComfort',),
     '.spectrum': ('weighted_rms_from_spectrum',),
-    '.weighting': ('analog_sections', 'analog_zpk', 'apply_weighting', 'initial_state',
+    '.weighting': ('analog_sections', 'analog_zpk', 'apply_weighting',
                    'weighting_response', 'weighting_sos'),
 })

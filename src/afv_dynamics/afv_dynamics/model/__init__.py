@@ -10,8 +10,8 @@ CLI's parsers read) does not pay for scipy (the stepper's matrix exponential).
 from afv_interfaces.lazy import lazy_exports
 
 __all__, __getattr__, __dir__ = lazy_exports(__name__, {
-    '.assembly': ('DOF_NAMES', 'DOF_SYMBOLS', 'assemble'),
+    '.assembly': ('DOF_NAMES', 'assemble'),
     '.params': ('PRESETS', 'ModelParams', 'ParameterFileError', 'load_params', 'load_preset'),
-    '.statespace': ('STATE_NAMES', 'VehicleOccupantModel', 'build_model'),
+    '.statespace': ('VehicleOccupantModel', 'build_model'),
     '.stepper': ('SimulationResult', 'Stepper', 'discretise_foh', 'simulate'),
 })

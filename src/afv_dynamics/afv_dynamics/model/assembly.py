@@ -20,9 +20,6 @@ from afv_dynamics.model.params import N_WHEELS, ModelParams, SpringDamper
 DOF_NAMES: tuple[str, ...] = (
     'head', 'upper_torso', 'lower_torso', 'thigh_pelvis', 'seat',
     'chassis_bounce', 'chassis_pitch') + tuple(f'wheel_{i}' for i in range(1, N_WHEELS + 1))
-#: The paper's symbols of the same degrees of freedom.
-DOF_SYMBOLS: tuple[str, ...] = (
-    'Yh', 'Yut', 'Ylt', 'Yth', 'Yp', 'Y', 'theta') + tuple(f'Yw{i}' for i in range(1, N_WHEELS + 1))
 N_DOF = len(DOF_NAMES)
 HEAD, UPPER_TORSO, LOWER_TORSO, THIGH_PELVIS, SEAT, BOUNCE, PITCH = range(7)
 WHEEL0 = 7

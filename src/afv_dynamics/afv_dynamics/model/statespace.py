@@ -24,7 +24,6 @@ import numpy as np
 
 from afv_dynamics.model.assembly import (
     DOF_NAMES,
-    DOF_SYMBOLS,
     N_DOF,
     SEAT,
     MechanicalSystem,
@@ -41,11 +40,6 @@ N_STATES = 2 * N_DOF
 N_INPUTS = 2 * N_WHEELS
 QUANTITIES = ('displacement', 'velocity', 'acceleration')
 
-STATE_NAMES: tuple[str, ...] = tuple(
-    f'{dof}.{q}' for dof in DOF_NAMES for q in ('displacement', 'velocity'))
-STATE_SYMBOLS: tuple[str, ...] = tuple(s for sym in DOF_SYMBOLS for s in (sym, f'd{sym}'))
-INPUT_NAMES: tuple[str, ...] = (tuple(f'wheel_{i}.road_displacement' for i in range(1, 8))
-                                + tuple(f'wheel_{i}.road_velocity' for i in range(1, 8)))
 
 
 @dataclass(frozen=True)
@@ -76,10 +70,6 @@ class VehicleOccupantModel:
         if names is None:
             return list(range(len(self.output_names)))
         return [self.output_index(n) for n in names]
-
-    @property
-    def state_names(self) -> tuple[str, ...]:
-        return STATE_NAMES
 
 
 def _second_order_to_state_space(mech: MechanicalSystem, input_mode: str

@@ -169,9 +169,8 @@ class DynamicsNode(Node):
         self.create_service(Trigger, RESET_SERVICE, self._on_reset)
         # Steady clock: on the ROS clock (use_sim_time, no /clock) it would never fire.
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._idle_timer = self.create_timer(IDLE_CHECK_PERIOD_S, self._check_idle,
-                                             clock=self._steady)
-        self._ack_timer = self.create_timer(ACK_PERIOD_S, self._on_ack_timer, clock=self._steady)
+        self.create_timer(IDLE_CHECK_PERIOD_S, self._check_idle, clock=self._steady)
+        self.create_timer(ACK_PERIOD_S, self._on_ack_timer, clock=self._steady)
 
     # --- flow control and the end of a run --------------------------------------------------
     def _acknowledge(self, stamp_ns: int | None, announce: bool = False) -> None:

@@ -7,26 +7,19 @@ import sys
 from typing import Any
 
 from afv_dynamics.jsonable import jsonable
-from afv_interfaces.errors import AfvRideError
+from afv_interfaces.errors import InputError
 
 #: What each subcommand's ``register(sub)`` is given: ``ArgumentParser.add_subparsers()``.
 Subparsers = argparse._SubParsersAction
 
 
-class CliError(AfvRideError):
-    """A user-facing error: printed without a traceback, exit status 2."""
+class CliError(InputError):
+    """A command's refusal of what it was given: printed without a traceback, exit status 2."""
 
 
 def add_json_flag(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--json', action='store_true',
                         help='print one machine-readable JSON document on stdout instead of text')
-
-
-def add_preset_option(parser: argparse.ArgumentParser) -> None:
-    """``--preset``, the model's preset setting (afv_dynamics.settings.ModelSettings)."""
-    from afv_dynamics.settings import ModelSettings
-    from afv_interfaces.specs import add_options
-    add_options(parser, ModelSettings, names=('preset',))
 
 
 def emit_json(payload: Any) -> None:

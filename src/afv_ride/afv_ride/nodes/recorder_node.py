@@ -447,7 +447,7 @@ class RecorderNode(Node):
                                      qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
         self.create_subscription(DiagnosticArray, names.TERRAIN_STATUS, self._on_run_status,
                                  qos_for(names.TERRAIN_STATUS))
-        self._ack_timer = self.create_timer(ACK_PERIOD_S, self._on_ack_timer, clock=self._steady)
+        self.create_timer(ACK_PERIOD_S, self._on_ack_timer, clock=self._steady)
 
     def _acknowledge(self, stamp_ns: int | None, announce: bool = False) -> None:
         # Only while a terrain listens (the announcement always: it is latched for one that
