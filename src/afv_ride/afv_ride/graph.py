@@ -432,39 +432,7 @@ class Graph:
         dynamics.announce_run(expected, self.mode)
         self._ready = True          # the terrain streams at its next start tick
         start = time.monotonic()
-        first_sample = None         # wall time when the terrain started streaming
-
-        def complete() -> bool:
-            return self._producers_done() and all(
-                n >= expected for n in self._received().values())
-
-        progress, last_progress, idle_spins = None, time.monotonic(), 0
-        last_discovery = 0.0
-        while not complete() and not stop.is_set():
-            if time.monotonic() - start > self.timeout_s:
-                raise GraphError(
-                    f'ride graph: run not complete after {self.timeout_s:.0f} s: terrain '
-                    f'published {terrain.samples_published}/{expected}, dynamics stepped '
-                    f'{dynamics.stream.counters.samples}')
-            self._spin()
-            if first_sample is None and terrain.samples_published:
-                first_sample = time.monotonic()
-            if first_sample is not None and self._clock_unrecorded() and \
-                    time.monotonic() - last_discovery > DISCOVERY_S:
-                last_discovery = time.monotonic()
-                self.recorder.discover()    # the terrain advertises /clock as it starts
-                if self.bridge is not None and not self._clock_unrecorded():
-                    # Serve /clock from the recorder now, not at the viewer's next discovery
-                    # period: a short fast ride could end before it, on wall-clock times.
-                    self.bridge.discover()
-            seen = (dynamics.stream.counters.samples, tuple(self._received().values()))
-            if seen != progress:
-                progress, last_progress, idle_spins = seen, time.monotonic(), 0
-            elif self._producers_done():
-                idle_spins += 1
-                # Both bounds: a loaded machine that starves this loop is not a stall.
-                if idle_spins >= STALL_SPINS and time.monotonic() - last_progress > STALL_S:
-                    break       # samples were lost: incomplete_reason() says which
+        first_sample = self._stream(expected, start)
         wall = time.monotonic() - (first_sample or start)
         if stop.is_set():
             expected = dynamics.stream.counters.samples
@@ -500,6 +468,47 @@ class Graph:
                         completeness=completeness.as_dict(), lag=lag,
                         live={} if self.bridge is None else dict(self.bridge.forwarded),
                         final_status_recorded=final_recorded, namespace=self.namespace)
+
+    def _stream(self, expected: int, start: float) -> float | None:
+        """Spin while the run streams, until every consumer has ``expected`` samples, a stop
+        signal, or a stall once the producers are done (samples lost); the wall time when
+        the terrain started streaming (None if it never did).
+        """
+        stop, dynamics, terrain = self._stop, self.dynamics, self.terrain
+        first_sample = None         # wall time when the terrain started streaming
+
+        def complete() -> bool:
+            return self._producers_done() and all(
+                n >= expected for n in self._received().values())
+
+        progress, last_progress, idle_spins = None, time.monotonic(), 0
+        last_discovery = 0.0
+        while not complete() and not stop.is_set():
+            if time.monotonic() - start > self.timeout_s:
+                raise GraphError(
+                    f'ride graph: run not complete after {self.timeout_s:.0f} s: terrain '
+                    f'published {terrain.samples_published}/{expected}, dynamics stepped '
+                    f'{dynamics.stream.counters.samples}')
+            self._spin()
+            if first_sample is None and terrain.samples_published:
+                first_sample = time.monotonic()
+            if first_sample is not None and self._clock_unrecorded() and \
+                    time.monotonic() - last_discovery > DISCOVERY_S:
+                last_discovery = time.monotonic()
+                self.recorder.discover()    # the terrain advertises /clock as it starts
+                if self.bridge is not None and not self._clock_unrecorded():
+                    # Serve /clock from the recorder now, not at the viewer's next discovery
+                    # period: a short fast ride could end before it, on wall-clock times.
+                    self.bridge.discover()
+            seen = (dynamics.stream.counters.samples, tuple(self._received().values()))
+            if seen != progress:
+                progress, last_progress, idle_spins = seen, time.monotonic(), 0
+            elif self._producers_done():
+                idle_spins += 1
+                # Both bounds: a loaded machine that starves this loop is not a stall.
+                if idle_spins >= STALL_SPINS and time.monotonic() - last_progress > STALL_S:
+                    break       # samples were lost: incomplete_reason() says which
+        return first_sample
 
     def _wait_for_viewer(self) -> None:
         """Spin until a live viewer is subscribed to a channel (or a stop signal came)."""

@@ -28,6 +28,8 @@ from afv_ride.runs import (
 
 if TYPE_CHECKING:  # the graph (rclpy) is imported when the ride runs
     from afv_ride.graph import GraphRun
+    from afv_ride.live import LiveServer
+    from afv_ride.runs import RunSpec
 
 #: Exit status of a run that ended short of its announced samples (figures of the part seen).
 EXIT_INCOMPLETE = 1
@@ -121,7 +123,50 @@ def _bag_path(args, namespace: str) -> Path | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    # Everything is checked before rclpy is imported and any node or bag exists.
+    spec, namespace, bag = _checked_run(args)
+    live = start_live(args)     # a port that cannot be served: refused before the graph
+    try:
+        result = _ride(args, spec, namespace, bag, live)
+    finally:
+        if live is not None:
+            live.stop()
+    if result.interrupted:
+        print(f'interrupted after {result.samples} samples'
+              + (f'; the bag is closed and readable: {result.bag_path}' if result.bag_path
+                 else ''), file=sys.stderr)
+        return 130
+    comparison = (_live_comparison(args, bag, namespace)
+                  if args.compare_with and not result.incomplete else None)
+    # The bag is read back block by block (figures accumulated, the plot from a min/max
+    # envelope per pixel): memory does not grow with the ride's duration.
+    from afv_data.end_of_run import plot_ride, summarise_ride
+    summary = summarise_ride(result.collector, spec.sample_rate_hz)
+    figures, png = summary.figures, None
+    if figures:                 # an incomplete run may have too little to show
+        png = args.png or (str(bag / 'ride.png') if bag is not None else None)
+    if png:
+        plot_ride(png, summary.plot_series, f'{spec.profile} at {spec.speed_kmh:g} km/h, '
+                  f'preset {spec.preset} (live graph)'
+                  + ('' if result.complete else ' INCOMPLETE'))
+    if args.json:
+        emit_json({'run': spec.describe(), **figures, 'bag': result.bag_path, 'png': png,
+                   'samples': result.samples, 'real_time_factor': result.real_time_factor,
+                   'wall_s': result.wall_s, 'stream': result.counters,
+                   'recorded_messages': result.recorded, 'live_comfort': result.comfort,
+                   'comparison': comparison, **outcome_fields(result),
+                   **({'live_view': {'url': live.url, 'messages_sent': result.live}}
+                      if live is not None else {})})
+    else:
+        _print_text(args, spec, result, figures, comparison, png)
+    if result.incomplete:
+        print(incomplete_message(result), file=sys.stderr)
+    return EXIT_INCOMPLETE if result.incomplete else 0
+
+
+def _checked_run(args: argparse.Namespace) -> tuple[RunSpec, str, Path | None]:
+    """The run, its namespace and bag, every option checked before rclpy is imported and
+    any node or bag exists.
+    """
     spec = spec_from_args(args)
     namespace = check_namespace(args.namespace, '--namespace')
     bag = _bag_path(args, namespace)
@@ -138,68 +183,46 @@ def run(args: argparse.Namespace) -> int:
     check_output_file(args.png, '--png')
     if args.compare_with:
         check_daq_bag(args.compare_with, args.accept_partial)
+    return spec, namespace, bag
+
+
+def _ride(args: argparse.Namespace, spec: RunSpec, namespace: str, bag: Path | None,
+          live: LiveServer | None) -> GraphRun:
+    """The composed graph's run (served to ``live`` while it runs)."""
     # run_id: bags of this run (recorded here or by other recorders given the same metadata)
     # share one clock, which `afv-ride compare --stamps auto` then trusts.
     metadata = json.dumps({'command': 'afv-ride ride', 'run_id': uuid.uuid4().hex,
                            'namespace': namespace, **spec.describe()})
-
-    live = start_live(args)     # a port that cannot be served: refused before the graph
     from afv_ride.graph import GraphError, run_graph
     realtime = args.realtime or bool(args.compare_with)
     try:
-        result = run_graph(spec, bag_path=None if bag is None else str(bag),
-                           mode='realtime' if realtime else 'fast', run_metadata=metadata,
-                           executor=args.executor, replay_bag=args.compare_with,
-                           log_level='info' if args.verbose else 'warn',
-                           replay_accept_partial=args.accept_partial,
-                           live=live, live_wait=args.live_wait, namespace=namespace,
-                           recorder_parameters={'chunk_compression': args.bag_compression})
+        return run_graph(spec, bag_path=None if bag is None else str(bag),
+                         mode='realtime' if realtime else 'fast', run_metadata=metadata,
+                         executor=args.executor, replay_bag=args.compare_with,
+                         log_level='info' if args.verbose else 'warn',
+                         replay_accept_partial=args.accept_partial,
+                         live=live, live_wait=args.live_wait, namespace=namespace,
+                         recorder_parameters={'chunk_compression': args.bag_compression})
     except GraphError as exc:
         raise CliError(str(exc)) from None
-    finally:
-        if live is not None:
-            live.stop()
-    if result.interrupted:
-        print(f'interrupted after {result.samples} samples'
-              + (f'; the bag is closed and readable: {result.bag_path}' if result.bag_path
-                 else ''), file=sys.stderr)
-        return 130
-    comparison = None
-    if args.compare_with and not result.incomplete:
-        from afv_data.compare import compare_sources
 
-        from afv_interfaces import names
-        # The two streams start at different wall times (the replay when the recorder
-        # subscribes, the terrain after its start delay): line up their first samples,
-        # then the cross-correlation lag is that of the content.
-        comparison = compare_sources(bag, bag, topic_a=names.absolute(names.DAQ_IMU, namespace),
-                                     topic_b=names.absolute(names.SEAT_IMU, namespace),
-                                     stamps='start', highpass_b_hz=args.sensor_highpass_hz
-                                     ).to_dict(include_spectra=False)
-    # The bag is read back block by block (figures accumulated, the plot from a min/max
-    # envelope per pixel): memory does not grow with the ride's duration.
-    from afv_data.end_of_run import plot_ride, summarise_ride
-    summary = summarise_ride(result.collector, spec.sample_rate_hz)
-    figures, png = summary.figures, None
-    if figures:                 # an incomplete run may have too little to show
-        png = args.png or (str(bag / 'ride.png') if bag is not None else None)
-    if png:
-        plot_ride(png, summary.plot_series, f'{spec.profile} at {spec.speed_kmh:g} km/h, '
-                  f'preset {spec.preset} (live graph)'
-                  + ('' if result.complete else ' INCOMPLETE'))
-    payload = {'run': spec.describe(), **figures, 'bag': result.bag_path, 'png': png,
-               'samples': result.samples, 'real_time_factor': result.real_time_factor,
-               'wall_s': result.wall_s, 'stream': result.counters,
-               'recorded_messages': result.recorded, 'live_comfort': result.comfort,
-               'comparison': comparison, **outcome_fields(result)}
-    if live is not None:
-        payload['live_view'] = {'url': live.url, 'messages_sent': result.live}
-    status = EXIT_INCOMPLETE if result.incomplete else 0
-    if args.json:
-        emit_json(payload)
-        if result.incomplete:
-            print(incomplete_message(result), file=sys.stderr)
-        return status
+
+def _live_comparison(args: argparse.Namespace, bag: Path, namespace: str) -> dict:
+    """The replayed recording (A) against the model's seat (B), from the ride's bag."""
+    from afv_data.compare import compare_sources
+
+    from afv_interfaces import names
+    # The two streams start at different wall times (the replay when the recorder
+    # subscribes, the terrain after its start delay): line up their first samples,
+    # then the cross-correlation lag is that of the content.
+    return compare_sources(bag, bag, topic_a=names.absolute(names.DAQ_IMU, namespace),
+                           topic_b=names.absolute(names.SEAT_IMU, namespace),
+                           stamps='start', highpass_b_hz=args.sensor_highpass_hz
+                           ).to_dict(include_spectra=False)
+
+
+def _print_text(args: argparse.Namespace, spec: RunSpec, result: GraphRun, figures: dict,
+                comparison: dict | None, png: str | None) -> None:
     print(f'rode {spec.profile} at {spec.speed_kmh:g} km/h for {result.sim_duration_s:.3f} s '
           f'of simulation time ({result.samples} samples) in {result.wall_s:.2f} s wall '
           f'(real-time factor {result.real_time_factor:.2f}), preset {spec.preset}'
@@ -216,21 +239,22 @@ def run(args: argparse.Namespace) -> int:
         print(f'bag: {result.bag_path} ({sum(result.recorded.values())} messages on '
               f'{len(result.recorded)} topics)')
     if comparison is not None:
-        print(f"recording {args.compare_with} vs the model: the recording lags by "
-              f"{comparison['lag_s'] * 1e3:.2f} ms, Wk-weighted r.m.s. ratio recording/model "
-              f"{comparison['weighted_rms_ratio']:.4f}, correlation "
-              f"{comparison['correlation']:.4f} (afv-ride compare for the full table)")
-        if not comparison.get('alignment_confident', True):
-            print(f"WARNING: the alignment is not confident ({comparison['alignment_reason']}); "
-                  'the lag and the figures may be wrong', file=sys.stderr)
+        _print_comparison(args.compare_with, comparison)
     if args.compare_with and result.incomplete:
         print(f'recording {args.compare_with} vs the model: not compared, the run is '
               'incomplete')
     if png:
         print(f'plot: {png}')
-    if result.incomplete:
-        print(incomplete_message(result), file=sys.stderr)
-    return status
+
+
+def _print_comparison(recording: str, comparison: dict) -> None:
+    print(f"recording {recording} vs the model: the recording lags by "
+          f"{comparison['lag_s'] * 1e3:.2f} ms, Wk-weighted r.m.s. ratio recording/model "
+          f"{comparison['weighted_rms_ratio']:.4f}, correlation "
+          f"{comparison['correlation']:.4f} (afv-ride compare for the full table)")
+    if not comparison.get('alignment_confident', True):
+        print(f"WARNING: the alignment is not confident ({comparison['alignment_reason']}); "
+              'the lag and the figures may be wrong', file=sys.stderr)
 
 
 def outcome_fields(result: GraphRun) -> dict:
