@@ -55,7 +55,8 @@ from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from afv_interfaces import names  # noqa: E402
 from afv_interfaces.qos import SIMULATION_CHAIN  # noqa: E402
 from afv_ride.graph import run_graph  # noqa: E402
-from afv_ride.runs import RunSpec, run_offline  # noqa: E402
+from afv_ride.run.offline import run_offline  # noqa: E402
+from afv_ride.run.spec import RunSpec  # noqa: E402
 
 TARGET_RTF = 5.0
 TARGET_PROCESS_RATIO = 0.8     # separate processes: within 20 % of the composed graph

@@ -42,7 +42,7 @@ os.environ.setdefault('ROS_DOMAIN_ID', '78')
 from afv_ride.graph import run_graph  # noqa: E402
 from afv_ride.live import LiveServer  # noqa: E402
 from afv_ride.live.testing import FoxgloveTestClient  # noqa: E402
-from afv_ride.runs import RunSpec  # noqa: E402
+from afv_ride.run.spec import RunSpec  # noqa: E402
 
 TARGET_RTF = 5.0
 #: What the client waits for before it subscribes: the dynamics node's topics (the terrain's

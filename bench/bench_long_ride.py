@@ -53,7 +53,8 @@ else:
     import numpy as np
     from afv_data.bags import read_series
     from afv_data.end_of_run import RIDE_OUTPUTS
-    from afv_ride.runs import plot_run, run_figures
+    from afv_ride.run.figures import run_figures
+    from afv_ride.run.plot import plot_run
     series = {}
     for label, topic in RIDE_OUTPUTS.items():
         stamps, values = read_series(bag, topic, 'linear_acceleration.z', stamps_ns=True)

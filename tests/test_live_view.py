@@ -150,7 +150,8 @@ def test_a_viewer_that_never_reads_does_not_change_the_bag(tmp_path):
     and equal to the offline batch model, though far more was sent than any buffer holds.
     """
     from afv_ride.graph import run_graph
-    from afv_ride.runs import RunSpec, run_offline
+    from afv_ride.run.offline import run_offline
+    from afv_ride.run.spec import RunSpec
     with open('/proc/sys/net/ipv4/tcp_wmem') as f:
         send_buffer_max = int(f.read().split()[2])
     # seat + head Imu alone are ~0.6 MB per simulated second: twice the kernel's buffers

@@ -19,7 +19,8 @@ from afv_interfaces import names
 from afv_interfaces.names import absolute
 from afv_interfaces.qos import STATUS
 from afv_ride.graph import run_graph
-from afv_ride.runs import RunSpec, run_offline
+from afv_ride.run.offline import run_offline
+from afv_ride.run.spec import RunSpec
 
 VENV_BIN = Path(sys.executable).parent
 

@@ -18,7 +18,8 @@ from afv_interfaces import names
 from afv_interfaces.namespaces import NamespaceError, check_namespace
 from afv_ride.cli.main import main
 from afv_ride.graph import Graph, GraphError, GraphSettingError, run_graph
-from afv_ride.runs import RunSpec, run_offline
+from afv_ride.run.offline import run_offline
+from afv_ride.run.spec import RunSpec
 
 SPECS = {'/vehicle_1': RunSpec.of(preset='paper', profile='paper-track', speed_kmh=30.0,
                                   duration_s=0.6),

@@ -14,7 +14,8 @@ import pytest
 from afv_dynamics.settings import DynamicsNodeSettings, ModelSettings
 from afv_interfaces.specs import fields
 from afv_ride.cli.main import build_parser
-from afv_ride.runs import DERIVED_TERRAIN, RunSpec, spec_from_args
+from afv_ride.cli.run_options import DERIVED_TERRAIN, spec_from_args
+from afv_ride.run.spec import RunSpec
 from afv_terrain.run import TerrainSettings
 
 RUN_FIELDS = [(cls, f) for cls in (TerrainSettings, ModelSettings) for f in fields(cls)

@@ -16,7 +16,8 @@ import yaml
 
 from afv_dynamics.model.params import load_preset, preset_path
 from afv_ride.cli.main import main
-from afv_ride.runs import OPTION_NAMES, RunSpec, RunSpecError
+from afv_ride.cli.run_options import OPTION_NAMES
+from afv_ride.run.spec import RunSpec, RunSpecError
 from afv_terrain.run import SettingError
 
 AFV_RIDE = Path(sys.executable).parent / 'afv-ride'

@@ -13,7 +13,7 @@ from afv_dynamics.model.nonlinear import simulate_nonlinear
 from afv_dynamics.model.statespace import equilibrium_state
 from afv_dynamics.model.stepper import simulate
 from afv_ride.cli.main import main
-from afv_ride.runs import RunSpec
+from afv_ride.run.spec import RunSpec
 
 ROAD = {'profile': 'iso8608', 'road_class': 'D', 'speed_kmh': 40.0, 'duration_s': 10.0}
 

@@ -4,7 +4,7 @@
 recorded run reads them back from its bag block by block
 (:func:`afv_data.bags.reader.iter_series_blocks`: one pass, a chunk at a time), feeds the
 figures through :class:`afv_dynamics.comfort.SignalFiguresAccumulator` (the same figures
-as :func:`afv_ride.runs.run_figures` on the whole arrays) and keeps for the plot a
+as :func:`afv_ride.run.figures.run_figures` on the whole arrays) and keeps for the plot a
 :class:`MinMaxEnvelope`: per bin of samples, the smallest and the largest sample with their
 stamps, at most ``max_bins`` bins (about one per pixel of the plot's width), so that every
 peak of the record is drawn however long it is.

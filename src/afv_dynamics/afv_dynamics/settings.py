@@ -3,7 +3,7 @@
 :class:`ModelSettings` is what defines the model of a run (preset, input mode, seat Kp, Cp,
 Xp): the dynamics node's parameters of the same names, the ``--preset``, ``--input-mode``
 and ``--seat-*`` options of ``afv-ride simulate``/``ride`` and the model part of
-:class:`afv_ride.runs.RunSpec` are generated from it. :class:`DynamicsNodeSettings` holds
+:class:`afv_ride.run.spec.RunSpec` are generated from it. :class:`DynamicsNodeSettings` holds
 the node's own stream settings. Each default, unit and range is written here once.
 """
 from __future__ import annotations

@@ -60,7 +60,7 @@ from afv_interfaces.namespaces import check_namespace
 from afv_interfaces.qos import SIMULATION_CHAIN
 from afv_interfaces.ros_parameters import to_parameters
 from afv_interfaces.runner import localhost_only
-from afv_ride.runs import RunSpec
+from afv_ride.run.spec import RunSpec
 from afv_terrain.nodes.terrain_node import TerrainNode
 from afv_terrain.pacing import MODES
 from afv_terrain.run import TerrainSettings

@@ -4,7 +4,7 @@ Plain Python (no rclpy), so the node, the CLI and tests build runs the same way.
 is a ValueError subclass naming the field and the value. :class:`TerrainSettings` is the one
 source of a run's defaults, units and ranges (:mod:`afv_interfaces.specs`): the terrain
 node's parameter declarations (descriptors with ranges), the run options of ``afv-ride
-simulate``/``ride`` and :class:`afv_ride.runs.RunSpec` are generated from it, so the node and
+simulate``/``ride`` and :class:`afv_ride.run.spec.RunSpec` are generated from it, so the node and
 the CLI take and refuse the same values. ``LIMITS`` is a view of its numeric ranges.
 """
 from __future__ import annotations

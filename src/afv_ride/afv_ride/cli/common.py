@@ -36,3 +36,17 @@ def print_table(rows: list[list[str]], header: list[str] | None = None) -> None:
                         for c, w in zip(row, widths, strict=False)).rstrip())
         if header and n == 0:
             print('  '.join('-' * w for w in widths))
+
+
+#: The columns of :func:`figure_rows` (simulate and ride print the same table).
+FIGURE_HEADER = ['where', 'peak m/s²', 'rms m/s²', 'Wk rms m/s²', 'VDV m/s^1.75', 'MTVV m/s²',
+                 'abs. power W']
+
+
+def figure_rows(figures: dict[str, Any]) -> list[list[str]]:
+    """Text-table rows of :func:`afv_ride.run.figures.run_figures` (same columns for simulate
+    and ride).
+    """
+    keys = ('peak_m_s2', 'rms_m_s2', 'weighted_rms_m_s2', 'vdv_m_s1_75', 'mtvv_m_s2',
+            'absorbed_power_w')
+    return [[where, *(f'{f[key]:.4f}' for key in keys)] for where, f in figures.items()]

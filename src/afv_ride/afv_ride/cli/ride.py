@@ -16,15 +16,17 @@ from afv_data.bag_options import (
 )
 
 from afv_interfaces.namespaces import check_namespace
-from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json, print_table
-from afv_ride.cli.live import add_live_options, start_live
-from afv_ride.runs import (
+from afv_ride.cli.common import (
     FIGURE_HEADER,
-    add_run_options,
-    check_output_file,
+    CliError,
+    Subparsers,
+    add_json_flag,
+    emit_json,
     figure_rows,
-    spec_from_args,
+    print_table,
 )
+from afv_ride.cli.live import add_live_options, start_live
+from afv_ride.cli.run_options import add_run_options, check_output_file, spec_from_args
 
 if TYPE_CHECKING:  # the graph (rclpy) is imported when the ride runs
     from afv_ride.graph import GraphRun

@@ -17,7 +17,7 @@ from afv_dynamics.settings import ModelSettings
 from afv_interfaces.errors import user_path
 from afv_interfaces.specs import add_options
 from afv_ride.cli.common import CliError, Subparsers, add_json_flag, emit_json, print_table
-from afv_ride.runs import OPTION_NAMES, check_output_file, settings_from_args
+from afv_ride.cli.run_options import OPTION_NAMES, check_output_file, settings_from_args
 
 if TYPE_CHECKING:  # the ride-limit core is imported when the subcommand runs
     from afv_mobility.ride_limits import ObstacleCase, RandomRoadCase

@@ -340,7 +340,7 @@ def run_ride_limit(args: argparse.Namespace) -> int:
     """``seat-opt ride-limit``: errors name the options (``--criterion``, ``--highest-kmh``)."""
     from afv_mobility.ride_limits.seat_design import RideLimitSeatProblem, optimise_ride_limit
 
-    from afv_ride.runs import check_output_file
+    from afv_ride.cli.run_options import check_output_file
     from afv_seat_opt.progress import Monitor
     request = ride_limit_request(args)
     labels = {f.name: f.option for f in fields(args.request_type)}

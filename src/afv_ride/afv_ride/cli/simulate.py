@@ -6,16 +6,17 @@ import argparse
 import numpy as np
 
 from afv_dynamics.model.statespace import MODELS, equilibrium_state
-from afv_ride.cli.common import Subparsers, add_json_flag, emit_json, print_table
-from afv_ride.runs import (
+from afv_ride.cli.common import (
     FIGURE_HEADER,
-    add_run_options,
-    check_output_file,
+    Subparsers,
+    add_json_flag,
+    emit_json,
     figure_rows,
-    plot_run,
-    run_figures,
-    spec_from_args,
+    print_table,
 )
+from afv_ride.cli.run_options import add_run_options, check_output_file, spec_from_args
+from afv_ride.run.figures import run_figures
+from afv_ride.run.plot import plot_run
 
 
 def register(sub: Subparsers) -> None:

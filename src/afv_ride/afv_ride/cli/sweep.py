@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     from afv_mobility.campaigns.mobility_map import plot_mobility_map
     from afv_mobility.campaigns.summary import summarise, summary_text
 
-    from afv_ride.runs import check_output_file
+    from afv_ride.cli.run_options import check_output_file
 
     if args.workers is not None and args.workers < 1:
         raise CliError(f'--workers: expected an integer >= 1, got {args.workers}')

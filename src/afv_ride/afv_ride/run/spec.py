@@ -1,25 +1,20 @@
-"""What a ride run is: model + road + speed, and the figures reported for it (no rclpy).
+"""What a ride run is: model + road + speed, checked whole before it is ridden (no rclpy).
 
-Shared by ``afv-ride simulate`` (offline batch run of the model core) and
-``afv-ride ride`` (the live ROS graph), so both report the same figures.
+:class:`RunSpec` composes the terrain node's settings and the dynamics node's; shared by
+``afv-ride simulate`` (offline batch run) and ``afv-ride ride`` (the live ROS graph).
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeVar
-
-import numpy as np
+from typing import Any
 
 from afv_dynamics.comfort.parameters import minimum_sample_rate
 from afv_dynamics.model.params import ModelParams
 from afv_dynamics.model.statespace import VehicleOccupantModel, build_model
 from afv_dynamics.settings import ModelSettings
-from afv_interfaces.errors import user_path
-from afv_interfaces.specs import SpecError, add_options, fields, given_options
+from afv_interfaces.specs import SpecError, fields
 from afv_terrain.profiles import RoadProfile
 from afv_terrain.run import (
     LIMITS,
@@ -30,10 +25,6 @@ from afv_terrain.run import (
 )
 from afv_terrain.wheels import WheelInputs, sample_wheel_inputs, speed_from_kmh, wheel_lags
 
-if TYPE_CHECKING:   # the stepper (scipy.linalg) is imported when a run is simulated
-    from afv_dynamics.model.stepper import SimulationResult
-
-REPORTED = (('seat', 'seat.acceleration'), ('head', 'head.acceleration'))
 #: Batch runs hold every sample in memory (inputs, 28 states, 47 outputs: ~0.8 kB each).
 MAX_BATCH_SAMPLES = 20_000_000
 #: The comfort figures weight the seat and head with Wk, which needs this sample rate (Hz).
@@ -42,14 +33,6 @@ MINIMUM_RATE_HZ = minimum_sample_rate('Wk')
 RUN_RATE = dataclasses.replace(LIMITS['sample_rate_hz'], low=MINIMUM_RATE_HZ)
 #: The settings classes a run is made of, in the order of the CLI's options.
 RUN_SETTINGS = (TerrainSettings, ModelSettings)
-#: The CLI option of each run setting (generated: ``speed_kmh`` -> ``--speed-kmh``): errors
-#: name what the user typed.
-OPTION_NAMES = {f.name: f.option for cls in RUN_SETTINGS for f in fields(cls)}
-#: Terrain settings the CLI does not offer: the run sets them from the model's preset.
-DERIVED_TERRAIN = ('wheel_positions_m',)
-
-
-S = TypeVar('S', TerrainSettings, ModelSettings)
 
 
 class RunSpecError(SpecError):
@@ -141,7 +124,8 @@ class RunSpec:
         profile takes and its file, the preset and the seat overrides (the dynamics node's
         checks), then what a reported run needs: the Wk weighting's sample rate, a bounded
         run of at least 2 samples and, for ``batch`` (simulate), one that fits in memory.
-        Errors name ``labels[field]`` when given (the CLI's OPTION_NAMES).
+        Errors name ``labels[field]`` when given (the CLI's
+        :data:`~afv_ride.cli.run_options.OPTION_NAMES`).
         """
         def label(name: str) -> str:
             return (labels or {}).get(name, name)
@@ -200,96 +184,3 @@ class RunSpec:
             'wheel_lags_s': wheel_lags(params.vehicle.wheel_positions,
                                        speed_from_kmh(self.speed_kmh)).tolist(),
         }
-
-
-def add_run_options(parser: argparse.ArgumentParser) -> None:
-    """The options that define a run (simulate and ride), generated from the run's settings:
-    each option's default is the spec's own object.
-    """
-    add_options(parser, TerrainSettings, skip=DERIVED_TERRAIN)
-    add_options(parser, ModelSettings)
-
-
-def spec_from_args(args: argparse.Namespace, batch: bool = False) -> RunSpec:
-    """The run the options describe, validated (:meth:`RunSpec.validate`, errors naming the
-    options); ``batch`` for simulate, which holds the whole run in memory.
-    """
-    parts = [settings_from_args(cls, args) for cls in RUN_SETTINGS]
-    terrain_names = {f.name for f in fields(TerrainSettings)}
-    spec = RunSpec(*parts, given=given_options(args) & terrain_names)
-    spec.validate(OPTION_NAMES, batch=batch)
-    return spec
-
-
-def settings_from_args(cls: type[S], args: argparse.Namespace) -> S:
-    """Run settings ``cls`` from the options :func:`add_run_options` made; a refused value is a
-    RunSpecError naming the option.
-    """
-    values = {f.name: getattr(args, f.name) for f in fields(cls) if hasattr(args, f.name)}
-    try:
-        return cls(**values)
-    except SpecError as exc:
-        raise RunSpecError(_option_message(str(exc))) from None
-
-
-def _option_message(message: str) -> str:
-    """A settings error naming the option instead of the field (``--speed-kmh: ...``)."""
-    name, sep, rest = message.partition(':')
-    return f'{OPTION_NAMES[name]}{sep}{rest}' if sep and name in OPTION_NAMES else message
-
-
-def check_output_file(path: str | None, option: str) -> None:
-    """Refuse, before a run, an output file whose directory does not exist (the run would
-    otherwise end in an error after all its work).
-    """
-    if path is None:
-        return
-    folder = Path(path).parent
-    if not folder.is_dir():
-        raise RunSpecError(f'{option}: directory {folder} does not exist (for {path})')
-
-
-def run_offline(spec: RunSpec) -> tuple[WheelInputs, SimulationResult]:
-    """Batch simulation of the model core on the run's road."""
-    from afv_dynamics.model.stepper import simulate
-    params = spec.params()
-    inputs = spec.wheel_inputs(params)
-    model = build_model(params, input_mode=spec.input_mode)
-    return inputs, simulate(model, inputs.time, inputs.displacement, inputs.velocity)
-
-
-def run_figures(outputs: dict[str, np.ndarray], sample_rate_hz: float) -> dict[str, Any]:
-    """``{'seat': {...}, 'head': {...}}``: the :class:`~afv_dynamics.comfort.SignalFigures`
-    (``to_dict()``, Wk) of the named vertical acceleration series.
-    """
-    from afv_dynamics.comfort import signal_figures  # scipy.signal: when figures are made
-    return {label: signal_figures(outputs[name], sample_rate_hz, 'Wk').to_dict()
-            for label, name in REPORTED}
-
-
-FIGURE_HEADER = ['where', 'peak m/s²', 'rms m/s²', 'Wk rms m/s²', 'VDV m/s^1.75', 'MTVV m/s²',
-                 'abs. power W']
-
-
-def figure_rows(figures: dict[str, Any]) -> list[list[str]]:
-    """Text-table rows of :func:`run_figures` (same columns for simulate and ride)."""
-    keys = ('peak_m_s2', 'rms_m_s2', 'weighted_rms_m_s2', 'vdv_m_s1_75', 'mtvv_m_s2',
-            'absorbed_power_w')
-    return [[where, *(f'{f[key]:.4f}' for key in keys)] for where, f in figures.items()]
-
-
-def plot_run(path: str, time: np.ndarray, outputs: dict[str, np.ndarray], title: str) -> None:
-    """PNG of seat and head vertical acceleration vs time."""
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(9, 5.5))
-    axes = fig.subplots(len(REPORTED), 1, sharex=True)
-    for ax, (label, name) in zip(axes, REPORTED, strict=True):
-        ax.plot(time, outputs[name], lw=0.8)
-        ax.set_ylabel(f'{label} accel. (m/s²)')
-        ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel('time (s)')
-    axes[0].set_title(title)
-    fig.tight_layout()
-    with user_path(path, 'write the plot'):
-        fig.savefig(path, dpi=110)
