@@ -31,7 +31,7 @@ from afv_ride.cli.run_options import add_run_options, check_output_file, spec_fr
 if TYPE_CHECKING:  # the graph (rclpy) is imported when the ride runs
     from afv_ride.graph import GraphRun
     from afv_ride.live import LiveServer
-    from afv_ride.runs import RunSpec
+    from afv_ride.run.spec import RunSpec
 
 #: Exit status of a run that ended short of its announced samples (figures of the part seen).
 EXIT_INCOMPLETE = 1
