@@ -3,16 +3,19 @@
 Two things must hold from the first line of a program, before rclpy, numpy and the
 nodes are imported (seconds on a busy machine):
 
-* **Stop signals.** :class:`StopSignals` takes SIGINT and SIGTERM. Until ROS is up,
-  the first one raises ``KeyboardInterrupt`` in the main thread: the imports and the
-  set-up are abandoned and the program exits cleanly (:func:`entry`: status 0 for a
-  node, 130 for ``afv-ride``). Once a node spins (:func:`afv_interfaces.runner.run_node`)
-  a signal only sets :attr:`StopSignals.requested`; the spin loop stops between two
-  callbacks and the node is cleaned up with its context still valid, so that no
-  callback publishes on a context shut down under it (rclpy's own handlers, which shut
-  the context down from the signal, are not installed). Further signals change nothing:
-  the clean-up runs to its end, and at the very end of :func:`entry` both signals are
-  ignored, so that the interpreter's own shutdown cannot be interrupted either.
+* **Stop signals.** :class:`StopSignals` takes SIGINT and SIGTERM, the one mechanism of
+  every program of the project. Until ROS is up, the first one raises
+  ``KeyboardInterrupt`` in the main thread: the imports and the set-up are abandoned and
+  the program exits cleanly (:func:`entry`: status 0 for a node, 130 for ``afv-ride``).
+  A loop that must stop between two steps holds a :class:`StopRequest`: a spinning node
+  (:func:`afv_interfaces.runner.spin_node`, the composed graph, ``afv-ride daq replay``)
+  or the DAQ import (its ``should_stop`` hook). While it is held a signal is only
+  recorded; the loop stops between two callbacks (two messages) and cleans up with its
+  context still valid, so that no callback publishes on a context shut down under it
+  (rclpy's own handlers, which shut the context down from the signal, are not
+  installed), and a message published is always counted. Further signals change
+  nothing: the clean-up runs to its end, and at the very end of :func:`entry` both
+  signals are ignored, so that the interpreter's own shutdown cannot be interrupted either.
 * **DDS on the loopback.** :func:`localhost_only` points Fast DDS at the project's
   loopback profile (``fastdds_loopback.xml``) unless the caller chose a profile of their
   own. It runs before every ``rclpy.init`` of the project.
@@ -42,12 +45,21 @@ FASTDDS_RMWS = ('', 'rmw_fastrtps_cpp', 'rmw_fastrtps_dynamic_cpp')
 PROFILE_NAME = 'fastdds_loopback.xml'
 
 
+def signal_name(signal_number: int) -> str:
+    """``'SIGINT'`` for 2; ``'signal N'`` for a number that names no signal."""
+    try:
+        return signal.Signals(signal_number).name
+    except ValueError:
+        return f'signal {signal_number}'
+
+
 class StopSignals:
     """SIGINT and SIGTERM of this process (main thread only; a no-op elsewhere).
 
     ``raising``: the first signal raises ``KeyboardInterrupt`` (set-up, imports). Otherwise
-    signals are only recorded (a running node): :attr:`requested` is the first one's
-    number, :attr:`count` how many arrived.
+    signals are only recorded (a running loop): :attr:`requested` is the first one's
+    number (Python handles signals that arrive together in the order of their numbers),
+    :attr:`count` how many arrived. Once one is recorded, none raises any more.
     """
 
     def __init__(self, raising: bool = True) -> None:
@@ -105,12 +117,15 @@ def stop_signals(raising: bool = True) -> Iterator[StopSignals]:
 
 class StopRequest:
     """SIGINT/SIGTERM recorded, not raised, until :meth:`release`: for a loop that stops
-    between two steps (``is_set()``, as a ``threading.Event``) and then cleans up.
+    between two steps and then cleans up. It asks ``is_set()`` (as a ``threading.Event``)
+    or calls the request (``should_stop(...)``, the DAQ importer's hook): the number of
+    the signal that asked to stop, or None.
 
     It uses the process's :class:`StopSignals` (a new one when there is none), so a stop
     asked here is the program's: the signals that follow it do not raise afterwards either
     (the program can say what it stopped, e.g. where the bag is). Without a signal, the
-    process's handling is as before once released.
+    process's handling is as before once released. Requests nest (the outer one's mode
+    comes back when the inner one is released).
     """
 
     def __init__(self) -> None:
@@ -127,6 +142,10 @@ class StopRequest:
 
     @property
     def signal_number(self) -> int | None:
+        return self._stop.requested
+
+    def __call__(self, *progress: object) -> int | None:  # noqa: ARG002 - a hook's arguments
+        """:attr:`signal_number` (a ``should_stop`` hook, e.g. ``should_stop(written)``)."""
         return self._stop.requested
 
     def release(self) -> None:

@@ -4,7 +4,8 @@ DDS stays on the loopback (:func:`afv_interfaces.executables.localhost_only`, be
 starts). Stop signals: rclpy's own handlers are not installed (they shut the context down
 from the signal, under a callback that may be publishing); SIGINT and SIGTERM only ask the
 spin loop to stop, and the node is cleaned up with its context valid
-(:mod:`afv_interfaces.executables`). A node that cannot start (a refused parameter, a bad
+(:mod:`afv_interfaces.executables`): :func:`spin_node`, which ``afv-ride daq replay`` uses
+too. A node that cannot start (a refused parameter, a bad
 file, a malformed ROS argument: an :class:`~afv_interfaces.errors.InputError` or rclpy's
 refusal of a parameter) prints one line naming the reason and exits 2. Any other exception
 (out of the node's construction, a callback or its clean-up) is a bug: one line naming it and
@@ -20,8 +21,8 @@ warnings, one per key with the nearest known name, or refused with ``strict_para
 from __future__ import annotations
 
 import argparse
+import contextlib
 import re
-import signal
 import sys
 import time
 from collections.abc import Callable
@@ -37,7 +38,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from afv_interfaces.errors import InputError, internal_error
-from afv_interfaces.executables import localhost_only, stop_signals
+from afv_interfaces.executables import StopRequest, localhost_only, signal_name, stop_signals
 from afv_interfaces.ros_parameters import declare, declared_types
 from afv_interfaces.start_parameters import (
     StartParameterError,
@@ -47,7 +48,7 @@ from afv_interfaces.start_parameters import (
 )
 
 __all__ = ['check_start_parameters', 'declare_start_parameters', 'events_executor',
-           'localhost_only', 'node_cli', 'ros_args_error', 'run_node']
+           'localhost_only', 'node_cli', 'ros_args_error', 'run_node', 'spin_node']
 
 
 
@@ -154,36 +155,71 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None,
              executor: Callable[[], Executor] = SingleThreadedExecutor,
              until: Callable[[Node], bool] | None = None, linger_s: float = 0.0,
              exit_code: Callable[[Node], int] | None = None) -> int:
-    """Init rclpy, build the node, spin until SIGINT/SIGTERM (or ``until(node)``), clean up.
+    """A node executable's main: its command line, then :func:`spin_node` with the start
+    parameters checked (``strict_parameters``) before the node is built.
 
-    A node that cannot start (a parameter refused at declaration, a bad file: an
-    InputError) prints one line naming the reason and returns 2, without a traceback; any
-    other exception is a bug: one line naming it and its traceback file, status 1. After
-    ``until`` is met the node keeps spinning ``linger_s`` seconds so that its last reliable
-    messages get out.
-    ``exit_code(node)`` gives the status of the run (default 0); a stop signal is a
-    normal end (0), however many arrive and whenever.
+    A stop signal is a normal end (0), however many arrive and whenever; while the command
+    line is read (set-up) the first one ends the program
+    (:func:`~afv_interfaces.executables.entry`).
     """
     prog = getattr(factory, 'executable', factory.__name__)
-    with stop_signals() as stop:
+    with stop_signals():                 # a signal while the command line is read: set-up
         args = node_cli(args, getattr(sys.modules.get(factory.__module__), '__doc__', None),
                         prog)
-        stop.raising = False             # from here on a signal asks the loop to stop
-        if stop.requested is not None:
+
+        def build() -> Node:
+            checked = check_start_parameters(prog, args)     # before the node does anything
+            node = factory()
+            try:
+                declare_start_parameters(node, args, checked)
+            except BaseException:        # refused: the node goes as in a clean-up
+                for step in (getattr(node, 'close', None), node.destroy_node):
+                    if callable(step):
+                        with contextlib.suppress(Exception):   # the refusal is the news
+                            step()
+                raise
+            return node
+        return spin_node(build, prog, args, executor=executor, until=until,
+                         linger_s=linger_s, exit_code=exit_code)
+
+
+def spin_node(factory: Callable[[], Node], prog: str, args: list[str] | None = None, *,
+              executor: Callable[[], Executor] = SingleThreadedExecutor,
+              until: Callable[[Node], bool] | None = None, linger_s: float = 0.0,
+              exit_code: Callable[[Node], int] | None = None,
+              on_stop: Callable[[Node], None] | None = None) -> int:
+    """Init rclpy (DDS on the loopback, rclpy's signal handlers not installed), build the
+    node, spin it until SIGINT/SIGTERM (or ``until(node)``), clean up; returns the status.
+
+    From the start of the call a signal is only recorded (a
+    :class:`~afv_interfaces.executables.StopRequest`): the loop stops between two
+    callbacks, so that no signal lands between a publish and what the callback does next.
+    A node that cannot start (a parameter refused at declaration, a bad file: an
+    InputError) prints one line ``PROG: error: reason`` and returns 2, without a traceback;
+    any other exception is a bug: one line naming it and its traceback file, status 1.
+    After ``until`` is met the node keeps spinning ``linger_s`` seconds so that its last
+    reliable messages get out; after a signal, only if ``on_stop(node)`` is given (called
+    first: it stops what the node publishes). ``exit_code(node)`` gives the status of the
+    run (default 0); a stop signal is a normal end (0). A node with a ``stopped_by``
+    attribute is told the signal's name.
+    """
+    with StopRequest() as stop:
+        if stop.is_set():                # stopped before rclpy started: nothing to do
             return 0
-        return _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code)
+        localhost_only()
+        try:
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        except ROS_ARGS_ERRORS as exc:
+            print(ros_args_error(prog, exc), file=sys.stderr)
+            return 2
+        return _spin_node(factory, prog, stop, executor, until, linger_s, exit_code, on_stop)
 
 
-def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) -> int:
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except ROS_ARGS_ERRORS as exc:
-        print(ros_args_error(prog, exc), file=sys.stderr)
-        return 2
+def _spin_node(factory, prog, stop, executor, until, linger_s, exit_code, on_stop) -> int:
     context = rclpy.get_default_context()
 
     def running() -> bool:
-        return stop.requested is None and context.ok()
+        return not stop.is_set() and context.ok()
 
     node = None
     status = 0
@@ -191,14 +227,16 @@ def _spin_node(factory, prog, args, stop, executor, until, linger_s, exit_code) 
     try:
         if not running():            # stopped while rclpy started: build nothing
             return 0
-        checked = check_start_parameters(prog, args)     # before the node does anything
         node = factory()
-        declare_start_parameters(node, args, checked)
         ex = executor()
         ex.add_node(node)
         _spin(ex, running, lambda: until is not None and until(node), linger_s)
-        if stop.requested is not None and hasattr(node, 'stopped_by'):
-            node.stopped_by = signal.Signals(stop.requested).name    # e.g. a bag's mark
+        if stop.is_set():
+            if hasattr(node, 'stopped_by'):
+                node.stopped_by = signal_name(stop.signal_number)    # e.g. a bag's mark
+            if on_stop is not None:
+                on_stop(node)
+                _linger(ex, context.ok, linger_s)
         if exit_code is not None:
             status = exit_code(node)
     except ExternalShutdownException:
@@ -224,10 +262,15 @@ def _spin(ex: Executor, running: Callable[[], bool], finished: Callable[[], bool
     """Spin while ``running()`` until ``finished()``, then ``linger_s`` s more (steady)."""
     while running() and not finished():
         ex.spin_once(timeout_sec=0.1)
-    if running() and linger_s > 0:
-        end = time.monotonic() + linger_s
-        while running() and time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.05)
+    if running():
+        _linger(ex, running, linger_s)
+
+
+def _linger(ex: Executor, running: Callable[[], bool], linger_s: float) -> None:
+    """Spin ``linger_s`` s more (steady clock) while ``running()``."""
+    end = time.monotonic() + linger_s
+    while running() and time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.05)
 
 
 def parameter_error_text(exc: Exception) -> str:

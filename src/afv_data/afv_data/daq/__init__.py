@@ -6,7 +6,6 @@
 * :mod:`.conditioning` removes the offset, low-passes (zero phase) and resamples.
 * :mod:`.importer` writes the result as a rosbag2 MCAP bag (:mod:`.imu_records`: the
   messages of a block serialized at once).
-* :mod:`.stopping` turns SIGINT/SIGTERM into a stop between two messages.
 
 The names below load their module on first use (PEP 562, :mod:`afv_interfaces.lazy`):
 importing a light submodule (``afv_data.daq.options``, ``.replay_schedule``) does not pay
@@ -19,6 +18,5 @@ __all__, __getattr__, __dir__ = lazy_exports(__name__, {
     '.errors': ('DaqError', 'DaqFileError', 'DaqWarning', 'ImportInterrupted'),
     '.options': ('DAQ_IMU_TOPIC', 'ImportOptions'),
     '.importer': ('ImportReport', 'import_recording'),
-    '.stopping': ('StopSignals',),
     '.units': ('STANDARD_GRAVITY', 'scale_to_si'),
 })

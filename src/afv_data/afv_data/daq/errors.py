@@ -16,8 +16,8 @@ from __future__ import annotations
 import os
 from typing import TYPE_CHECKING
 
-from afv_data.daq.stopping import signal_name
 from afv_interfaces.errors import InputError
+from afv_interfaces.executables import signal_name
 
 if TYPE_CHECKING:  # the importer raises these errors (a cycle)
     from afv_data.daq.importer import ImportReport

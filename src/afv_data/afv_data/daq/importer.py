@@ -20,7 +20,8 @@ Nothing is labelled as more than it is: the custom data says ``completeness``
 (:data:`afv_data.bags.completeness.COMPLETE`, ``INTERRUPTED``, or ``UNFINISHED``
 while writing, which is what a killed import's recovered bag keeps) with
 ``samples_written`` and ``samples_expected`` (messages). SIGINT/SIGTERM stop the
-import between two messages (:mod:`.stopping`): the bag is closed, marked
+import between two messages (``should_stop``, by default the process's
+:class:`~afv_interfaces.executables.StopRequest`): the bag is closed, marked
 ``interrupted`` with the true counts, and :class:`ImportInterrupted` is raised
 (before the bag exists: nothing is written). Any error after the bag was created
 removes it (it is this import's own, half-written output; the source file is
@@ -61,8 +62,8 @@ from afv_data.daq.conditioning import Conditioning, condition_blocks, output_len
 from afv_data.daq.errors import DaqError, DaqFileError, DaqWarning, ImportInterrupted
 from afv_data.daq.imu_records import ImuRecords
 from afv_data.daq.options import DAQ_IMU_TOPIC, SEAT_FRAME, ImportOptions  # noqa: F401 - ours too
-from afv_data.daq.stopping import StopSignals, signal_name
 from afv_data.daq.units import STANDARD_GRAVITY, normalise_units, scale_to_si
+from afv_interfaces.executables import StopRequest, signal_name
 
 #: plausible sample rates of a seat-vibration DAQ (outside: error)
 MIN_SAMPLE_RATE_HZ = 10.0
@@ -153,13 +154,14 @@ def import_recording(source: str | Path, bag: str | Path, options: ImportOptions
 
     ``should_stop(messages written)`` is polled between messages (and between blocks of
     the first pass) and returns the number of the signal that asks to stop, or None.
-    Without it, SIGINT and SIGTERM are caught for the duration of the call (main thread):
-    see :mod:`afv_data.daq.stopping`. Raises :class:`ImportInterrupted` when stopped.
+    Without it, SIGINT and SIGTERM are only recorded for the duration of the call (main
+    thread), by the process's stop request (:class:`afv_interfaces.executables.StopRequest`).
+    Raises :class:`ImportInterrupted` when stopped.
     """
     if should_stop is not None:
         return _import(source, bag, options or ImportOptions(), should_stop)
-    with StopSignals() as signals:
-        return _import(source, bag, options or ImportOptions(), signals)
+    with StopRequest() as stop:
+        return _import(source, bag, options or ImportOptions(), stop)
 
 
 def _import(source: str | Path, bag: str | Path, options: ImportOptions,

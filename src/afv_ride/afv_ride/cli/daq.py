@@ -126,7 +126,8 @@ def import_options(args: argparse.Namespace) -> ImportOptions:
 
 
 def run_import(args: argparse.Namespace) -> int:
-    """Import; SIGINT/SIGTERM stop it between two messages (afv_data.daq.stopping).
+    """Import; SIGINT/SIGTERM stop it between two messages (the process's
+    :class:`~afv_interfaces.executables.StopRequest`, the importer's ``should_stop``).
 
     A first column detected as time is said in one line on stderr (and in the bag), and so
     is the acceleration column taken from a file of three or more columns without
@@ -138,13 +139,15 @@ def run_import(args: argparse.Namespace) -> int:
     """
     from afv_data.daq.preload import start_preload
     preload = start_preload()       # scipy.signal, the type store: while pass 1 reads the file
-    from afv_data.daq import DaqWarning, ImportInterrupted, StopSignals, import_recording
+    from afv_data.daq import DaqWarning, ImportInterrupted, import_recording
+
+    from afv_interfaces.executables import StopRequest
     options = import_options(args)
     interrupted = None
-    with warnings.catch_warnings(), StopSignals() as signals:
+    with warnings.catch_warnings(), StopRequest() as stop:
         warnings.simplefilter('ignore', DaqWarning)     # reported below, once
         try:
-            report = import_recording(args.file, args.out, options, should_stop=signals)
+            report = import_recording(args.file, args.out, options, should_stop=stop)
         except ImportInterrupted as exc:
             interrupted, report = exc, exc.report
         finally:
@@ -208,50 +211,6 @@ def _check_replay_bag(args: argparse.Namespace):
     return info, selected, skipped
 
 
-class _StopSignals:
-    """SIGINT and SIGTERM stop the command once, in the main thread, while active.
-
-    Until ``deferred`` is set they raise ``KeyboardInterrupt`` (the bag check, the node's
-    start). Once the node plays, a signal only sets ``requested`` and the spin loop stops
-    between two callbacks: an exception raised inside a timer callback could land between
-    a publish and its count, and the summary would then say one message less than the
-    subscribers got.
-
-    rclpy's own handlers are not installed (``SignalHandlerOptions.NO``): they shut the
-    context down from the signal, under a timer callback that is still publishing (the
-    SIGTERM traceback). Here the context stays valid until the node is destroyed and
-    rclpy shut down. ``stopping`` set: later signals are ignored (clean-up runs to its end).
-    """
-
-    def __init__(self) -> None:
-        self.stopping = False
-        self.deferred = False
-        self.requested = False
-        self._previous: dict = {}
-
-    def _handler(self, signum, frame) -> None:     # noqa: ARG002 - signal handler signature
-        if self.stopping or self.requested:
-            return
-        if self.deferred:
-            self.requested = True
-            return
-        self.stopping = True
-        raise KeyboardInterrupt
-
-    def __enter__(self) -> _StopSignals:
-        import signal
-        import threading
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                self._previous[sig] = signal.signal(sig, self._handler)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        import signal
-        for sig, handler in self._previous.items():
-            signal.signal(sig, handler)
-
-
 def replay_settings(args: argparse.Namespace) -> ReplaySettings:
     """The replay's settings from its options; a value out of range is refused (exit 2)."""
     for f in fields(ReplaySettings):
@@ -268,34 +227,38 @@ def run_replay(args: argparse.Namespace) -> int:
     """Play the bag; Ctrl-C and SIGTERM stop it cleanly (summary printed, exit status 0).
 
     A signal before ROS starts (while the bag is checked) ends the command like Ctrl-C
-    anywhere else in ``afv-ride`` (status 130, no traceback). Errors: one line, exit 2;
-    with ``--json`` the result document (with its ``error``) is printed first.
+    anywhere else in ``afv-ride`` (status 130, no traceback). From then on a signal only
+    asks the node's spin (:func:`afv_interfaces.runner.spin_node`) to stop between two
+    callbacks: an exception raised inside a timer callback could land between a publish and
+    its count, and the summary would then say one message less than the subscribers got.
+    Errors: one line, exit 2; with ``--json`` the result document (with its ``error``) is
+    printed first.
     """
+    from afv_interfaces.executables import StopRequest
     settings = replay_settings(args)
-    with _StopSignals() as signals:
-        info, selected, skipped = _check_replay_bag(args)
-        result = _replay(args, settings, info, selected, signals)
+    info, selected, skipped = _check_replay_bag(args)
+    with StopRequest():             # to the end: the summary is printed whatever follows
+        status, result = _replay(args, settings, info, selected)
+        if status:                  # the node refused to start: said in one line already
+            return status
         result['skipped_topics'] = dict(skipped)
-    if args.json:
-        emit_json(result)
-    if result['error']:
-        raise CliError(result['error'])
-    if not args.json:
-        print(f'{args.bag}: {result["published"]} messages replayed')
+        if args.json:
+            emit_json(result)
+        if result['error']:
+            raise CliError(result['error'])
+        if not args.json:
+            print(f'{args.bag}: {result["published"]} messages replayed')
     return 0
 
 
-def _replay(args: argparse.Namespace, settings: ReplaySettings, info, selected: list[str],
-            signals: _StopSignals) -> dict:
-    from afv_interfaces.ros_parameters import to_parameters
-    from afv_interfaces.runner import localhost_only
-    localhost_only()        # DDS on the loopback, whatever the caller's environment
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
+def _replay(args: argparse.Namespace, settings: ReplaySettings, info,
+            selected: list[str]) -> tuple[int, dict]:
+    """Run the replay node through the runner; ``(status, result document)``."""
     from rclpy.logging import LoggingSeverity, get_logger_level, set_logger_level
     from rclpy.parameter import Parameter
-    from rclpy.signals import SignalHandlerOptions
 
+    from afv_interfaces.ros_parameters import to_parameters
+    from afv_interfaces.runner import spin_node
     from afv_ride.nodes.daq_replay_node import DaqReplayNode, resolve_topic_name
 
     if not args.json:
@@ -307,38 +270,30 @@ def _replay(args: argparse.Namespace, settings: ReplaySettings, info, selected: 
               f'on {", ".join(shown)}'
               + (' (fast, publishing /clock)' if args.fast else f' at {args.playback_rate:g}x'),
               file=sys.stderr)
-    node = None
-    log_level = None
-    try:
-        rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+    built: list[DaqReplayNode] = []
+    log_level: list[int] = []
+
+    def build() -> DaqReplayNode:
         # the node logs its start, end and errors; this command reports them once itself
-        log_level = get_logger_level(REPLAY_NODE_NAME)
+        log_level.append(get_logger_level(REPLAY_NODE_NAME))
         set_logger_level(REPLAY_NODE_NAME, LoggingSeverity.FATAL)
-        node = DaqReplayNode(parameter_overrides=[
+        built.append(DaqReplayNode(parameter_overrides=[
             Parameter('bag_path', value=str(args.bag)), Parameter('topics', value=list(selected)),
-            *to_parameters(ReplaySettings, settings.to_dict())])
-        signals.deferred = True     # from here a signal stops the loop between callbacks
-        while rclpy.ok() and not node.done and not signals.requested:
-            rclpy.spin_once(node, timeout_sec=0.1)
-        if signals.requested:
-            node.close()            # stopped: nothing is published after the signal
-        for _ in range(3):
-            rclpy.spin_once(node, timeout_sec=0.05)   # let the final status go out
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+            *to_parameters(ReplaySettings, settings.to_dict())]))
+        return built[0]
+    try:
+        # stopped: nothing is published after the signal (close), the final status goes out
+        status = spin_node(build, f'afv-ride {args.command}', [], until=lambda node: node.done,
+                           linger_s=0.15, on_stop=DaqReplayNode.close)
     finally:
-        signals.stopping = True
-        result = {'bag': str(args.bag), 'published': node.published if node else 0,
-                  'messages_in_bag': node.total if node else 0,
-                  'topics': list(node.played_topics) if node else list(selected),
-                  'loops': node.loops if node else 0, 'done': bool(node and node.done),
-                  'error': node.error if node else None}
-        if node is not None:
-            node.destroy_node()         # before the context goes
-        rclpy.try_shutdown()
-        if log_level is not None:
-            set_logger_level(REPLAY_NODE_NAME, log_level)
-    return result
+        if log_level:
+            set_logger_level(REPLAY_NODE_NAME, log_level[0])
+    node = built[0] if built else None
+    return status, {'bag': str(args.bag), 'published': node.published if node else 0,
+                    'messages_in_bag': node.total if node else 0,
+                    'topics': list(node.played_topics) if node else list(selected),
+                    'loops': node.loops if node else 0, 'done': bool(node and node.done),
+                    'error': node.error if node else None}
 
 
 def run_recover(args: argparse.Namespace) -> int:

@@ -268,20 +268,10 @@ class LiveViewNode(Node):
         super().destroy_node()
 
 
-def _events_executor():
-    from rclpy.experimental import EventsExecutor
-    # EventsExecutor calls faulthandler.enable(), which needs a real stderr file.
-    saved, sys.stderr = sys.stderr, sys.__stderr__
-    try:
-        return EventsExecutor()
-    finally:
-        sys.stderr = saved
-
-
 def main(args: list[str] | None = None) -> int:
-    from afv_interfaces.runner import run_node
+    from afv_interfaces.runner import events_executor, run_node
     # The EventsExecutor: several times the message rate of the SingleThreadedExecutor.
-    return run_node(LiveViewNode, args, executor=_events_executor)
+    return run_node(LiveViewNode, args, executor=events_executor)
 
 
 if __name__ == '__main__':
