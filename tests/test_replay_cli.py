@@ -127,6 +127,39 @@ def test_replay_signal_never_lands_between_a_publish_and_its_count(bag, guarded_
     assert out == f'{bag}: {len(published_here)} messages replayed'
 
 
+def test_replay_signal_while_the_bag_is_checked_is_status_130(bag, guarded_init, monkeypatch,
+                                                              capsys):
+    """A signal before ROS starts ends the command as Ctrl-C anywhere in afv-ride: 130, no
+    traceback, ROS never started.
+    """
+    import afv_data.bags
+    real_bag_info = afv_data.bags.bag_info
+
+    def bag_info_then_signal(path):
+        os.kill(os.getpid(), signal.SIGINT)
+        return real_bag_info(path)
+    monkeypatch.setattr(afv_data.bags, 'bag_info', bag_info_then_signal)
+    assert main(['daq', 'replay', str(bag), '--fast']) == 130
+    captured = capsys.readouterr()
+    assert guarded_init == [] and captured.out == '' and 'Traceback' not in captured.err
+
+
+def test_replay_signal_while_the_node_starts_is_a_clean_stop(bag, guarded_init, monkeypatch,
+                                                            capsys):
+    """SIGTERM once ROS is up, before the node plays: status 0, the summary (nothing played)."""
+    from afv_ride.nodes import daq_replay_node
+    real_init = daq_replay_node.DaqReplayNode.__init__
+
+    def signal_then_init(self, *args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)
+        real_init(self, *args, **kwargs)
+    monkeypatch.setattr(daq_replay_node.DaqReplayNode, '__init__', signal_then_init)
+    assert main(['daq', 'replay', str(bag), '--fast', '--json']) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert guarded_init == [True]
+    assert result['published'] == 0 and not result['done'] and result['error'] is None
+
+
 class Listener(Node):
     def __init__(self, **kwargs):
         super().__init__('cli_listener', **kwargs)
