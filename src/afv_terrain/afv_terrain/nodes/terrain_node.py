@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import (
@@ -86,9 +86,6 @@ from afv_terrain.pacing import (
     tick_period_s,
 )
 from afv_terrain.run import TerrainRun, TerrainSettings, plan_run
-
-if TYPE_CHECKING:  # imported where the executable makes its executor
-    from rclpy.experimental import EventsExecutor
 
 STREAM_PARAMETERS = TerrainSettings.field_names() + ('mode',)
 THROTTLE_PARAMETERS = tuple(THROTTLE_LIMITS)
@@ -420,16 +417,8 @@ class TerrainNode(Node):
         self.get_logger().info(f'run complete: {published} samples')
 
 
-def events_executor() -> EventsExecutor:
-    """The terrain executable's executor, rclpy's EventsExecutor
-    (:func:`afv_interfaces.runner.events_executor`).
-    """
-    from afv_interfaces.runner import events_executor as make
-    return make()
-
-
 def main(args: list[str] | None = None) -> int:
-    from afv_interfaces.runner import run_node
+    from afv_interfaces.runner import events_executor, run_node
     return run_node(TerrainNode, args, executor=events_executor,
                     until=lambda node: node.done and node.exit_when_done, linger_s=LINGER_S)
 
