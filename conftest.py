@@ -13,10 +13,9 @@ import os
 
 import pytest
 
+from afv_interfaces.errors import ROS_MODULES  # the modules only the ROS 2 wheels provide
+
 ROS_AVAILABLE = importlib.util.find_spec('rclpy') is not None
-#: Top-level modules that only the ROS 2 wheels provide.
-ROS_MODULES = ('rclpy', 'rosidl_runtime_py', 'rosgraph_msgs', 'sensor_msgs', 'std_msgs',
-               'std_srvs', 'diagnostic_msgs', 'rcl_interfaces', 'builtin_interfaces')
 
 
 @pytest.hookimpl(hookwrapper=True)

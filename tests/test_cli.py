@@ -67,6 +67,7 @@ def test_simulate_json_and_input_modes(capsys):
     assert full['run']['wheel_lags_s'][4] == pytest.approx(0.297, abs=5e-4)
 
 
+@pytest.mark.ros
 def test_ride_json_equals_offline_simulation(capsys, tmp_path):
     bag = tmp_path / 'ride_bag'
     live = run_json(capsys, 'ride', '--duration-s', '1.5', '--record', str(bag))
@@ -132,6 +133,7 @@ def test_nodes_refuse_bad_start_parameters_with_one_line(argv, expected):
     assert expected in done.stderr and 'Traceback' not in done.stderr
 
 
+@pytest.mark.ros
 def test_ride_refuses_a_bag_that_is_not_a_daq_recording(capsys, tmp_path):
     model_bag = tmp_path / 'model_run'
     assert main(['ride', '--duration-s', '0.3', '--record', str(model_bag), '--json']) == 0

@@ -91,3 +91,17 @@ def test_a_library_error_on_a_users_file_is_converted_where_the_file_is_used(
     assert main(argv(temp_dir)) == 2
     assert capsys.readouterr().err == line(temp_dir) + '\n'
     assert not (temp_dir / 'afv_ride').exists()        # no traceback file: not a bug
+
+
+def test_a_command_without_ros_is_one_line_naming_ros_not_a_bug(capsys, monkeypatch):
+    """Where rclpy cannot be imported (Python 3.12 here), a graph command says ROS 2 is
+    needed (exit 2), not 'internal error'.
+    """
+    import afv_ride.cli.ride as ride
+
+    def no_ros(args):
+        raise ModuleNotFoundError("No module named 'rclpy'", name='rclpy')
+    monkeypatch.setattr(ride, 'run', no_ros)
+    assert main(['ride', '--duration-s', '1']) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and 'needs ROS 2 Jazzy' in err and 'internal error' not in err

@@ -123,11 +123,13 @@ def _replay_and_compare_refuse_then_accept(bag: Path, stamps: list[int], capsys)
     written = len(stamps)
     refusal = (f'bag {bag} is an interrupted import ({written} of {LINES} samples, stopped by '
                'SIGINT); pass --accept-partial to use it anyway')
+    assert main(['compare', str(bag), str(bag)]) == 2
+    assert _one_error_line(capsys.readouterr().err) == f'afv-ride compare: error: {refusal}'
+    # the replay needs ROS 2 (its node's messages) even to refuse: from here on, not on 3.12
+    pytest.importorskip('rclpy', reason='daq replay needs ROS 2')
     # refused, before ROS starts
     assert main(['daq', 'replay', str(bag), '--fast']) == 2
     assert _one_error_line(capsys.readouterr().err) == f'afv-ride daq: error: {refusal}'
-    assert main(['compare', str(bag), str(bag)]) == 2
-    assert _one_error_line(capsys.readouterr().err) == f'afv-ride compare: error: {refusal}'
     # accepted when asked: replay the last 20 messages (the start offset keeps it short)
     offset_ns = stamps[-20] - stamps[0]
     assert main(['daq', 'replay', str(bag), '--fast', '--json', '--accept-partial',

@@ -23,6 +23,7 @@ def _ride(capsys, tmp_path, *extra):
     return json.loads(capsys.readouterr().out)
 
 
+@pytest.mark.ros
 def test_ride_with_live_replay_recovers_the_injected_delay_and_gain(capsys, tmp_path):
     truth = json.loads((SAMPLE / 'truth.json').read_text())
     result = _ride(capsys, tmp_path, '--sensor-highpass-hz', str(truth['highpass_hz']))
@@ -34,6 +35,7 @@ def test_ride_with_live_replay_recovers_the_injected_delay_and_gain(capsys, tmp_
     assert comparison['correlation'] > 0.99
 
 
+@pytest.mark.ros
 def test_without_the_sensor_highpass_the_phase_lead_biases_the_lag(capsys, tmp_path):
     truth = json.loads((SAMPLE / 'truth.json').read_text())
     comparison = _ride(capsys, tmp_path)['comparison']

@@ -56,6 +56,17 @@ def user_path(path: str | os.PathLike[str], doing: str,
         raise error(f'{os.fspath(path)}: cannot {doing}: {exc.strerror or exc}') from None
 
 
+#: Top-level modules only the ROS 2 installation provides (rclpy and the message packages).
+ROS_MODULES = ('rclpy', 'rosidl_runtime_py', 'rosgraph_msgs', 'sensor_msgs', 'std_msgs',
+               'std_srvs', 'diagnostic_msgs', 'rcl_interfaces', 'builtin_interfaces',
+               'geometry_msgs')
+
+
+def missing_ros(exc: BaseException) -> bool:
+    """``exc`` says that ROS 2 is not importable here (no rclpy or message package)."""
+    return isinstance(exc, ModuleNotFoundError) and (exc.name or '').split('.')[0] in ROS_MODULES
+
+
 def internal_error(prog: str, exc: BaseException) -> str:
     """The one line that reports a bug (an exception that is not an :class:`InputError`).
 

@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(argv: list[str] | None) -> int:
-    from afv_interfaces.errors import InputError, internal_error
+    from afv_interfaces.errors import InputError, internal_error, missing_ros
     parser = build_parser()
     args = parse_command_line(parser, argv)
     prog = f'afv-ride {args.command}'
@@ -125,6 +125,15 @@ def _run(argv: list[str] | None) -> int:
     # error on a user's input converted there): one line, status 2.
     except InputError as exc:
         print(f'{prog}: error: {exc}', file=sys.stderr)
+        return 2
+    # A command of the graph run where ROS 2 cannot be imported: the environment, not a bug.
+    except ModuleNotFoundError as exc:
+        if not missing_ros(exc):
+            print(internal_error(prog, exc), file=sys.stderr)
+            return 1
+        print(f'{prog}: error: this command needs ROS 2 Jazzy ({exc}); run it with the '
+              'Python of a ROS 2 Jazzy install, or in the .venv that scripts/setup.sh makes',
+              file=sys.stderr)
         return 2
     # Anything else is a bug: said so, with where the traceback went, status 1.
     except Exception as exc:
