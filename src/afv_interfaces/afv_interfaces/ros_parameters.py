@@ -200,10 +200,16 @@ def check_update(node: Node, cls: type[Settings], parameters: Sequence[Parameter
         return refusal
     names = {f.name: f for f in fields(cls)}
     skipped = set(skip)
-    values = {name: _from_parameter(f, node.get_parameter(prefix + name).value)
-              for name, f in names.items()
-              if name not in skipped and node.has_parameter(prefix + name)}
+    values = {}
+    for name, f in names.items():
+        if name not in skipped and node.has_parameter(prefix + name):
+            try:
+                values[name] = _from_parameter(f, node.get_parameter(prefix + name).value)
+            except ParameterUninitializedException:
+                pass    # declared, its value still to come (declare_empty_array)
     for p in parameters:
+        if p.type_ == Parameter.Type.NOT_SET:
+            continue    # a declaration without a value yet (e.g. an array before its [])
         name = p.name[len(prefix):] if p.name.startswith(prefix) else None
         if name in names and name not in skipped:
             values[name] = _from_parameter(names[name], p.value)

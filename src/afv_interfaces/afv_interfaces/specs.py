@@ -25,6 +25,7 @@ import argparse
 import dataclasses
 import difflib
 import math
+import numbers
 import types
 import typing
 from collections.abc import Iterable, Mapping, Sequence
@@ -55,6 +56,7 @@ class Spec:
     read_only: bool = False              # ROS: set at start only
     min_length: int | None = None        # least length of a tuple setting
     unique: bool = False                 # a tuple setting's items are all different
+    quantity: str = ''                   # what :meth:`Field.rule` calls it ('' : from the name)
 
     def admits(self, value: Any) -> bool:
         """Whether a value of the setting's kind is one of the choices and in range."""
@@ -79,6 +81,14 @@ def setting(default: Any, description: str, *, unit: str = '', minimum: float | 
                 None if choices is None else tuple(choices), length, read_only, min_length,
                 unique)
     return dataclasses.field(default=default, metadata={SPEC_KEY: spec})
+
+
+def same_setting(cls: type[Settings], name: str) -> Any:
+    """A field of another settings class with ``cls.name``'s own default and spec (one
+    source: a change there is a change here).
+    """
+    f = field(cls, name)
+    return dataclasses.field(default=f.default, metadata={SPEC_KEY: f.spec})
 
 
 @dataclass(frozen=True)
@@ -126,6 +136,32 @@ class Field:
             text += ', or none'
         return text
 
+    def rule(self) -> str:
+        """The range of a numeric setting as a user reads it: '0 < speed <= 150 km/h'."""
+        s = self.spec
+        text = s.quantity or _quantity_of(self.name)
+        if s.above is not None or s.minimum is not None:
+            low, sign = (s.above, '<') if s.above is not None else (s.minimum, '<=')
+            text = f'{_number_text(low)} {sign} {text}'
+        if s.maximum is not None:
+            text += f' <= {_number_text(s.maximum)}'
+        return text + (f' {s.unit}' if s.unit else '')
+
+    def check_number(self, value: Any, label: str, why: str = '',
+                     error: type[Exception] = SpecError) -> float | int:
+        """``value`` (an int or a finite float, numpy's too) within the range, else ``error``
+        (default :class:`SpecError`: ``'{label}: expected {rule}{why}, got {value}'``).
+        """
+        integer = self.kind is int
+        if isinstance(value, bool) or not isinstance(
+                value, numbers.Integral if integer else numbers.Real):
+            what = 'an integer' if integer else 'a number'
+            raise error(f'{label}: expected {what}, {self.rule()}{why}, got {value!r}')
+        number = int(value) if integer else float(value)
+        if not (math.isfinite(number) and self.spec.admits(number)):
+            raise error(f'{label}: expected {self.rule()}{why}, got {_number_text(value)}')
+        return number
+
     def check(self, value: Any, source: str = '') -> Any:
         """``value`` converted to the field's type, or :class:`SpecError`."""
         where = f'{source}: ' if source else ''
@@ -158,6 +194,37 @@ class Field:
         if value is _REFUSED or not self.spec.admits(value):
             raise SpecError(f'{where}{self.name}: expected {self.expectation()}, got {shown!r}')
         return value
+
+
+def _quantity_of(name: str) -> str:
+    """'sample rate' of 'sample_rate_hz': a setting's name without its unit suffix."""
+    for suffix in ('_kmh', '_hz', '_m', '_s'):
+        name = name.removesuffix(suffix)
+    return name.replace('_', ' ')
+
+
+def _number_text(value: Any) -> str:
+    """``value`` as a user reads it: 1e+06, nan, 3, or the repr of what is not a number."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        return str(int(value))
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return f'{float(value):g}'
+    return repr(value)
+
+
+def quantity(name: str, description: str, *, kind: type = float, unit: str = '',
+             minimum: float | None = None, above: float | None = None,
+             maximum: float | None = None, label: str = '') -> Field:
+    """A numeric range outside a settings class (a module constant), checked with
+    :meth:`Field.check_number`; ``label`` is what :meth:`Field.rule` calls it.
+    """
+    return Field(name, kind, False, False, None,
+                 Spec(description, unit, minimum, above, maximum, quantity=label))
+
+
+def narrowed(f: Field, **bounds: float | None) -> Field:
+    """``f`` with some of its bounds (``minimum``, ``above``, ``maximum``) replaced."""
+    return dataclasses.replace(f, spec=dataclasses.replace(f.spec, **bounds))
 
 
 #: What :func:`_coerced` returns for a value not of the setting's kind.

@@ -6,7 +6,6 @@ Shared by ``afv-ride simulate`` (offline batch run of the model core) and
 from __future__ import annotations
 
 import argparse
-import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,11 +18,12 @@ from afv_dynamics.model.params import ModelParams
 from afv_dynamics.model.statespace import VehicleOccupantModel, build_model
 from afv_dynamics.settings import ModelSettings
 from afv_interfaces.errors import user_path
-from afv_interfaces.specs import SpecError, add_options, fields, given_options
+from afv_interfaces.specs import SpecError, add_options, fields, given_options, narrowed
 from afv_terrain.profiles import RoadProfile
 from afv_terrain.run import (
     LIMITS,
     PROFILE_SETTINGS,
+    SettingError,
     TerrainRun,
     TerrainSettings,
     plan_run,
@@ -39,7 +39,7 @@ MAX_BATCH_SAMPLES = 20_000_000
 #: The comfort figures weight the seat and head with Wk, which needs this sample rate (Hz).
 MINIMUM_RATE_HZ = minimum_sample_rate('Wk')
 #: Sample rates of a reported run: the terrain's range from the Wk minimum up.
-RUN_RATE = dataclasses.replace(LIMITS['sample_rate_hz'], low=MINIMUM_RATE_HZ)
+RUN_RATE = narrowed(LIMITS['sample_rate_hz'], minimum=MINIMUM_RATE_HZ)
 #: The settings classes a run is made of, in the order of the CLI's options.
 RUN_SETTINGS = (TerrainSettings, ModelSettings)
 #: The CLI option of each run setting (generated: ``speed_kmh`` -> ``--speed-kmh``): errors
@@ -155,9 +155,9 @@ class RunSpec:
         if self.profile == 'csv' and not self.terrain.csv_path:
             raise RunSpecError(f'{label("csv_path")}: the csv profile needs a profile file '
                                '(two columns: distance m, elevation m)')
-        rate = RUN_RATE.check(self.sample_rate_hz, label('sample_rate_hz'),
-                              f' (the ISO 2631-1 Wk weighting of the comfort figures needs '
-                              f'>= {MINIMUM_RATE_HZ:g} Hz)')
+        rate = RUN_RATE.check_number(self.sample_rate_hz, label('sample_rate_hz'),
+                                     f' (the ISO 2631-1 Wk weighting of the comfort figures '
+                                     f'needs >= {MINIMUM_RATE_HZ:g} Hz)', error=SettingError)
         self.params(labels)
         plan = plan_run(self.terrain_settings())
         duration = float(self.duration_s)

@@ -31,7 +31,6 @@ settings' own objects (:class:`afv_dynamics.settings.ModelSettings`,
 """
 from __future__ import annotations
 
-import dataclasses
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -39,7 +38,6 @@ from typing import Any, ClassVar
 
 from afv_dynamics.settings import ModelSettings
 from afv_interfaces.specs import (
-    SPEC_KEY,
     Settings,
     SpecError,
     field,
@@ -281,14 +279,6 @@ class ComfortRequest(RoadSettings):
     def bounds(self) -> dict[str, tuple[float, float]]:
         """The search box of the design variables, by variable name."""
         return {name: getattr(self, COMFORT_BOUND_FIELDS[name]) for name in self.variables}
-
-
-def same_setting(cls: type[Settings], name: str) -> Any:
-    """A field of another settings class with ``cls.name``'s own default and spec (one
-    source: a change there is a change here).
-    """
-    f = field(cls, name)
-    return dataclasses.field(default=f.default, metadata={SPEC_KEY: f.spec})
 
 
 SeatOptRequest = ClosedFormRequest | InvariantGaRequest | ComfortRequest

@@ -51,19 +51,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from afv_terrain.run import Limits, SettingError
+from afv_interfaces.specs import setting
+from afv_terrain.run import SettingError, TerrainSettingsBase
 
 MODES = ('realtime', 'fast')
 CATCH_UP_TICKS = 10        # a catch-up call publishes at most this many ticks' worth ...
 CATCH_UP_MIN_S = 0.1       # ... and at least this much run time of samples
 STEP_LIMIT_NS = 100_000_000   # a clock change larger than this at once is not followed
-
-#: Ranges of the throttle settings (the terrain node's descriptors are built from them).
-THROTTLE_LIMITS: dict[str, Limits] = {
-    'realtime_batch': Limits(1, 1000, 'samples', 'realtime batch', integer=True),
-    'fast_batch': Limits(1, 10000, 'samples', 'fast batch', integer=True),
-    'fast_period_s': Limits(0.0, 1.0, 's', 'fast period'),
-}
 
 
 def check_mode(mode: str) -> str:
@@ -74,16 +68,18 @@ def check_mode(mode: str) -> str:
 
 
 @dataclass(frozen=True)
-class Throttle:
+class Throttle(TerrainSettingsBase):
     """The throttle settings (terrain node parameters of the same names)."""
 
-    realtime_batch: int = 1       # realtime: samples per tick (tick = batch / rate)
-    fast_batch: int = 50          # fast: samples per call at most
-    fast_period_s: float = 0.02   # fast: steady seconds between calls
-
-    def __post_init__(self) -> None:
-        for name, limits in THROTTLE_LIMITS.items():
-            limits.check(getattr(self, name), name)
+    realtime_batch: int = setting(
+        1, 'Realtime: samples per tick (tick = batch / rate); 1 = each sample as soon as it '
+        'is due (lowest latency), more = less CPU, a sample waits up to batch / rate',
+        unit='samples', minimum=1, maximum=1000)
+    fast_batch: int = setting(50, 'Fast: samples per tick', unit='samples', minimum=1,
+                              maximum=10000)
+    fast_period_s: float = setting(
+        0.02, 'Fast: tick period (steady s); rate = fast_batch / fast_period_s', unit='s',
+        minimum=0.0, maximum=1.0)
 
 
 @dataclass(frozen=True)

@@ -5,15 +5,12 @@ is a ValueError subclass naming the field and the value. :class:`TerrainSettings
 source of a run's defaults, units and ranges (:mod:`afv_interfaces.specs`): the terrain
 node's parameter declarations (descriptors with ranges), the run options of ``afv-ride
 simulate``/``ride`` and :class:`afv_ride.runs.RunSpec` are generated from it, so the node and
-the CLI take and refuse the same values. ``LIMITS`` is a view of its numeric ranges.
+the CLI take and refuse the same values. ``LIMITS`` is a view of its numeric settings.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
-
-import numpy as np
 
 from afv_interfaces.specs import Field, Settings, SpecError, fields, setting
 
@@ -33,65 +30,6 @@ class SettingError(SpecError):
     """A terrain run setting outside its range (a spec error of the settings framework)."""
 
 
-def _number_text(value: Any) -> str:
-    """``value`` as a user reads it: 1e+06, nan, 3, or the repr of what is not a number."""
-    if isinstance(value, (bool, np.bool_)):
-        return repr(value)
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    if isinstance(value, (float, np.floating)):
-        return f'{float(value):g}'
-    return repr(value)
-
-
-@dataclass(frozen=True)
-class Limits:
-    """Accepted values of one numeric setting: ``low <= value <= high`` (``low <`` if
-    ``low_open``); ``quantity`` and ``unit`` make the rule readable: '0 < speed <= 150 km/h'.
-    """
-
-    low: float
-    high: float
-    unit: str
-    quantity: str
-    low_open: bool = False
-    integer: bool = False
-
-    @classmethod
-    def of(cls, f: Field) -> Limits:
-        """The range of a numeric setting's spec, as Limits."""
-        s = f.spec
-        low = s.above if s.above is not None else s.minimum
-        quantity = f.name
-        for suffix in ('_kmh', '_hz', '_m', '_s'):
-            quantity = quantity.removesuffix(suffix)
-        return cls(-math.inf if low is None else low,
-                   math.inf if s.maximum is None else s.maximum, s.unit,
-                   quantity.replace('_', ' '), low_open=s.above is not None,
-                   integer=f.kind is int)
-
-    def describe(self) -> str:
-        unit = f' {self.unit}' if self.unit else ''
-        return (f'{_number_text(self.low)} {"<" if self.low_open else "<="} {self.quantity} '
-                f'<= {_number_text(self.high)}{unit}')
-
-    def check(self, value: Any, label: str, why: str = '') -> float | int:
-        """``value`` (as int or float) if it is within the limits, else a SettingError
-        ``'{label}: expected {rule}{why}, got {value}'``.
-        """
-        kind = (int, np.integer) if self.integer else (int, float, np.integer, np.floating)
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, kind):
-            what = 'an integer' if self.integer else 'a number'
-            raise SettingError(f'{label}: expected {what}, {self.describe()}{why}, '
-                               f'got {value!r}')
-        number = int(value) if self.integer else float(value)
-        above_low = number > self.low if self.low_open else number >= self.low
-        if not (math.isfinite(number) and above_low and number <= self.high):
-            raise SettingError(f'{label}: expected {self.describe()}{why}, '
-                               f'got {_number_text(value)}')
-        return number
-
-
 #: The profiles each profile setting applies to, and its option name in ``make_profile``.
 PROFILE_SETTINGS: dict[str, tuple[tuple[str, ...], str]] = {
     'amplitude_m': (('paper-track', 'sinusoid', 'bump'), 'amplitude'),
@@ -104,7 +42,20 @@ PROFILE_SETTINGS: dict[str, tuple[tuple[str, ...], str]] = {
 
 
 @dataclass(frozen=True)
-class TerrainSettings(Settings):
+class TerrainSettingsBase(Settings):
+    """Settings of the terrain area: their errors are :class:`SettingError`."""
+
+    def __post_init__(self) -> None:
+        try:
+            super().__post_init__()
+        except SettingError:
+            raise
+        except SpecError as exc:     # the area's own error, so terrain callers see it
+            raise SettingError(str(exc)) from None
+
+
+@dataclass(frozen=True)
+class TerrainSettings(TerrainSettingsBase):
     """What defines a run; field names are the terrain node's parameter names.
 
     Defaults: the paper's test track (section 2.2: A' = 0.15 m, pitch 4 m) at 40 km/h, 6 s
@@ -140,13 +91,6 @@ class TerrainSettings(Settings):
         'front one) first, strictly decreasing; the composed graph and the CLI set them from '
         'the vehicle preset', unit='m', min_length=1)
 
-    def __post_init__(self) -> None:
-        try:
-            super().__post_init__()
-        except SettingError:
-            raise
-        except SpecError as exc:     # the area's own error, so terrain callers see it
-            raise SettingError(str(exc)) from None
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
@@ -159,9 +103,10 @@ class TerrainSettings(Settings):
                 if self.profile in profiles}
 
 
-#: The numeric ranges of :class:`TerrainSettings` (a view of its specs, not a second table).
-LIMITS: dict[str, Limits] = {f.name: Limits.of(f) for f in fields(TerrainSettings)
-                             if f.kind in (int, float) and not f.sequence}
+#: The numeric settings of :class:`TerrainSettings` by name (a view of its specs, not a second
+#: table): ``LIMITS['speed_kmh'].check_number(value, label)`` checks a speed given elsewhere.
+LIMITS: dict[str, Field] = {f.name: f for f in fields(TerrainSettings)
+                            if f.kind in (int, float) and not f.sequence}
 
 
 @dataclass(frozen=True)

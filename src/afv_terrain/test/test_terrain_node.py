@@ -22,9 +22,9 @@ from afv_interfaces import names
 from afv_interfaces.qos import CLOCK_QOS, SIMULATION_CHAIN, STATUS
 from afv_interfaces.specs import fields
 from afv_interfaces.testing import executor_with, ros_context, spin_until
-from afv_terrain.nodes import terrain_node
+from afv_terrain.node_settings import TerrainNodeSettings
 from afv_terrain.nodes.terrain_node import TerrainNode
-from afv_terrain.pacing import THROTTLE_LIMITS
+from afv_terrain.pacing import Throttle
 from afv_terrain.profiles import make_profile
 from afv_terrain.run import TerrainSettings
 from afv_terrain.wheels import sample_wheel_inputs
@@ -143,9 +143,8 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'terrain.yaml'
 
 
 def test_config_file_holds_the_declared_defaults():
-    declared = {name: default for name, default, _, _ in terrain_node._PARAMETERS}
-    declared.update((f.name, list(f.default) if f.sequence else f.default)
-                    for f in fields(TerrainSettings))
+    declared = {f.name: list(f.default) if f.sequence else f.default
+                for cls in (TerrainNodeSettings, TerrainSettings) for f in fields(cls)}
     assert yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters'] == declared
 
 
@@ -272,12 +271,12 @@ def test_throttle_descriptors_are_the_pacing_table():
     with ros_context() as ctx:
         node = TerrainNode(context=ctx, parameter_overrides=overrides(start_delay_s=60.0))
         try:
-            for name, limits in THROTTLE_LIMITS.items():
-                descriptor = node.describe_parameter(name)
-                ranges = (descriptor.integer_range if limits.integer
+            for f in fields(Throttle):
+                descriptor = node.describe_parameter(f.name)
+                ranges = (descriptor.integer_range if f.kind is int
                           else descriptor.floating_point_range)
-                assert [(r.from_value, r.to_value) for r in ranges] == [(limits.low,
-                                                                         limits.high)]
+                assert [(r.from_value, r.to_value) for r in ranges] == [(f.spec.minimum,
+                                                                         f.spec.maximum)]
         finally:
             node.destroy_node()
 

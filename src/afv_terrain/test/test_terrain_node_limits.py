@@ -20,9 +20,17 @@ def _core_accepts(field, value) -> bool:
     return True
 
 
-def _probes(limits):
-    step = 1 if limits.integer else 1e-3 * max(1.0, abs(limits.high))
-    return [limits.low - step, limits.low, limits.high, limits.high + step]
+def _bounds(f):
+    """(low, high, low is open, integer) of a numeric setting's spec."""
+    s = f.spec
+    low = s.above if s.above is not None else s.minimum
+    return low, s.maximum, s.above is not None, f.kind is int
+
+
+def _probes(f):
+    low, high, _, integer = _bounds(f)
+    step = 1 if integer else 1e-3 * max(1.0, abs(high))
+    return [low - step, low, high, high + step]
 
 
 @pytest.mark.ros
@@ -32,17 +40,17 @@ def test_descriptors_and_core_agree_on_every_limit():
         node = TerrainNode(context=ctx, parameter_overrides=[
             Parameter('start_delay_s', value=60.0)])
         try:
-            for field, limits in LIMITS.items():
+            for field, spec_field in LIMITS.items():
+                low, high, low_open, integer = _bounds(spec_field)
                 descriptor = node.describe_parameter(field)
-                ranges = (descriptor.integer_range if limits.integer
+                ranges = (descriptor.integer_range if integer
                           else descriptor.floating_point_range)
                 assert len(ranges) == 1, field
                 # rclpy ranges are inclusive: an open end is the next number above it
-                low = (math.nextafter(limits.low, math.inf) if limits.low_open
-                       and not limits.integer else limits.low)
-                assert (ranges[0].from_value, ranges[0].to_value) == (low, limits.high)
-                for value in _probes(limits):
-                    value = int(value) if limits.integer else float(value)
+                low = math.nextafter(low, math.inf) if low_open and not integer else low
+                assert (ranges[0].from_value, ranges[0].to_value) == (low, high)
+                for value in _probes(spec_field):
+                    value = int(value) if integer else float(value)
                     result, = node.set_parameters([Parameter(field, value=value)])
                     assert result.successful == _core_accepts(field, value), (field, value,
                                                                              result.reason)

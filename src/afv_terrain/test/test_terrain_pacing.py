@@ -8,11 +8,11 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
+from afv_interfaces.specs import fields
 from afv_terrain.pacing import (
     CATCH_UP_MIN_S,
     CATCH_UP_TICKS,
     STEP_LIMIT_NS,
-    THROTTLE_LIMITS,
     ClockFollower,
     Pacer,
     Throttle,
@@ -235,8 +235,8 @@ def test_a_restart_keeps_stamps_going_forward():
 
 
 def test_throttle_and_mode_are_checked():
-    for name, limits in THROTTLE_LIMITS.items():
-        low = limits.low - (1 if limits.integer else 1e-3)
+    for f in fields(Throttle):
+        name, low = f.name, f.spec.minimum - (1 if f.kind is int else 1e-3)
         with pytest.raises(SettingError, match=name):
             Throttle(**{name: type(getattr(Throttle(), name))(low)})
     with pytest.raises(SettingError, match='realtime_batch'):

@@ -65,18 +65,19 @@ def test_out_of_range_settings_are_refused_naming_the_field(field, value, rule):
 @pytest.mark.parametrize('field', sorted(LIMITS))
 def test_every_limit_is_inclusive_where_it_says_so(field):
     """The edges: accepted unless the rule says '<' (an open end); just outside: refused."""
-    limits = LIMITS[field]
-    step = 1 if limits.integer else 1e-9 * max(1.0, abs(limits.high))
-    TerrainSettings(**{field: limits.high})
+    spec = LIMITS[field].spec
+    low, high = (spec.above if spec.above is not None else spec.minimum), spec.maximum
+    step = 1 if LIMITS[field].kind is int else 1e-9 * max(1.0, abs(high))
+    TerrainSettings(**{field: high})
     with pytest.raises(SettingError):
-        TerrainSettings(**{field: limits.high + step})
+        TerrainSettings(**{field: high + step})
     with pytest.raises(SettingError):
-        TerrainSettings(**{field: limits.low - step})
-    if limits.low_open:
+        TerrainSettings(**{field: low - step})
+    if spec.above is not None:
         with pytest.raises(SettingError):
-            TerrainSettings(**{field: limits.low})
+            TerrainSettings(**{field: low})
     else:
-        TerrainSettings(**{field: limits.low})
+        TerrainSettings(**{field: low})
 
 
 def test_limits_are_a_view_of_the_specs():
@@ -84,11 +85,8 @@ def test_limits_are_a_view_of_the_specs():
     numeric = {f.name: f for f in fields(TerrainSettings)
                if f.kind in (int, float) and not f.sequence}
     assert set(LIMITS) == set(numeric)
-    for name, limits in LIMITS.items():
-        spec = numeric[name].spec
-        low = spec.above if spec.above is not None else spec.minimum
-        assert (limits.low, limits.high, limits.low_open) == (low, spec.maximum,
-                                                              spec.above is not None)
+    for name, spec_field in LIMITS.items():
+        assert spec_field is numeric[name]
 
 
 def test_wrong_types_are_refused():

@@ -75,7 +75,12 @@ from afv_interfaces.messages import (
     vertical_imu,
 )
 from afv_interfaces.qos import qos_for
-from afv_interfaces.ros_parameters import declare, settings_from_values, unset_refusal
+from afv_interfaces.ros_parameters import (
+    current,
+    declare,
+    settings_from_values,
+    unset_refusal,
+)
 from afv_interfaces.runner import events_executor, run_node
 from afv_interfaces.specs import fields
 
@@ -118,8 +123,8 @@ class DynamicsNode(Node):
         self._declare_parameters()
         self._pending_model = False
         self._cache_hot_parameters()
-        self.stream = RideStream(self._build_model(), gap_factor=self._p('gap_factor'))
-        self.lag = LagMonitor(self._p('max_lag_s'))
+        self.stream = RideStream(self._build_model(), gap_factor=self._settings.gap_factor)
+        self.lag = LagMonitor(self._settings.max_lag_s)
         self.lag.reset(NO_ANNOUNCEMENT)
         self._lag_warned = False
         self._comfort_warned: str | None = None     # the disabled-comfort reason logged
@@ -185,7 +190,7 @@ class DynamicsNode(Node):
 
     @property
     def exit_when_done(self) -> bool:
-        return bool(self._p('exit_when_done'))
+        return self._settings.exit_when_done
 
     def _check_run_end(self) -> None:
         """exit_when_done: end the run once every sample up to the terrain's 'done' is in."""
@@ -203,20 +208,19 @@ class DynamicsNode(Node):
     def _declare_parameters(self) -> None:
         # Generated from the settings specs (afv_dynamics.settings): names, defaults, units
         # and ranges are the ones the CLI's run options and RunSpec use.
-        declare(self, ModelSettings)
-        declare(self, DynamicsNodeSettings)
-
-    def _p(self, name: str):
-        return self.get_parameter(name).value
+        # The settings in force, typed: kept up to date by the post-set callback.
+        self._model = declare(self, ModelSettings)
+        self._settings = declare(self, DynamicsNodeSettings)
 
     def _model_settings(self, overrides: dict) -> ModelSettings:
+        """The model settings with ``overrides`` (parameter values by name) applied."""
         # an unset seat parameter (None: the preset's value) is declared without a value
-        return settings_from_values(ModelSettings, {n: overrides.get(n, self._p(n))
-                                                    for n in MODEL_PARAMETERS})
+        return settings_from_values(ModelSettings, {
+            **{f.name: getattr(self._model, f.name) for f in fields(ModelSettings)},
+            **overrides})
 
     def _build_model(self):
-        settings = self._model_settings({})
-        return build_model(settings.params(), input_mode=settings.input_mode)
+        return build_model(self._model.params(), input_mode=self._model.input_mode)
 
     def _validate_parameters(self, params: list[Parameter]) -> SetParametersResult:
         refusal = unset_refusal(self, params)
@@ -238,18 +242,20 @@ class DynamicsNode(Node):
     def _after_parameters(self, params: list[Parameter]) -> None:
         if not hasattr(self, 'stream'):
             return      # still declaring; __init__ reads everything once declared
+        self._model = current(self, ModelSettings)
+        self._settings = current(self, DynamicsNodeSettings)
         if any(p.name in MODEL_PARAMETERS for p in params):
             self._pending_model = True
             self.get_logger().info('model parameters changed: they apply at the next run')
         self._cache_hot_parameters()
 
     def _cache_hot_parameters(self) -> None:
-        """Parameters read on every sample, cached (get_parameter is slow on the hot path)."""
-        self._state_divisor = int(self._p('state_divisor'))
-        self._comfort_period_ns = int(self._p('comfort_period_s') * 1e9)
+        """Settings read on every sample, as plain attributes (the hot path)."""
+        self._state_divisor = self._settings.state_divisor
+        self._comfort_period_ns = int(self._settings.comfort_period_s * 1e9)
         if hasattr(self, 'stream'):
-            self.stream.gap_factor = self._p('gap_factor')
-            self.lag.limit_s = self._p('max_lag_s')
+            self.stream.gap_factor = self._settings.gap_factor
+            self.lag.limit_s = self._settings.max_lag_s
 
     # --- runs ---------------------------------------------------------------
     def _start_new_run(self) -> None:
@@ -303,7 +309,7 @@ class DynamicsNode(Node):
         return response
 
     def _check_idle(self) -> None:
-        idle = self._p('idle_reset_s')
+        idle = self._settings.idle_reset_s
         if idle > 0 and self.stream.running and time.monotonic() - self._last_input_wall > idle:
             self.get_logger().info(f'no input for {idle} s: the run has ended')
             said_done = self._done_stamp_ns is not None
@@ -348,7 +354,7 @@ class DynamicsNode(Node):
                                    'run ends there')
 
     def _on_optimiser_result(self, msg: String) -> None:
-        if not self._p('use_optimiser_result'):
+        if not self._settings.use_optimiser_result:
             return
         try:
             result = json.loads(msg.data)

@@ -13,7 +13,7 @@ from .spec import (
     Axes,
     Campaign,
     CampaignError,
-    Limits,
+    RideLimitSection,
     RunSettings,
     SweepCase,
     campaign_from_mapping,
@@ -22,6 +22,6 @@ from .spec import (
 from .store import MAP, TABLE, ResultStore
 
 __all__ = ['FIGURE_COLUMNS', 'LOCAL', 'MAP', 'SCHEMA', 'SERIAL', 'TABLE', 'Axes', 'Campaign',
-           'CampaignError', 'Limits', 'ResultStore', 'RunSettings', 'SweepCase',
+           'CampaignError', 'RideLimitSection', 'ResultStore', 'RunSettings', 'SweepCase',
            'SweepOutcome', 'campaign_from_mapping', 'case_row', 'load_campaign',
            'run_batch', 'run_campaign']

@@ -103,7 +103,7 @@ class Axes(Settings):
 
 
 @dataclass(frozen=True)
-class Limits(Settings):
+class RideLimitSection(Settings):
     """Ride-limiting speeds asked for (a ``limits`` section present), and their scan."""
 
     random_terrain: str = setting(
@@ -219,7 +219,7 @@ class Campaign:
     path: Path
     name: str
     axes: Axes
-    limits: Limits | None
+    limits: RideLimitSection | None
     run: RunSettings
 
     def vehicles(self) -> list[VehicleSpec]:
@@ -319,7 +319,7 @@ def campaign_from_mapping(document: Any, path: str | Path = 'campaign',
     try:
         axes = from_mapping(Axes, _lists(document['axes']), source='axes').check_terrain()
         limits = (None if document.get('limits', None) is None and 'limits' not in document
-                  else from_mapping(Limits, _nulls(document.get('limits') or {}),
+                  else from_mapping(RideLimitSection, _nulls(document.get('limits') or {}),
                                     source='limits'))
         run = from_mapping(RunSettings, document.get('run') or {}, source='run')
         if batch_size is not None:
@@ -374,7 +374,7 @@ def campaign_json_schema() -> dict:
         item['anyOf'] = [values, values['items']]
     axes['anyOf'] = [{'required': [name]} for name in
                      ('road_class', 'rms_elevation_m', 'obstacle_height_m')]
-    limits = section(Limits, 'limits')
+    limits = section(RideLimitSection, 'limits')
     for name in ('random_terrain', 'obstacle'):
         limits['properties'][name]['type'] = ['string', 'null']
     return {'$schema': 'https://json-schema.org/draft/2020-12/schema',

@@ -17,7 +17,7 @@ import pyarrow as pa
 
 from afv_mobility.ride_limits import AT_LOWEST, CROSSED, INCH, NOT_REACHED, parse_criterion
 
-from .spec import Limits
+from .spec import RideLimitSection
 
 #: The columns that make a seat design (a vehicle), in the grid's order.
 DESIGN = ('preset', 'input_mode', 'seat_stiffness_n_m', 'seat_damping_n_s_m', 'seat_x_m')
@@ -44,7 +44,7 @@ class LimitPoint:
     def terrain_key(self) -> tuple:
         return (self.terrain, self.road_class, self.roughness)
 
-    def shown_kmh(self, limits: Limits) -> float:
+    def shown_kmh(self, limits: RideLimitSection) -> float:
         """The speed a plot or a ranking takes (not reached: the scan's top; over the
         limit at the lowest speed: the lowest).
         """
@@ -104,7 +104,7 @@ def criterion_phrase(text: str) -> str:
     return f'{criterion.kind.quantity} {criterion.limit:g} {criterion.unit}'
 
 
-def speed_text(point: LimitPoint, limits: Limits) -> str:
+def speed_text(point: LimitPoint, limits: RideLimitSection) -> str:
     if point.outcome == NOT_REACHED:
         return f'>{limits.highest_kmh:g}'
     if point.outcome == AT_LOWEST:
@@ -112,7 +112,7 @@ def speed_text(point: LimitPoint, limits: Limits) -> str:
     return f'{point.speed_kmh:.1f}'
 
 
-def summarise(table: pa.Table, limits: Limits) -> dict | None:
+def summarise(table: pa.Table, limits: RideLimitSection) -> dict | None:
     """The pivot, the best designs, the counts (a JSON-ready dict); None: no limits."""
     points = limit_points(table)
     if not points:
@@ -157,7 +157,7 @@ def summarise(table: pa.Table, limits: Limits) -> dict | None:
             'best': best, 'counts': counts}
 
 
-def _cell(point: LimitPoint | None, limits: Limits) -> dict | None:
+def _cell(point: LimitPoint | None, limits: RideLimitSection) -> dict | None:
     if point is None:
         return None
     return {'outcome': point.outcome, 'ride_limiting_speed_kmh': point.speed_kmh,

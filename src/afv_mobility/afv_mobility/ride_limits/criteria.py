@@ -7,7 +7,7 @@ from typing import Any
 
 from afv_dynamics.comfort.parameters import NRMM_RIDE_LIMIT_POWER
 from afv_interfaces.errors import InputError
-from afv_terrain.run import Limits, SettingError
+from afv_interfaces.specs import Field
 
 #: Standard gravity (m/s^2), for criteria in g.
 STANDARD_GRAVITY = 9.80665
@@ -18,12 +18,9 @@ class RideLimitError(InputError):
     """A ride-limit setting (criterion, scan, terrain, run) outside its domain."""
 
 
-def check_range(limits: Limits, value: Any, label: str) -> float | int:
-    """``limits.check`` raising :class:`RideLimitError` (same message)."""
-    try:
-        return limits.check(value, label)
-    except SettingError as exc:
-        raise RideLimitError(str(exc)) from None
+def check_range(quantity: Field, value: Any, label: str) -> float | int:
+    """``quantity.check_number`` raising :class:`RideLimitError`."""
+    return quantity.check_number(value, label, error=RideLimitError)
 
 
 @dataclass(frozen=True)

@@ -32,8 +32,8 @@ from scipy import signal
 
 from afv_dynamics.model.batch import simulate_outputs_fast
 from afv_dynamics.model.discretisation import discretise_foh
+from afv_interfaces.specs import quantity
 from afv_terrain.profiles.obstacles import HalfRound
-from afv_terrain.run import Limits
 from afv_terrain.wheels import speed_from_kmh
 
 from .criteria import INCH, STANDARD_GRAVITY, Criterion, RideLimitError, check_range
@@ -41,7 +41,7 @@ from .scan import LimitResult, SpeedScan, find_limit
 from .vehicle import DisplacementSystem, VehicleSpec
 
 #: Obstacle heights accepted (m).
-HEIGHT = Limits(0.0, 2.0, 'm', 'height', low_open=True)
+HEIGHT = quantity('height_m', 'obstacle height', unit='m', above=0.0, maximum=2.0)
 #: A run holds every sample in memory; beyond this it is refused.
 MAX_SAMPLES = 5_000_000
 

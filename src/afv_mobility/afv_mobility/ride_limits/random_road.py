@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
+from afv_interfaces.specs import quantity
 from afv_terrain.profiles.iso8608 import (
     DEFAULT_BAND,
     REFERENCE_FREQUENCY,
@@ -35,7 +36,6 @@ from afv_terrain.profiles.iso8608 import (
     displacement_psd,
     road_class_by_letter,
 )
-from afv_terrain.run import Limits
 from afv_terrain.wheels import speed_from_kmh
 
 from .criteria import INCH, Criterion, RideLimitError, check_range
@@ -44,8 +44,10 @@ from .vehicle import VehicleSpec
 
 DEFAULT_POINTS = 2000
 #: r.m.s. elevation over the band accepted for a road (class H is ~0.49 m).
-RMS_ELEVATION = Limits(0.0, 1.0, 'm', 'r.m.s. elevation', low_open=True)
-POINTS = Limits(16, 200_000, '', 'points', integer=True)
+RMS_ELEVATION = quantity('rms_elevation_m', 'r.m.s. elevation of a random road', unit='m',
+                         above=0.0, maximum=1.0, label='r.m.s. elevation')
+POINTS = quantity('points', 'spatial frequencies of the integration grid', kind=int,
+                  minimum=16, maximum=200_000)
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from afv_interfaces.specs import Settings, SpecError, setting
+from afv_interfaces.specs import Settings, SpecError, same_setting, setting
 from afv_seat_opt.settings import (
     COMFORT_BOUND_FIELDS,
     ROAD_CLASSES,
@@ -19,7 +19,6 @@ from afv_seat_opt.settings import (
     RoadSettings,
     check_bound_pairs,
     default_of,
-    same_setting,
 )
 from afv_terrain.run import LIMITS
 
@@ -65,7 +64,7 @@ class RideLimitRequest(Settings):
         "(NRMM's 6 W) or 'aw[:m/s2]' (ISO 2631-1 Wk-weighted r.m.s.)")
     lowest_kmh: float = setting(_SCAN.lowest_kmh, 'lowest speed of the scan', unit='km/h',
                                 above=0.0)
-    highest_kmh: float = setting(LIMITS['speed_kmh'].high, 'highest speed of the scan (the '
+    highest_kmh: float = setting(LIMITS['speed_kmh'].spec.maximum, 'highest speed of the scan (the '
                                  "terrain's highest)", unit='km/h', above=0.0)
     step_kmh: float = setting(_SCAN.step_kmh, 'step of the speed scan', unit='km/h', above=0.0)
     tolerance_kmh: float = setting(_SCAN.tolerance_kmh, 'width to which the first crossing is '

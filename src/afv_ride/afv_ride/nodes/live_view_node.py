@@ -22,20 +22,17 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Iterable
+from dataclasses import dataclass
 
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    ParameterType,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 
 from afv_interfaces import names
-from afv_interfaces.ros_parameters import declare_empty_array
+from afv_interfaces.ros_parameters import check_update, current, declare
+from afv_interfaces.specs import Settings, setting
 from afv_ride.live import (
     DEFAULT_HOST,
     DEFAULT_PORT,
@@ -69,6 +66,22 @@ def live_qos(offered: list[QoSProfile]) -> QoSProfile:
     return qos
 
 
+@dataclass(frozen=True)
+class LiveViewSettings(Settings):
+    """The live view's parameters (all but ``topics`` set at start only)."""
+
+    host: str = setting(DEFAULT_HOST, 'Address the WebSocket server listens on (127.0.0.1: this '
+                        'machine only; 0.0.0.0: every interface)', read_only=True)
+    port: int = setting(DEFAULT_PORT, 'TCP port of the WebSocket server (0: any free port)',
+                        minimum=0, maximum=65535, read_only=True)
+    topics: tuple[str, ...] = setting((), 'Topics to serve; empty = every topic discovered. '
+                                      'New names are picked up at the next discovery.')
+    discovery_period_s: float = setting(0.5, 'Period of topic discovery', unit='s',
+                                        minimum=0.01, maximum=60.0, read_only=True)
+    message_backlog: int = setting(1024, 'Messages queued per viewer before the oldest is '
+                                   'dropped', minimum=1, maximum=1_000_000, read_only=True)
+
+
 class LiveViewNode(Node):
     """Serves the graph's topics; ``server``: an already started :class:`LiveServer` (the
     composed graph's, which its caller stops), else one is started from the parameters and
@@ -79,30 +92,14 @@ class LiveViewNode(Node):
 
     def __init__(self, server: LiveServer | None = None, **kwargs) -> None:
         super().__init__(names.NODE_LIVE_VIEW, **kwargs)
-        self.declare_parameter('host', DEFAULT_HOST, ParameterDescriptor(
-            description='Address the WebSocket server listens on (127.0.0.1: this machine '
-                        'only; 0.0.0.0: every interface)', read_only=True))
-        self.declare_parameter('port', DEFAULT_PORT, ParameterDescriptor(
-            description='TCP port of the WebSocket server (0: any free port)', read_only=True,
-            integer_range=[IntegerRange(from_value=0, to_value=65535, step=1)]))
-        declare_empty_array(self, 'topics', ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING_ARRAY,
-            description='Topics to serve; empty = every topic discovered. New names are '
-                        'picked up at the next discovery.'))
-        self.declare_parameter('discovery_period_s', 0.5, ParameterDescriptor(
-            description='Period of topic discovery [s]', read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
-        self.declare_parameter('message_backlog', 1024, ParameterDescriptor(
-            description='Messages queued per viewer before the oldest is dropped',
-            read_only=True, integer_range=[IntegerRange(from_value=1, to_value=1_000_000,
-                                                        step=1)]))
-        self._wanted = set(self.get_parameter('topics').value or [])
+        self.add_on_set_parameters_callback(self._validate)
+        self._settings = declare(self, LiveViewSettings)
+        self._wanted = set(self._settings.topics)
         self.add_post_set_parameters_callback(self._apply)
         self._owns_server = server is None
         if server is None:
-            host = self.get_parameter('host').value
-            server = LiveServer(host, self.get_parameter('port').value, option='port',
-                                message_backlog_size=self.get_parameter('message_backlog').value)
+            server = LiveServer(self._settings.host, self._settings.port, option='port',
+                                message_backlog_size=self._settings.message_backlog)
         self.server = server
         self.live_clock = LiveClock()
         self._served: dict[str, str] = {}          # advertised topic -> type
@@ -118,7 +115,7 @@ class LiveViewNode(Node):
         try:
             # Housekeeping on the steady clock: with use_sim_time the node clock may stand.
             self._discovery_timer = self.create_timer(
-                self.get_parameter('discovery_period_s').value, self.discover, clock=steady)
+                self._settings.discovery_period_s, self.discover, clock=steady)
             self._housekeeping_timer = self.create_timer(HOUSEKEEPING_PERIOD_S,
                                                          self._housekeeping, clock=steady)
         except BaseException:
@@ -128,10 +125,12 @@ class LiveViewNode(Node):
         self.get_logger().info(f'serving {server.url}{where}: connect Foxglove or Lichtblick '
                                '(Open connection > Foxglove WebSocket)')
 
+    def _validate(self, params: list[Parameter]) -> SetParametersResult:
+        return check_update(self, LiveViewSettings, params)
+
     def _apply(self, params: list[Parameter]) -> None:
-        for p in params:
-            if p.name == 'topics':
-                self._wanted = set(p.value or [])
+        self._settings = current(self, LiveViewSettings)
+        self._wanted = set(self._settings.topics)
 
     # --- discovery, subscriptions ----------------------------------------------------------
     def discover(self) -> None:

@@ -44,18 +44,14 @@ from __future__ import annotations
 import importlib
 import json
 import sys
+from dataclasses import dataclass
 
 import rclpy.logging
 from afv_data.bag_options import CHUNK_COMPRESSIONS, DEFAULT_CHUNK_COMPRESSION, fresh_bag_path
 from afv_data.bags import BagError, BagExistsError, BagWriter
 from afv_data.bags.completeness import COMPLETENESS_KEY, UNFINISHED
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    ParameterDescriptor,
-    ParameterType,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -81,7 +77,8 @@ from afv_interfaces.messages import (
     stamp_to_ns,
 )
 from afv_interfaces.qos import qos_for
-from afv_interfaces.ros_parameters import declare_empty_array
+from afv_interfaces.ros_parameters import check_update, current, declare
+from afv_interfaces.specs import Settings, SpecError, setting
 from afv_ride.nodes import recording_scope
 from afv_ride.nodes.run_tally import RunTally, header_stamp_ns
 
@@ -147,6 +144,38 @@ def to_bag_qos(profile: QoSProfile) -> Qos:
                bool(profile.avoid_ros_namespace_conventions))
 
 
+@dataclass(frozen=True)
+class RecorderSettings(Settings):
+    """The recorder's parameters (all but ``topics`` set at start only)."""
+
+    bag_path: str = setting('', "Output bag directory (must not exist; never overwritten); '': "
+                            'a fresh bags/runs/ride_<UTC time>[_<namespace>]', read_only=True)
+    topics: tuple[str, ...] = setting(
+        (), "Topics to record; empty = the graph of the node's namespace (in /: every topic "
+        'discovered). New names are picked up at the next discovery.')
+    discovery_period_s: float = setting(0.5, 'Period of graph discovery and of flushing the '
+                                        'open bag chunk', unit='s', minimum=0.01,
+                                        maximum=60.0, read_only=True)
+    run_metadata: str = setting('{}', 'Run metadata as a JSON object, stored in the bag custom '
+                                'data', read_only=True)
+    chunk_compression: str = setting(
+        DEFAULT_CHUNK_COMPRESSION, "How the bag's MCAP chunks are stored: "
+        f'{" or ".join(CHUNK_COMPRESSIONS)} (zstd: about 9x smaller)',
+        choices=CHUNK_COMPRESSIONS, read_only=True)
+    exit_when_done: bool = setting(
+        False, "End (main returns, the bag closed complete) once the terrain's run is done and "
+        'recorded to its end: wheel inputs, the dynamics outputs and its final status',
+        read_only=True)
+
+    def check_together(self) -> None:
+        try:
+            ok = isinstance(json.loads(self.run_metadata), dict)
+        except ValueError:
+            ok = False
+        if not ok:
+            raise SpecError(f'run_metadata: {self.run_metadata!r} is not a JSON object')
+
+
 class RecorderNode(Node):
     """Records topics into a bag; ``close()`` finishes the bag (also on ``destroy_node``)."""
 
@@ -155,28 +184,8 @@ class RecorderNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__(names.NODE_RECORDER, **kwargs)
         self.add_on_set_parameters_callback(self._validate)
-        self.declare_parameter('bag_path', '', ParameterDescriptor(
-            description="Output bag directory (must not exist; never overwritten); '': a "
-                        'fresh bags/runs/ride_<UTC time>[_<namespace>]',
-            read_only=True))
-        declare_empty_array(self, 'topics', ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING_ARRAY,
-            description="Topics to record; empty = the graph of the node's namespace "
-                        '(in /: every topic discovered). New names are picked up at the '
-                        'next discovery.'))
-        self.declare_parameter('discovery_period_s', 0.5, ParameterDescriptor(
-            description='Period of graph discovery and of flushing the open bag chunk [s]',
-            read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
-        self.declare_parameter('run_metadata', '{}', ParameterDescriptor(
-            description='Run metadata as a JSON object, stored in the bag custom data',
-            read_only=True))
-        self.declare_parameter('chunk_compression', DEFAULT_CHUNK_COMPRESSION,
-                               ParameterDescriptor(
-            description='How the bag\'s MCAP chunks are stored: '
-                        f'{" or ".join(CHUNK_COMPRESSIONS)} (zstd: about 9x smaller)',
-            read_only=True))
-        self._wanted = self._topic_list(self.get_parameter('topics').value)
+        self._settings = declare(self, RecorderSettings)
+        self._wanted = self._topic_list(self._settings.topics)
         self.add_post_set_parameters_callback(self._apply)
         self._writer: BagWriter | None = self._open_bag()
         self.bag_path = self._writer.path
@@ -196,7 +205,7 @@ class RecorderNode(Node):
                                                  qos_for(names.DIAGNOSTICS))
         try:
             self._set_up_runs()
-            period = self.get_parameter('discovery_period_s').value
+            period = self._settings.discovery_period_s
             # Housekeeping runs on the steady clock: with use_sim_time the node clock
             # stands still until /clock flows, which may wait for this very recorder.
             self._discovery_timer = self.create_timer(
@@ -230,35 +239,22 @@ class RecorderNode(Node):
                         return SetParametersResult(successful=False, reason=(
                             f'topics: {name!r} is not a topic name (expected a/b, relative to '
                             "the node's namespace, or /a/b; letters, digits and '_')"))
-            elif p.name == 'run_metadata':
-                try:
-                    ok = isinstance(json.loads(p.value), dict)
-                except (TypeError, ValueError):
-                    ok = False
-                if not ok:
-                    return SetParametersResult(successful=False, reason=(
-                        f'run_metadata: {p.value!r} is not a JSON object'))
-            elif p.name == 'chunk_compression' and p.value not in CHUNK_COMPRESSIONS:
-                return SetParametersResult(successful=False, reason=(
-                    f'chunk_compression: {p.value!r} is unknown; expected '
-                    f'{" or ".join(CHUNK_COMPRESSIONS)}'))
-        return SetParametersResult(successful=True)
+        return check_update(self, RecorderSettings, params)
 
     def _apply(self, params: list[Parameter]) -> None:
-        for p in params:
-            if p.name == 'topics':
-                self._wanted = self._topic_list(p.value)
+        self._settings = current(self, RecorderSettings)
+        if any(p.name == 'topics' for p in params):
+            self._wanted = self._topic_list(self._settings.topics)
 
     def _open_bag(self) -> BagWriter:
         """The bag writer on ``bag_path`` ('' or blank: a fresh path)."""
-        path = self.get_parameter('bag_path').value.strip() or fresh_bag_path(
-            self.get_namespace())
-        metadata = self.get_parameter('run_metadata').value
+        path = self._settings.bag_path.strip() or fresh_bag_path(self.get_namespace())
+        metadata = self._settings.run_metadata
         try:
             return BagWriter(path, custom_data={
                 'run_metadata': metadata, 'recorder': 'afv_ride', COMPLETENESS_KEY: UNFINISHED,
                 'topic': self.resolve_topic_name(names.WHEEL_INPUTS)},
-                compression=self.get_parameter('chunk_compression').value)
+                compression=self._settings.chunk_compression)
         except BagExistsError as exc:
             # e.g. a `ros2 param dump` of the recorder that wrote it, loaded again
             raise BagExistsError(f"bag_path: {exc}; give another bag_path, or bag_path '' "
@@ -418,10 +414,6 @@ class RecorderNode(Node):
     # --- the terrain's runs: acknowledgements, the end of a run, the bag's mark ------------
     def _set_up_runs(self) -> None:
         """Run tracking (afv_ride.nodes.run_tally) and flow control (afv_interfaces.flow)."""
-        self.declare_parameter('exit_when_done', False, ParameterDescriptor(
-            description="End (main returns, the bag closed complete) once the terrain's run "
-                        "is done and recorded to its end: wheel inputs, the dynamics "
-                        "outputs and its final status", read_only=True))
         self.tally = RunTally()
         #: The signal that stopped the node (run_node sets it), for an interrupted bag's mark.
         self.stopped_by: str | None = None
@@ -553,7 +545,7 @@ class RecorderNode(Node):
 
     @property
     def exit_when_done(self) -> bool:
-        return bool(self.get_parameter('exit_when_done').value)
+        return self._settings.exit_when_done
 
     def _mark(self, writer: BagWriter) -> None:
         """The bag's completeness mark (afv_ride.nodes.run_tally) as it closes."""

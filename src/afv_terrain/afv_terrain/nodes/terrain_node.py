@@ -48,12 +48,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -62,7 +57,6 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
 from afv_interfaces import names
-from afv_interfaces.flow import DEFAULT_FLOW_WINDOW
 from afv_interfaces.messages import (
     diagnostic_array,
     diagnostic_status,
@@ -71,17 +65,14 @@ from afv_interfaces.messages import (
     wheel_input_message,
 )
 from afv_interfaces.qos import qos_for
-from afv_interfaces.ros_parameters import declare
-from afv_interfaces.specs import fields
+from afv_interfaces.ros_parameters import check_update, current, declare
+from afv_terrain.node_settings import THROTTLE_PARAMETERS, TerrainNodeSettings
 from afv_terrain.pacing import (
-    MODES,
-    THROTTLE_LIMITS,
     Acknowledgements,
     ClockFollower,
     Pacer,
     Throttle,
     Tick,
-    check_mode,
     stamp_origin_ns,
     tick_period_s,
 )
@@ -91,52 +82,12 @@ if TYPE_CHECKING:  # imported where the executable makes its executor
     from rclpy.experimental import EventsExecutor
 
 STREAM_PARAMETERS = TerrainSettings.field_names() + ('mode',)
-THROTTLE_PARAMETERS = tuple(THROTTLE_LIMITS)
 LINGER_S = 0.5              # main(): keep spinning after the run so reliable messages get out
 #: Samples computed per sampler call: a numpy call costs ~30 us whatever its length, which a
 #: tick of one sample should not pay on its way to publish.
 SAMPLE_CHUNK = 100
 
 
-def _floats(low: float, high: float) -> dict:
-    return {'floating_point_range': [FloatingPointRange(from_value=low, to_value=high, step=0.0)]}
-
-
-def _integers(low: int, high: int) -> dict:
-    return {'integer_range': [IntegerRange(from_value=low, to_value=high, step=1)]}
-
-
-def _limited(name: str) -> dict:
-    """The range of a throttle setting (afv_terrain.pacing.THROTTLE_LIMITS)."""
-    limits = THROTTLE_LIMITS[name]
-    if limits.integer:
-        return _integers(int(limits.low), int(limits.high))
-    return _floats(float(limits.low), float(limits.high))
-
-
-# The node's own parameters: name, default, description, range/constraints. The run's
-# (profile, speed_kmh, ...) are declared from afv_terrain.run.TerrainSettings.
-_PARAMETERS = (
-    ('mode', MODES[0], "'realtime' (steady timer) or 'fast' (throttled, publishes /clock)",
-     {'additional_constraints': ' '.join(MODES)}),
-    ('start_delay_s', 0.5, 'Steady-clock wait before the first sample, so subscribers match',
-     _floats(0.0, 60.0)),
-    ('realtime_batch', Throttle.realtime_batch, 'Realtime: samples per tick (tick = batch / '
-     'rate); 1 = each sample as soon as it is due (lowest latency), more = less CPU, a sample '
-     'waits up to batch / rate', _limited('realtime_batch')),
-    ('fast_batch', Throttle.fast_batch, 'Fast: samples per tick', _limited('fast_batch')),
-    ('fast_period_s', Throttle.fast_period_s,
-     'Fast: tick period (steady s); rate = fast_batch / fast_period_s', _limited('fast_period_s')),
-    ('exit_when_done', False, 'main() returns when the run is complete', {}),
-    ('min_subscribers', 0, 'Start streaming only once this many subscriptions match the wheel '
-     'inputs (after start_delay_s), so no process of the graph misses the first samples; '
-     'fast mode: and this many consumers have announced themselves on the acknowledgement '
-     'topic (a subscriber that never acknowledges, e.g. ros2 topic echo, is not one)',
-     _integers(0, 100)),
-    ('flow_window', DEFAULT_FLOW_WINDOW, 'Fast mode: samples the stream may run ahead of the '
-     'slowest acknowledging consumer (well below the KEEP_LAST depth 5000 of the chain)',
-     _integers(1, 4000)),
-)
 #: Steady period of the check for consumers that left the graph (fast-mode flow control).
 CONSUMER_CHECK_PERIOD_S = 0.5
 
@@ -154,13 +105,12 @@ class TerrainNode(Node):
         graph, whose in-process flow control needs none; no ack then reaches its executor).
         """
         super().__init__(names.NODE_TERRAIN, **kwargs)
-        for name, default, description, constraints in _PARAMETERS:
-            self.declare_parameter(name, default,
-                                   ParameterDescriptor(description=description, **constraints))
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         try:
-            self._mode = check_mode(self.get_parameter('mode').value)
-            # Names, defaults, units and ranges from the run's specs (the CLI's run options).
+            # Names, defaults, units and ranges from the specs: the node's own
+            # (afv_terrain.node_settings) and the run's (the CLI's run options).
+            self._settings = declare(self, TerrainNodeSettings)
+            self._mode = self._settings.mode
             self._run = plan_run(declare(self, TerrainSettings))
         except ValueError as exc:
             self.get_logger().error(f'bad terrain configuration: {exc}')
@@ -195,7 +145,7 @@ class TerrainNode(Node):
         #: In-process start gate (composed graph): a callable; the stream starts at the first
         #: start tick where it returns true (and ``min_subscribers`` match). None: no gate.
         self.start_when = start_when
-        self._start_timer = self.create_timer(self.get_parameter('start_delay_s').value,
+        self._start_timer = self.create_timer(self._settings.start_delay_s,
                                               self._on_start, clock=self._steady)
 
     # --- public state -------------------------------------------------------------------
@@ -220,26 +170,27 @@ class TerrainNode(Node):
 
     @property
     def exit_when_done(self) -> bool:
-        return bool(self.get_parameter('exit_when_done').value)
+        return self._settings.exit_when_done
 
     # --- parameters ---------------------------------------------------------------------
-    def _settings(self, changes: dict) -> TerrainSettings:
-        values = {f.name: changes.get(f.name, self.get_parameter(f.name).value)
-                  for f in fields(TerrainSettings)}
-        return TerrainSettings(**{f.name: tuple(values[f.name]) if f.sequence else values[f.name]
-                                  for f in fields(TerrainSettings)})
+    def _run_settings(self, changes: dict) -> TerrainSettings:
+        """The run's settings with ``changes`` (a parameter set) applied."""
+        names = TerrainSettings.field_names()
+        return self._run.settings.replace(**{k: v for k, v in changes.items() if k in names})
 
     def _throttle(self) -> Throttle:
-        return Throttle(**{name: self.get_parameter(name).value for name in THROTTLE_PARAMETERS})
+        return self._settings.throttle()
 
     def _validate(self, parameters: list[Parameter]) -> SetParametersResult:
+        checked = check_update(self, TerrainNodeSettings, parameters)
+        if not checked.successful:
+            self.get_logger().warning(f'rejected parameter update: {checked.reason}')
+            return checked
         changes = {p.name: p.value for p in parameters if p.name in STREAM_PARAMETERS}
         if not changes:
             return SetParametersResult(successful=True)
         try:
-            if 'mode' in changes:
-                check_mode(changes['mode'])
-            self._pending = plan_run(self._settings(changes))
+            self._pending = plan_run(self._run_settings(changes))
         except ValueError as exc:
             self.get_logger().warning(f'rejected parameter update: {exc}')
             return SetParametersResult(successful=False, reason=str(exc))
@@ -247,8 +198,9 @@ class TerrainNode(Node):
 
     def _apply(self, parameters: list[Parameter]) -> None:
         names = {p.name for p in parameters}
+        self._settings = current(self, TerrainNodeSettings)
         if names & set(STREAM_PARAMETERS) and self._pending is not None:
-            self._mode = self.get_parameter('mode').value
+            self._mode = self._settings.mode
             self._run, self._pending = self._pending, None
             if self._pacer is not None:
                 self.get_logger().info('stream parameters changed: restarting the stream')
@@ -259,7 +211,7 @@ class TerrainNode(Node):
 
     # --- streaming ----------------------------------------------------------------------
     def _on_start(self) -> None:
-        wanted = self.get_parameter('min_subscribers').value
+        wanted = self._settings.min_subscribers
         if self._wheel_publisher.get_subscription_count() < wanted or (
                 self.start_when is not None and not self.start_when()):
             return      # the start timer fires again; stream once the graph is there
@@ -359,7 +311,7 @@ class TerrainNode(Node):
             return None
         if self.flow_control is not None:
             return int(self.flow_control())
-        return self.acknowledgements.credit(self._pacer, self.get_parameter('flow_window').value)
+        return self.acknowledgements.credit(self._pacer, self._settings.flow_window)
 
     def _on_tick(self) -> None:
         credit = self._credit()
