@@ -11,7 +11,7 @@ pytest_make_collect_report, pytest_configure, pytest_collection_modifyitems
 pytest_runtest_makereport, pytestmark, no_work, lossy_dynamics, one_blas_thread
 
 # entry points (setup.cfg console_scripts) and a module's lazy attributes (PEP 562)
-afv_ride, live_view, seat_optimiser_node, __getattr__, __dir__
+afv_ride, live_view, seat_optimiser_node, terrain_node, __getattr__, __dir__
 
 # overrides called by the library: pymoo Problem/Callback, matplotlib's LogFormatter,
 # foxglove's server listener; the context-manager protocol's arguments
@@ -25,7 +25,7 @@ _._housekeeping_timer
 
 # dataclass / settings fields, read by asdict(), to_dict() or a node's declared parameters
 energy_share, eigenvalue_real, eigenvalue_imag, contact_passes, _.contact_passes
-state_divisor, comfort_period_s, idle_reset_s, use_optimiser_result, road_length_m
+road_length_m
 occupant_mass_bounds_kg, seat_mass_bounds_kg, cushion_damping_bounds_n_s_per_m
 cushion_stiffness_bounds_n_per_m, rms_band_0011_283, damping_n_s_per_m
 

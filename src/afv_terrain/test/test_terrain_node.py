@@ -308,3 +308,25 @@ def test_a_late_joiner_gets_the_current_run_status():
             assert volatile_sub.get_publisher_count() == 1     # compatible, without history
     assert [m.status[0].message for m in after] == [names.RUN_STARTED, names.RUN_DONE]
     assert [m.status[0].message for m in volatile] == [names.RUN_DONE]
+
+
+def test_the_nodes_own_parameters_are_its_spec_and_follow_a_set():
+    """start_delay_s, min_subscribers, ... come from TerrainNodeSettings: the descriptor is
+    the spec's, a value out of range is refused naming it, and an accepted set is what the
+    node then reads (its typed settings, refreshed after the set).
+    """
+    from afv_interfaces.specs import help_text
+    with ros_context() as ctx:
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(start_delay_s=60.0))
+        try:
+            for f in fields(TerrainNodeSettings):
+                assert node.describe_parameter(f.name).description == help_text(f), f.name
+            result, = node.set_parameters([Parameter('min_subscribers', value=101)])
+            assert not result.successful and 'min_subscribers' in result.reason
+            result, = node.set_parameters([Parameter('mode', value='warp')])
+            assert not result.successful and 'mode' in result.reason
+            assert node.exit_when_done is False
+            result, = node.set_parameters([Parameter('exit_when_done', value=True)])
+            assert result.successful and node.exit_when_done is True
+        finally:
+            node.destroy_node()
