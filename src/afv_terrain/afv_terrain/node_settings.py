@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from afv_interfaces.flow import DEFAULT_FLOW_WINDOW
 from afv_interfaces.specs import fields, same_setting, setting
-from afv_terrain.pacing import MODES, Throttle
+from afv_terrain.pacing import Pacing, Throttle
 from afv_terrain.run import TerrainSettingsBase
 
 
@@ -19,8 +19,7 @@ from afv_terrain.run import TerrainSettingsBase
 class TerrainNodeSettings(TerrainSettingsBase):
     """How the terrain node streams a run (its parameters of the same names)."""
 
-    mode: str = setting(MODES[0], "'realtime' (steady timer) or 'fast' (throttled, publishes "
-                        '/clock)', choices=MODES)
+    mode: str = same_setting(Pacing, 'mode')
     start_delay_s: float = setting(0.5, 'Steady-clock wait before the first sample, so '
                                    'subscribers match', unit='s', minimum=0.0, maximum=60.0)
     realtime_batch: int = same_setting(Throttle, 'realtime_batch')

@@ -60,11 +60,17 @@ CATCH_UP_MIN_S = 0.1       # ... and at least this much run time of samples
 STEP_LIMIT_NS = 100_000_000   # a clock change larger than this at once is not followed
 
 
+@dataclass(frozen=True)
+class Pacing(TerrainSettingsBase):
+    """How a run is paced (the terrain node's ``mode`` parameter)."""
+
+    mode: str = setting(MODES[0], "'realtime' (steady timer) or 'fast' (throttled, publishes "
+                        '/clock)', choices=MODES)
+
+
 def check_mode(mode: str) -> str:
     """``mode`` if it is one of MODES, else a SettingError naming it."""
-    if mode not in MODES:
-        raise SettingError(f'mode: expected one of {", ".join(MODES)}, got {mode!r}')
-    return mode
+    return Pacing(mode=mode).mode
 
 
 @dataclass(frozen=True)

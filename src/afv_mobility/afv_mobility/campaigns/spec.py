@@ -50,6 +50,9 @@ from afv_mobility.ride_limits.random_road import DEFAULT_POINTS
 from afv_terrain.profiles.iso8608 import ROAD_CLASSES
 from afv_terrain.run import TerrainSettings
 
+#: The terrain's highest speed (km/h): the campaign's speeds stay within what a run takes.
+_TOP_SPEED_KMH = field(TerrainSettings, 'speed_kmh').spec.maximum
+
 #: Part of every case key: bump it when what a case computes changes (old parts then no
 #: longer count as done).
 CASE_FORMAT = 'afv-sweep-case/1'
@@ -67,7 +70,7 @@ class Axes(Settings):
 
     speed_kmh: tuple[float, ...] = setting(
         (field(TerrainSettings, 'speed_kmh').default,), 'speeds of the figures', unit='km/h',
-        above=0.0, maximum=150.0, min_length=1, unique=True)
+        above=0.0, maximum=_TOP_SPEED_KMH, min_length=1, unique=True)
     road_class: tuple[str, ...] = setting(
         (), 'ISO 8608 road classes (geometric mean)', choices=ROAD_CLASSES, unique=True)
     rms_elevation_m: tuple[float, ...] = setting(
@@ -111,9 +114,9 @@ class RideLimitSection(Settings):
         "('': none)")
     obstacle: str = setting('peak-g:2.5', "criterion over obstacles: peak-g[:g] ('': none)")
     lowest_kmh: float = setting(5.0, 'lowest speed of the scan', unit='km/h', above=0.0,
-                                maximum=150.0)
+                                maximum=_TOP_SPEED_KMH)
     highest_kmh: float = setting(80.0, 'highest speed of the scan', unit='km/h', above=0.0,
-                                 maximum=150.0)
+                                 maximum=_TOP_SPEED_KMH)
     step_kmh: float = setting(5.0, 'scan step', unit='km/h', above=0.0)
     tolerance_kmh: float = setting(0.1, 'bisection to this width', unit='km/h', above=0.0)
 
