@@ -174,3 +174,32 @@ def test_recorder_main_closes_the_bag_on_signal_without_an_error(tmp_path, sig):
     info = bag_info(bag)
     assert info.message_count == 0 and json.loads(info.custom_data['run_metadata']) == {
         'run': 'signal'}
+
+
+def test_a_topics_change_is_followed_and_start_only_settings_stay(tmp_path):
+    """``topics`` set while running: the next discovery records the new name (the node's
+    typed settings follow the set); the start-only settings (read-only) are refused.
+    """
+    bag = tmp_path / 'follow'
+    with ros_context() as ctx:
+        from rclpy.node import Node
+        talker = Node('talker3', context=ctx)
+        first = talker.create_publisher(String, '/first', LATCHED)
+        second = talker.create_publisher(String, '/second', LATCHED)
+        recorder = RecorderNode(context=ctx, parameter_overrides=[
+            Parameter('bag_path', value=str(bag)), Parameter('topics', value=['/first']),
+            Parameter('discovery_period_s', value=0.05)])
+        with executor_with(ctx, talker, recorder) as ex:
+            first.publish(String(data='one'))
+            second.publish(String(data='two'))
+            assert spin_until(ex, lambda: recorder.message_counts.get('/first') == 1,
+                              timeout=10.0)
+            assert '/second' not in recorder.message_counts
+            result, = recorder.set_parameters([Parameter('topics', value=['/first',
+                                                                           '/second'])])
+            assert result.successful, result.reason
+            assert spin_until(ex, lambda: recorder.message_counts.get('/second') == 1,
+                              timeout=10.0)
+            result, = recorder.set_parameters([Parameter('discovery_period_s', value=1.0)])
+            assert not result.successful
+            assert recorder.get_parameter('discovery_period_s').value == 0.05
