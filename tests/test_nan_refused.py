@@ -17,10 +17,12 @@ from afv_interfaces.specs import Settings, SpecError, fields
 from afv_ride.cli.main import build_parser, main
 
 #: Every module that defines settings (a spec module missing here is caught below).
-SPEC_MODULES = ('afv_interfaces.start_parameters', 'afv_terrain.run', 'afv_dynamics.settings',
+SPEC_MODULES = ('afv_interfaces.start_parameters', 'afv_terrain.run', 'afv_terrain.pacing',
+                'afv_terrain.node_settings', 'afv_dynamics.settings',
                 'afv_seat_opt.settings', 'afv_seat_opt.nodes.seat_optimiser_node',
                 'afv_data.daq.replay_settings', 'afv_mobility.campaigns.spec',
-                'afv_mobility.ride_limits.seat_settings')
+                'afv_mobility.ride_limits.seat_settings', 'afv_ride.nodes.recorder_node',
+                'afv_ride.nodes.live_view_node')
 
 
 def _settings_classes() -> list[type[Settings]]:
