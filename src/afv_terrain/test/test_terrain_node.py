@@ -22,9 +22,9 @@ from afv_interfaces import names
 from afv_interfaces.qos import CLOCK_QOS, SIMULATION_CHAIN, STATUS
 from afv_interfaces.specs import fields
 from afv_interfaces.testing import executor_with, ros_context, spin_until
-from afv_terrain.nodes import terrain_node
+from afv_terrain.node_settings import TerrainNodeSettings
 from afv_terrain.nodes.terrain_node import TerrainNode
-from afv_terrain.pacing import THROTTLE_LIMITS
+from afv_terrain.pacing import Throttle
 from afv_terrain.profiles import make_profile
 from afv_terrain.run import TerrainSettings
 from afv_terrain.wheels import sample_wheel_inputs
@@ -143,9 +143,8 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'terrain.yaml'
 
 
 def test_config_file_holds_the_declared_defaults():
-    declared = {name: default for name, default, _, _ in terrain_node._PARAMETERS}
-    declared.update((f.name, list(f.default) if f.sequence else f.default)
-                    for f in fields(TerrainSettings))
+    declared = {f.name: list(f.default) if f.sequence else f.default
+                for cls in (TerrainNodeSettings, TerrainSettings) for f in fields(cls)}
     assert yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters'] == declared
 
 
@@ -272,12 +271,12 @@ def test_throttle_descriptors_are_the_pacing_table():
     with ros_context() as ctx:
         node = TerrainNode(context=ctx, parameter_overrides=overrides(start_delay_s=60.0))
         try:
-            for name, limits in THROTTLE_LIMITS.items():
-                descriptor = node.describe_parameter(name)
-                ranges = (descriptor.integer_range if limits.integer
+            for f in fields(Throttle):
+                descriptor = node.describe_parameter(f.name)
+                ranges = (descriptor.integer_range if f.kind is int
                           else descriptor.floating_point_range)
-                assert [(r.from_value, r.to_value) for r in ranges] == [(limits.low,
-                                                                         limits.high)]
+                assert [(r.from_value, r.to_value) for r in ranges] == [(f.spec.minimum,
+                                                                         f.spec.maximum)]
         finally:
             node.destroy_node()
 
@@ -309,3 +308,25 @@ def test_a_late_joiner_gets_the_current_run_status():
             assert volatile_sub.get_publisher_count() == 1     # compatible, without history
     assert [m.status[0].message for m in after] == [names.RUN_STARTED, names.RUN_DONE]
     assert [m.status[0].message for m in volatile] == [names.RUN_DONE]
+
+
+def test_the_nodes_own_parameters_are_its_spec_and_follow_a_set():
+    """start_delay_s, min_subscribers, ... come from TerrainNodeSettings: the descriptor is
+    the spec's, a value out of range is refused naming it, and an accepted set is what the
+    node then reads (its typed settings, refreshed after the set).
+    """
+    from afv_interfaces.specs import help_text
+    with ros_context() as ctx:
+        node = TerrainNode(context=ctx, parameter_overrides=overrides(start_delay_s=60.0))
+        try:
+            for f in fields(TerrainNodeSettings):
+                assert node.describe_parameter(f.name).description == help_text(f), f.name
+            result, = node.set_parameters([Parameter('min_subscribers', value=101)])
+            assert not result.successful and 'min_subscribers' in result.reason
+            result, = node.set_parameters([Parameter('mode', value='warp')])
+            assert not result.successful and 'mode' in result.reason
+            assert node.exit_when_done is False
+            result, = node.set_parameters([Parameter('exit_when_done', value=True)])
+            assert result.successful and node.exit_when_done is True
+        finally:
+            node.destroy_node()

@@ -50,6 +50,9 @@ from afv_mobility.ride_limits.random_road import DEFAULT_POINTS
 from afv_terrain.profiles.iso8608 import ROAD_CLASSES
 from afv_terrain.run import TerrainSettings
 
+#: The terrain's highest speed (km/h): the campaign's speeds stay within what a run takes.
+_TOP_SPEED_KMH = field(TerrainSettings, 'speed_kmh').spec.maximum
+
 #: Part of every case key: bump it when what a case computes changes (old parts then no
 #: longer count as done).
 CASE_FORMAT = 'afv-sweep-case/1'
@@ -67,7 +70,7 @@ class Axes(Settings):
 
     speed_kmh: tuple[float, ...] = setting(
         (field(TerrainSettings, 'speed_kmh').default,), 'speeds of the figures', unit='km/h',
-        above=0.0, maximum=150.0, min_length=1, unique=True)
+        above=0.0, maximum=_TOP_SPEED_KMH, min_length=1, unique=True)
     road_class: tuple[str, ...] = setting(
         (), 'ISO 8608 road classes (geometric mean)', choices=ROAD_CLASSES, unique=True)
     rms_elevation_m: tuple[float, ...] = setting(
@@ -103,7 +106,7 @@ class Axes(Settings):
 
 
 @dataclass(frozen=True)
-class Limits(Settings):
+class RideLimitSection(Settings):
     """Ride-limiting speeds asked for (a ``limits`` section present), and their scan."""
 
     random_terrain: str = setting(
@@ -111,9 +114,9 @@ class Limits(Settings):
         "('': none)")
     obstacle: str = setting('peak-g:2.5', "criterion over obstacles: peak-g[:g] ('': none)")
     lowest_kmh: float = setting(5.0, 'lowest speed of the scan', unit='km/h', above=0.0,
-                                maximum=150.0)
+                                maximum=_TOP_SPEED_KMH)
     highest_kmh: float = setting(80.0, 'highest speed of the scan', unit='km/h', above=0.0,
-                                 maximum=150.0)
+                                 maximum=_TOP_SPEED_KMH)
     step_kmh: float = setting(5.0, 'scan step', unit='km/h', above=0.0)
     tolerance_kmh: float = setting(0.1, 'bisection to this width', unit='km/h', above=0.0)
 
@@ -219,7 +222,7 @@ class Campaign:
     path: Path
     name: str
     axes: Axes
-    limits: Limits | None
+    limits: RideLimitSection | None
     run: RunSettings
 
     def vehicles(self) -> list[VehicleSpec]:
@@ -319,7 +322,7 @@ def campaign_from_mapping(document: Any, path: str | Path = 'campaign',
     try:
         axes = from_mapping(Axes, _lists(document['axes']), source='axes').check_terrain()
         limits = (None if document.get('limits', None) is None and 'limits' not in document
-                  else from_mapping(Limits, _nulls(document.get('limits') or {}),
+                  else from_mapping(RideLimitSection, _nulls(document.get('limits') or {}),
                                     source='limits'))
         run = from_mapping(RunSettings, document.get('run') or {}, source='run')
         if batch_size is not None:
@@ -374,7 +377,7 @@ def campaign_json_schema() -> dict:
         item['anyOf'] = [values, values['items']]
     axes['anyOf'] = [{'required': [name]} for name in
                      ('road_class', 'rms_elevation_m', 'obstacle_height_m')]
-    limits = section(Limits, 'limits')
+    limits = section(RideLimitSection, 'limits')
     for name in ('random_terrain', 'obstacle'):
         limits['properties'][name]['type'] = ['string', 'null']
     return {'$schema': 'https://json-schema.org/draft/2020-12/schema',
