@@ -78,3 +78,22 @@ def test_runs_are_counted_apart_and_the_status_twice_is_once():
     _run(tally, 30, start_ms=50)
     assert [(r.written, r.announced) for r in tally.runs] == [(50, 50), (30, 30)]
     assert tally.mark(None)['samples_expected'] == '80'
+
+
+def test_a_run_whose_expected_outputs_never_reached_the_bag_is_incomplete():
+    """A consumer that publishes the seat acceleration took part (the recorder heard of it):
+    with none of its messages recorded, the bag is incomplete, not complete.
+    """
+    tally = RunTally()
+    _run(tally, 100)
+    assert tally.mark(None)['completeness'] == COMPLETE        # nothing said of a dynamics node
+    tally.expected.add(SEAT)
+    assert tally.mark(None)['completeness'] == INCOMPLETE
+    whole = RunTally()
+    whole.expected.add(SEAT)
+    whole.started(0, 3)
+    for k in range(3):
+        whole.wheel_input(k * MS)
+        whole.follower(SEAT, k * MS)
+    whole.done(2 * MS)
+    assert whole.mark(None)['completeness'] == COMPLETE

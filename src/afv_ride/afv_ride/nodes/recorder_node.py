@@ -456,6 +456,15 @@ class RecorderNode(Node):
             # a new consumer (the dynamics node) made its outputs before announcing itself:
             # record them now, not at the next discovery period
             self.discover()
+            # what it publishes of the followed topics must be in the bag for a complete
+            # run, even if none of it arrived (subscribed too late): never labelled complete
+            namespace, _, name = msg.frame_id.rpartition('/')
+            try:
+                published = {topic for topic, _ in self.get_publisher_names_and_types_by_node(
+                    name, namespace or '/')}
+            except Exception:       # noqa: BLE001 - the node left the graph meanwhile
+                published = set()
+            self.tally.expected |= published & set(self._followed)
 
     def _ready_to_announce(self) -> bool:
         """The wheel inputs are recorded, and: with ``topics`` given, every one of them

@@ -55,11 +55,13 @@ class Run:
         """Every announced wheel input of the run is written."""
         return self.announced is not None and self.written >= self.announced
 
-    @property
-    def all_outputs(self) -> bool:
-        """Every followed topic that has messages of the run has all its samples."""
+    def all_outputs(self, expected: set[str]) -> bool:
+        """Every followed topic that has messages of the run, and every ``expected`` one
+        (a producer of it consumed the run), has all its samples.
+        """
         return self.announced is not None and all(
-            count >= self.announced for count in self.followers.values())
+            self.followers.get(topic, 0) >= self.announced
+            for topic in set(self.followers) | expected)
 
 
 class RunTally:
@@ -74,6 +76,10 @@ class RunTally:
         self.runs: list[Run] = []
         self.last_wheel_ns: int | None = None
         self.last_ns: dict[str, int] = {}
+        #: Followed topics a consumer of the runs publishes (the dynamics node's, once the
+        #: recorder has heard of it): a run without all their samples is not complete, even
+        #: when none of them reached the bag.
+        self.expected: set[str] = set()
 
     # --- what the recorder sees -------------------------------------------------------------
     def started(self, start_ns: int, announced: int | None) -> None:
@@ -130,7 +136,7 @@ class RunTally:
         if run is not None and not run.ended and not run.whole:
             values['completeness'] = INTERRUPTED
             values['interrupted_by'] = stopped_by or 'close'
-        elif any(r.announced is not None and not (r.whole and r.all_outputs)
+        elif any(r.announced is not None and not (r.whole and r.all_outputs(self.expected))
                  for r in self.runs):
             values['completeness'] = INCOMPLETE
         else:
