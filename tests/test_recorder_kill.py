@@ -126,3 +126,6 @@ def test_killed_recorder_bag_is_recoverable(tmp_path, moment):
     assert report['messages'] == sum(map(len, by_topic.values()))
     # intact now, but a killed ride bag keeps its mark: it was not recorded to the end
     assert (report['completeness'], report['already_complete']) == ('unfinished', False)
+    text = subprocess.run([VENV_BIN / 'afv-ride', 'daq', 'recover', str(bag)], env=env,
+                          capture_output=True, text=True, timeout=120).stdout
+    assert 'unfinished recording' in text and 'record the run again' in text, text

@@ -317,8 +317,10 @@ def run_recover(args: argparse.Namespace) -> int:
                'completeness': (mark.state if mark is not None else None) or 'complete',
                'samples_written': mark.samples_written if partial else None,
                'samples_expected': mark.samples_expected if partial else None}
-    partial_text = (f'; but {mark.describe()}: import the recording again for all of it, or '
-                    'use this bag with --accept-partial' if partial else '')
+    again = ('import the recording again' if mark is not None and mark.kind == 'import'
+             else 'record the run again')
+    partial_text = (f'; but {mark.describe()}: {again} for all of it, or use this bag with '
+                    '--accept-partial' if partial else '')
     if args.json:
         emit_json(payload)
     elif report.already_complete and partial:
