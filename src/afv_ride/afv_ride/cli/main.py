@@ -126,17 +126,14 @@ def _run(argv: list[str] | None) -> int:
     except InputError as exc:
         print(f'{prog}: error: {exc}', file=sys.stderr)
         return 2
-    # A command of the graph run where ROS 2 cannot be imported: the environment, not a bug.
-    except ModuleNotFoundError as exc:
-        if not missing_ros(exc):
-            print(internal_error(prog, exc), file=sys.stderr)
-            return 1
-        print(f'{prog}: error: this command needs ROS 2 Jazzy ({exc}); run it with the '
-              'Python of a ROS 2 Jazzy install, or in the .venv that scripts/setup.sh makes',
-              file=sys.stderr)
-        return 2
-    # Anything else is a bug: said so, with where the traceback went, status 1.
     except Exception as exc:
+        # A graph command where ROS 2 cannot be imported: the environment, not a bug.
+        if missing_ros(exc):
+            print(f'{prog}: error: this command needs ROS 2 Jazzy ({exc}); run it with the '
+                  'Python of a ROS 2 Jazzy install, or in the .venv that scripts/setup.sh '
+                  'makes', file=sys.stderr)
+            return 2
+        # Anything else is a bug: said so, with where the traceback went, status 1.
         print(internal_error(prog, exc), file=sys.stderr)
         return 1
 

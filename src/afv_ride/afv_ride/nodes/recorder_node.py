@@ -53,7 +53,7 @@ from afv_data.bags.completeness import COMPLETENESS_KEY, UNFINISHED
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
+from rclpy.node import Node, NodeNameNonExistentError
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
@@ -462,7 +462,7 @@ class RecorderNode(Node):
             try:
                 published = {topic for topic, _ in self.get_publisher_names_and_types_by_node(
                     name, namespace or '/')}
-            except Exception:       # noqa: BLE001 - the node left the graph meanwhile
+            except NodeNameNonExistentError:        # it left the graph meanwhile
                 published = set()
             self.tally.expected |= published & set(self._followed)
 
