@@ -37,8 +37,7 @@ from afv_data.daq.errors import DaqError
 from afv_data.daq.options import ImportOptions
 
 # scipy.signal (~0.5 s to import) is imported where a filter is designed or run: the import
-# loads this module before its first pass over the file, which needs no scipy (``afv-ride
-# daq import`` has it loaded in the background meanwhile: afv_data.daq.preload).
+# loads this module before its first pass over the file, which needs no scipy.
 
 MAX_RATIO_DENOMINATOR = 10_000
 

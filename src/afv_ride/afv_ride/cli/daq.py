@@ -137,8 +137,6 @@ def run_import(args: argparse.Namespace) -> int:
     printed too), exit status 130 for SIGINT and SIGTERM alike (one convention for every
     afv-ride command that a signal stopped).
     """
-    from afv_data.daq.preload import start_preload
-    preload = start_preload()       # scipy.signal, the type store: while pass 1 reads the file
     from afv_data.daq import DaqWarning, ImportInterrupted, import_recording
 
     from afv_interfaces.executables import StopRequest
@@ -150,8 +148,6 @@ def run_import(args: argparse.Namespace) -> int:
             report = import_recording(args.file, args.out, options, should_stop=stop)
         except ImportInterrupted as exc:
             interrupted, report = exc, exc.report
-        finally:
-            preload.join()
     if report is not None and report.time_column_note:
         print(f'afv-ride daq import: {report.time_column_note} (detected; --value-column N '
               '--sample-rate-hz HZ reads the file otherwise)', file=sys.stderr)
