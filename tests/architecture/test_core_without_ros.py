@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import configparser
 import json
+import os
 import pkgutil
 import subprocess
 import sys
@@ -60,7 +61,7 @@ def _with_submodules(names: list[str]) -> list[str]:
 def _import_all(modules: list[str], forbidden: list[str]) -> dict[str, str]:
     result = subprocess.run([sys.executable, '-c', CHILD, json.dumps([forbidden, modules])],
                             capture_output=True, text=True, timeout=600,
-                            env={'MPLBACKEND': 'Agg', 'PATH': '/usr/bin:/bin'})
+                            env=dict(os.environ, MPLBACKEND='Agg'))
     assert result.returncode == 0, result.stderr
     return json.loads(result.stdout.strip().splitlines()[-1])
 
