@@ -28,6 +28,7 @@ import time
 from collections.abc import Callable
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.exceptions import (
     InvalidParameterTypeException,
     InvalidParameterValueException,
@@ -197,8 +198,9 @@ def spin_node(factory: Callable[[], Node], prog: str, args: list[str] | None = N
     A node that cannot start (a parameter refused at declaration, a bad file: an
     InputError) prints one line ``PROG: error: reason`` and returns 2, without a traceback;
     any other exception is a bug: one line naming it and its traceback file, status 1.
-    After ``until`` is met the node keeps spinning ``linger_s`` seconds so that its last
-    reliable messages get out; after a signal, only if ``on_stop(node)`` is given (called
+    After ``until`` is met the node keeps spinning until every subscriber matched to its
+    publishers has acknowledged all it published (its last reliable messages got out), at
+    most ``linger_s`` seconds; after a signal, only if ``on_stop(node)`` is given (called
     first: it stops what the node publishes). ``exit_code(node)`` gives the status of the
     run (default 0); a stop signal is a normal end (0). A node with a ``stopped_by``
     attribute is told the signal's name.
@@ -230,13 +232,13 @@ def _spin_node(factory, prog, stop, executor, until, linger_s, exit_code, on_sto
         node = factory()
         ex = executor()
         ex.add_node(node)
-        _spin(ex, running, lambda: until is not None and until(node), linger_s)
+        _spin(ex, node, running, lambda: until is not None and until(node), linger_s)
         if stop.is_set():
             if hasattr(node, 'stopped_by'):
                 node.stopped_by = signal_name(stop.signal_number)    # e.g. a bag's mark
             if on_stop is not None:
                 on_stop(node)
-                _linger(ex, context.ok, linger_s)
+                _linger(ex, node, context.ok, linger_s)
         if exit_code is not None:
             status = exit_code(node)
     except ExternalShutdownException:
@@ -257,20 +259,29 @@ def _spin_node(factory, prog, stop, executor, until, linger_s, exit_code, on_sto
     return status
 
 
-def _spin(ex: Executor, running: Callable[[], bool], finished: Callable[[], bool],
-          linger_s: float) -> None:
-    """Spin while ``running()`` until ``finished()``, then ``linger_s`` s more (steady)."""
+def _spin(ex: Executor, node: Node, running: Callable[[], bool],
+          finished: Callable[[], bool], linger_s: float) -> None:
+    """Spin while ``running()`` until ``finished()``, then linger (:func:`_linger`)."""
     while running() and not finished():
         ex.spin_once(timeout_sec=0.1)
     if running():
-        _linger(ex, running, linger_s)
+        _linger(ex, node, running, linger_s)
 
 
-def _linger(ex: Executor, running: Callable[[], bool], linger_s: float) -> None:
-    """Spin ``linger_s`` s more (steady clock) while ``running()``."""
+def _linger(ex: Executor, node: Node, running: Callable[[], bool], linger_s: float) -> None:
+    """Spin while ``running()`` until every subscriber matched to the node's publishers has
+    acknowledged all they published (the evidence that the last reliable messages got out:
+    the node may then go), at most ``linger_s`` s (steady clock: a reader that never
+    acknowledges does not hold the process).
+    """
     end = time.monotonic() + linger_s
-    while running() and time.monotonic() < end:
+    while running() and time.monotonic() < end and not _all_acked(node):
         ex.spin_once(timeout_sec=0.05)
+
+
+def _all_acked(node: Node) -> bool:
+    no_wait = Duration(seconds=0)
+    return all(publisher.wait_for_all_acked(no_wait) for publisher in node.publishers)
 
 
 def parameter_error_text(exc: Exception) -> str:

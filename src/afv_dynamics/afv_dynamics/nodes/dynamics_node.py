@@ -493,8 +493,9 @@ class DynamicsNode(Node):
             self.comfort_pub.publish(diagnostic_array(stamp_ns, statuses))
 
 
-#: main(): keep spinning after the run's end so that its final status gets out.
-LINGER_S = 1.0
+#: main(): after the run's end, spin until its outputs and final status are acknowledged
+#: by every subscriber (afv_interfaces.runner), at most this long.
+LINGER_S = 5.0
 
 
 def main(args: list[str] | None = None) -> int:

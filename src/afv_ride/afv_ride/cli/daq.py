@@ -280,7 +280,7 @@ def _replay(args: argparse.Namespace, settings: ReplaySettings, info,
     try:
         # stopped: nothing is published after the signal (close), the final status goes out
         status = spin_node(build, f'afv-ride {args.command}', [], until=lambda node: node.done,
-                           linger_s=0.15, on_stop=DaqReplayNode.close)
+                           linger_s=5.0, on_stop=DaqReplayNode.close)
     finally:
         if log_level:
             set_logger_level(REPLAY_NODE_NAME, log_level[0])

@@ -502,7 +502,7 @@ class DaqReplayNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     from afv_interfaces.runner import run_node
-    return run_node(DaqReplayNode, args, until=lambda node: node.done, linger_s=0.25,
+    return run_node(DaqReplayNode, args, until=lambda node: node.done, linger_s=5.0,
                     exit_code=lambda node: 1 if node.error else 0)
 
 

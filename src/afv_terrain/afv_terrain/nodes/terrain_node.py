@@ -79,7 +79,8 @@ from afv_terrain.pacing import (
 from afv_terrain.run import TerrainRun, TerrainSettings, plan_run
 
 STREAM_PARAMETERS = TerrainSettings.field_names() + ('mode',)
-LINGER_S = 0.5              # main(): keep spinning after the run so reliable messages get out
+#: main(): after the run, spin until its samples are acknowledged, at most this long.
+LINGER_S = 5.0
 #: Samples computed per sampler call: a numpy call costs ~30 us whatever its length, which a
 #: tick of one sample should not pay on its way to publish.
 SAMPLE_CHUNK = 100
