@@ -30,9 +30,8 @@ from afv_interfaces.testing import LoggedProcess, executor_with, ros_context, sp
 
 VENV_BIN = Path(sys.executable).parent
 SRC = Path(__file__).resolve().parents[1] / 'src'
-# The terrain advertises /clock when it starts streaming (not before), so the fast run is
-# long enough (3000 samples: over a second at the fast mode's 2500 samples/s) for the
-# recorder's discovery (every 0.5 s) to find it while it runs.
+# A fast-mode terrain advertises /clock from its start, so the recorder finds it in the same
+# discovery as the wheel inputs, before the run streams.
 RUNS = {'/vehicle_1': {'mode': 'fast', 'duration_s': 3.0, 'speed_kmh': 30.0,
                        'sample_rate_hz': 1000.0},
         '/vehicle_2': {'mode': 'realtime', 'duration_s': 1.5, 'speed_kmh': 50.0,

@@ -495,7 +495,7 @@ class Graph:
             if first_sample is not None and self._clock_unrecorded() and \
                     time.monotonic() - last_discovery > DISCOVERY_S:
                 last_discovery = time.monotonic()
-                self.recorder.discover()    # the terrain advertises /clock as it starts
+                self.recorder.discover()    # /clock, advertised by the fast-mode terrain
                 if self.bridge is not None and not self._clock_unrecorded():
                     # Serve /clock from the recorder now, not at the viewer's next discovery
                     # period: a short fast ride could end before it, on wall-clock times.

@@ -468,7 +468,7 @@ class RecorderNode(Node):
 
     def _ready_to_announce(self) -> bool:
         """The wheel inputs are recorded, and: with ``topics`` given, every one of them
-        (but /clock, which the terrain advertises as it starts); with every topic, the
+        (but /clock, which only a fast-mode terrain publishes); with every topic, the
         seat and head accelerations once another consumer (the dynamics node) announced or
         they have a publisher.
         """

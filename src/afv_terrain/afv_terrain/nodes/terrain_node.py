@@ -129,6 +129,7 @@ class TerrainNode(Node):
                                      qos_for(names.WHEEL_INPUTS_ACKNOWLEDGED))
         self._consumer_timer = None     # made with the first consumer (steady clock)
         self._clock_publisher = None
+        self._advertise_clock()
         self._timer = None
         self._retime = False            # a throttle change: new timer period at the next tick
         self._pacer: Pacer | None = None    # the current run's schedule (None before the start)
@@ -199,6 +200,7 @@ class TerrainNode(Node):
         self._settings = current(self, TerrainNodeSettings)
         if names & set(STREAM_PARAMETERS) and self._pending is not None:
             self._mode = self._settings.mode
+            self._advertise_clock()
             self._run, self._pending = self._pending, None
             if self._pacer is not None:
                 self.get_logger().info('stream parameters changed: restarting the stream')
@@ -219,11 +221,17 @@ class TerrainNode(Node):
         self.destroy_timer(self._start_timer)
         self._start_stream()
 
-    def _start_stream(self) -> None:
-        run = self._run
+    def _advertise_clock(self) -> None:
+        """Fast mode: the /clock publisher, from the moment the mode is fast (not from the
+        first sample), so that a recorder discovers and records it from the run's start.
+        """
         if self._mode == 'fast' and self._clock_publisher is None:
             self._clock_publisher = self.create_publisher(ClockMsg, names.CLOCK,
                                                           qos_for(names.CLOCK))
+
+    def _start_stream(self) -> None:
+        run = self._run
+        self._advertise_clock()
         self._names = names.wheel_names(run.sampler.wheel_count)
         zeros = [0.0] * len(self._names)
         self._message = wheel_input_message(0, self._names, zeros, zeros)
