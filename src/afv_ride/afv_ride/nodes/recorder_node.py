@@ -499,6 +499,10 @@ class RecorderNode(Node):
             if status.message == names.RUN_STARTED:
                 samples = diagnostic_values(status).get('samples')
                 self.tally.started(stamp_ns, int(samples) if str(samples).isdigit() else None)
+                if self._writer is not None:
+                    # what the run's terrain publishes beside its samples (/clock in fast
+                    # mode): recorded from now, not from the next discovery period
+                    self.discover()
             elif status.message == names.RUN_DONE:
                 self.tally.done(stamp_ns)
 
